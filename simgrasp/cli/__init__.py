@@ -1,0 +1,1 @@
+"""Command-line interface: ``simgrasp <command> ...``. See :mod:`simgrasp.cli.main`."""

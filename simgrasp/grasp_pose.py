@@ -1,0 +1,70 @@
+"""A parallel-jaw grasp in 3D: where the gripper's TCP goes and how it is turned.
+
+All vectors are in one frame, named by the caller (the robot's world frame in a trial,
+the camera frame before calibration maps it). Units: metres.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+
+@dataclass(frozen=True)
+class GraspPose:
+    """A parallel-jaw grasp.
+
+    Attributes:
+        position_m: ``(3,)`` the grasp point: the visible surface point the fingers close
+            around (the minimum-depth point of the chosen rectangle).
+        approach: ``(3,)`` unit vector the gripper travels along to reach the grasp point,
+            pointing *into* the object (the negated mean surface normal).
+        jaw_axis: ``(3,)`` unit vector the fingers open and close along, orthogonal to
+            ``approach``. ``jaw_axis`` and ``-jaw_axis`` describe the same grasp.
+        opening_m: jaw opening to pre-shape before the approach [m].
+    """
+
+    position_m: np.ndarray
+    approach: np.ndarray
+    jaw_axis: np.ndarray
+    opening_m: float
+
+    def __post_init__(self) -> None:
+        approach = _unit(self.approach)
+        jaw = np.asarray(self.jaw_axis, dtype=np.float64)
+        jaw = _unit(jaw - approach * float(jaw @ approach))
+        object.__setattr__(self, "position_m", np.array(self.position_m, dtype=np.float64))
+        object.__setattr__(self, "approach", approach)
+        object.__setattr__(self, "jaw_axis", jaw)
+        object.__setattr__(self, "opening_m", float(self.opening_m))
+
+    def rotation(self) -> np.ndarray:
+        """``(3, 3)`` rotation whose columns are the TCP axes: x = jaw axis, z = approach."""
+        x, z = self.jaw_axis, self.approach
+        return np.column_stack([x, np.cross(z, x), z])
+
+    def flipped(self) -> GraspPose:
+        """The same grasp with the jaw axis reversed (the TCP yawed by 180 degrees)."""
+        return GraspPose(self.position_m, self.approach, -self.jaw_axis, self.opening_m)
+
+    def transformed(self, T_to_from: np.ndarray) -> GraspPose:
+        """This grasp expressed in another frame, given the ``(4, 4)`` transform to it."""
+        R, t = T_to_from[:3, :3], T_to_from[:3, 3]
+        return GraspPose(R @ self.position_m + t, R @ self.approach, R @ self.jaw_axis, self.opening_m)
+
+    def as_dict(self) -> dict[str, object]:
+        return {
+            "position_m": [round(float(v), 6) for v in self.position_m],
+            "approach": [round(float(v), 6) for v in self.approach],
+            "jaw_axis": [round(float(v), 6) for v in self.jaw_axis],
+            "opening_m": round(self.opening_m, 6),
+        }
+
+
+def _unit(vector: np.ndarray) -> np.ndarray:
+    vector = np.asarray(vector, dtype=np.float64).reshape(3)
+    norm = float(np.linalg.norm(vector))
+    if norm < 1e-12:
+        raise ValueError("a grasp direction must be a non-zero vector")
+    return vector / norm

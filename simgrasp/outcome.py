@@ -1,0 +1,17 @@
+"""Why a trial ended the way it did: one enum shared by execution, judgement and reports."""
+
+from __future__ import annotations
+
+from enum import Enum
+
+
+class Failure(str, Enum):
+    """The reason a grasp trial failed; a successful trial has no failure (``None``)."""
+
+    NO_CANDIDATE = "no_candidate"  # the policy returned no grasp rectangle
+    NO_DEPTH = "no_depth"  # the chosen rectangle has no valid depth (e.g. a transparent glass)
+    UNREACHABLE = "unreachable"  # IK error above tolerance for pregrasp or grasp
+    COLLISION = "collision"  # arm/gripper hit the table or pushed the object before closing
+    EMPTY_GRASP = "empty_grasp"  # the fingers closed on nothing
+    SLIPPED = "slipped"  # the object was held at first, then lost during lift or hold
+    PHYSICS_ERROR = "physics_error"  # the simulation diverged or raised an error
