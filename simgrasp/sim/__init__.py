@@ -1,0 +1,1 @@
+"""The simulated world: scene assembly, objects, camera and depth model, calibration."""
