@@ -142,7 +142,12 @@ def intersection_area(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     """
     ca = rectangle_corners(a)[:, None]  # (N, 1, 4, 2)
     cb = rectangle_corners(b)[None]  # (1, M, 4, 2)
-    ca, cb = np.broadcast_arrays(ca, cb)  # (N, M, 4, 2)
+    return _quad_intersection_area(*np.broadcast_arrays(ca, cb))
+
+
+def _quad_intersection_area(ca: np.ndarray, cb: np.ndarray) -> np.ndarray:
+    """Intersection areas ``(...)`` of convex quads given as same-shaped corners ``(..., 4, 2)``."""
+    batch_shape = ca.shape[:-2]
     scale = max(1.0, float(np.abs(np.concatenate([ca.ravel(), cb.ravel()])).max(initial=1.0)))
     eps = 1e-9 * scale * scale
 
@@ -154,16 +159,16 @@ def intersection_area(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     r = (np.roll(ca, -1, axis=-2) - ca)[..., :, None, :]
     q = cb[..., None, :, :]
     e = (np.roll(cb, -1, axis=-2) - cb)[..., None, :, :]
-    denom = _cross2(r, e)  # (N, M, 4, 4)
+    denom = _cross2(r, e)  # (..., 4, 4)
     parallel = np.abs(denom) < eps
     safe = np.where(parallel, 1.0, denom)
     s = _cross2(q - p, e) / safe
     t = _cross2(q - p, r) / safe
     crossing = (~parallel) & (s >= 0) & (s <= 1) & (t >= 0) & (t <= 1)
-    cross_pts = (p + s[..., None] * r).reshape(*ca.shape[:2], 16, 2)
+    cross_pts = (p + s[..., None] * r).reshape(*batch_shape, 16, 2)
 
-    points = np.concatenate([ca, cb, cross_pts], axis=-2)  # (N, M, 24, 2)
-    valid = np.concatenate([a_in_b, b_in_a, crossing.reshape(*ca.shape[:2], 16)], axis=-1)
+    points = np.concatenate([ca, cb, cross_pts], axis=-2)  # (..., 24, 2)
+    valid = np.concatenate([a_in_b, b_in_a, crossing.reshape(*batch_shape, 16)], axis=-1)
     count = valid.sum(axis=-1)
     centre = np.sum(points * valid[..., None], axis=-2) / np.maximum(count, 1)[..., None]
     rel = points - centre[..., None, :]
@@ -183,6 +188,19 @@ def rotated_iou(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     b = np.asarray(b, dtype=np.float64).reshape(-1, 5)
     inter = intersection_area(a, b)
     union = (a[:, 2] * a[:, 3])[:, None] + (b[:, 2] * b[:, 3])[None, :] - inter
+    return np.where(union > 0, inter / np.maximum(union, 1e-12), 0.0)
+
+
+def rotated_iou_pairs(a: np.ndarray, b: np.ndarray) -> np.ndarray:
+    """Jaccard index ``(P,)`` of the paired rotated rectangles ``a[i]``, ``b[i]`` (both ``(P, 5)``).
+
+    The same exact polygon clipping as :func:`rotated_iou`, for callers that have already
+    chosen which pairs to compare (e.g. after a centre-distance prefilter).
+    """
+    a = np.asarray(a, dtype=np.float64).reshape(-1, 5)
+    b = np.asarray(b, dtype=np.float64).reshape(-1, 5)
+    inter = _quad_intersection_area(rectangle_corners(a), rectangle_corners(b))
+    union = a[:, 2] * a[:, 3] + b[:, 2] * b[:, 3] - inter
     return np.where(union > 0, inter / np.maximum(union, 1e-12), 0.0)
 
 
@@ -206,3 +224,28 @@ def rectangle_metric(
         return False
     iou = rotated_iou(prediction, ground_truth[close_angle])[0]
     return bool(np.any(iou > jaccard_threshold))
+
+
+@dataclass(frozen=True)
+class Detections:
+    """Grasp rectangles with graspable scores, as a policy or the detector returns them.
+
+    Attributes:
+        rects: ``(N, 5)`` rectangles in image pixels / degrees, sorted by descending score.
+        scores: ``(N,)`` graspable scores in ``[0, 1]``.
+    """
+
+    rects: np.ndarray
+    scores: np.ndarray
+
+    def __post_init__(self) -> None:
+        rects = np.asarray(self.rects, dtype=np.float64).reshape(-1, 5)
+        scores = np.asarray(self.scores, dtype=np.float64).reshape(-1)
+        if len(rects) != len(scores):
+            raise ValueError(f"{len(rects)} rectangles but {len(scores)} scores")
+        order = np.argsort(-scores, kind="stable")
+        object.__setattr__(self, "rects", rects[order])
+        object.__setattr__(self, "scores", scores[order])
+
+    def __len__(self) -> int:
+        return len(self.scores)

@@ -1,0 +1,39 @@
+"""What a grasp policy sees and returns: one callable signature for every policy.
+
+A policy is ``policy(view, rng) -> Detections``: given the head camera's view of the scene it
+returns grasp rectangles (image pixels / degrees, :mod:`simgrasp.grasp`) with graspable scores.
+The trial then applies the paper's selection rule, so the oracle, the PCA baseline and the
+learned detector all go through the same downstream path.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass
+
+import numpy as np
+
+from simgrasp.grasp import Detections
+from simgrasp.sim.camera import CameraIntrinsics
+
+
+@dataclass(frozen=True)
+class View:
+    """The policy's input.
+
+    Attributes:
+        rgb: ``(H, W, 3)`` uint8 head-camera image.
+        depth_m: ``(H, W)`` float32 z-depth [m] as the depth sensor reports it (NaN = none).
+        intrinsics: the head camera's intrinsics.
+        ground_truth: ``(M, 5)`` privileged ground-truth grasp rectangles of this view with
+            ``ground_truth_scores (M,)``; only the oracle may read them.
+    """
+
+    rgb: np.ndarray
+    depth_m: np.ndarray
+    intrinsics: CameraIntrinsics
+    ground_truth: np.ndarray
+    ground_truth_scores: np.ndarray
+
+
+Policy = Callable[[View, np.random.Generator], Detections]

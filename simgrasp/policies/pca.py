@@ -1,0 +1,121 @@
+"""``pca``: a classical baseline with no learning.
+
+Segment the object from the table plane in depth (RANSAC plane fit, points more than
+``min_height_m`` above it, largest connected blob in the image), then grasp across the
+minor principal axis of the blob's footprint on the table plane, at its centroid.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import cv2
+import numpy as np
+
+from simgrasp.grasp import Detections, rectangles_from_corners
+from simgrasp.policies.base import Policy, View
+from simgrasp.policies.registry import register_policy
+from simgrasp.sim.camera import CameraIntrinsics, point_cloud
+
+
+@dataclass(frozen=True)
+class PcaConfig:
+    """Parameters of the PCA baseline.
+
+    Attributes:
+        min_height_m: a point this far above the table plane belongs to the object [m].
+        ransac_iterations: plane hypotheses tried.
+        ransac_inlier_m: plane inlier distance [m].
+        band_m: half-width of the band across the centroid whose width the jaws span [m].
+        plate_m: finger plate size drawn as the rectangle's height [m].
+    """
+
+    min_height_m: float = 0.006
+    ransac_iterations: int = 60
+    ransac_inlier_m: float = 0.003
+    band_m: float = 0.01
+    plate_m: float = 0.02
+
+
+def fit_table_plane(
+    points: np.ndarray, rng: np.random.Generator, config: PcaConfig = PcaConfig()
+) -> tuple[np.ndarray, float]:
+    """RANSAC plane ``n . p = d`` through camera-frame points ``(N, 3)``; n faces the camera."""
+    best_count, best = -1, (np.array([0.0, 0.0, -1.0]), 0.0)
+    for _ in range(config.ransac_iterations):
+        sample = points[rng.choice(len(points), size=3, replace=False)]
+        normal = np.cross(sample[1] - sample[0], sample[2] - sample[0])
+        norm = np.linalg.norm(normal)
+        if norm < 1e-9:
+            continue
+        normal /= norm
+        offset = float(normal @ sample[0])
+        count = int(np.sum(np.abs(points @ normal - offset) < config.ransac_inlier_m))
+        if count > best_count:
+            best_count, best = count, (normal, offset)
+    normal, offset = best
+    inliers = points[np.abs(points @ normal - offset) < config.ransac_inlier_m]
+    centroid = inliers.mean(axis=0)
+    normal = np.linalg.svd(inliers - centroid, full_matrices=False)[2][2]
+    if normal @ centroid > 0:  # face the camera, which sits at the origin
+        normal = -normal
+    return normal, float(normal @ centroid)
+
+
+def _project_rectangle(
+    centre: np.ndarray, jaw: np.ndarray, plate: np.ndarray, width_m: float, plate_m: float,
+    intrinsics: CameraIntrinsics,
+) -> np.ndarray:
+    """Image rectangle ``(5,)`` of a camera-frame grasp: corners projected, then measured."""
+    corners = np.stack(
+        [
+            centre - jaw * width_m / 2 - plate * plate_m / 2,
+            centre + jaw * width_m / 2 - plate * plate_m / 2,
+            centre + jaw * width_m / 2 + plate * plate_m / 2,
+            centre - jaw * width_m / 2 + plate * plate_m / 2,
+        ]
+    )
+    return rectangles_from_corners(intrinsics.project(corners)[None])[0]
+
+
+def pca_grasp(view: View, rng: np.random.Generator, config: PcaConfig = PcaConfig()) -> Detections:
+    """One rectangle across the object's minor axis; none if no object is segmented."""
+    points = point_cloud(view.depth_m, view.intrinsics)
+    valid = np.all(np.isfinite(points), axis=-1)
+    if valid.sum() < 100:
+        return Detections(np.zeros((0, 5)), np.zeros(0))
+    normal, offset = fit_table_plane(points[valid], rng, config)
+    height = np.where(valid, points @ normal - offset, -np.inf)
+    above = (height > config.min_height_m).astype(np.uint8)
+    count, labels, stats, _ = cv2.connectedComponentsWithStats(above, connectivity=8)
+    if count < 2:
+        return Detections(np.zeros((0, 5)), np.zeros(0))
+    blob = labels == 1 + int(np.argmax(stats[1:, cv2.CC_STAT_AREA]))
+    object_points = points[blob]
+    object_heights = height[blob]
+
+    # Footprint on the table plane, in an orthonormal basis (e1, e2) of the plane.
+    e1 = np.cross(normal, [1.0, 0.0, 0.0])
+    e1 /= np.linalg.norm(e1)
+    e2 = np.cross(normal, e1)
+    footprint = np.column_stack([object_points @ e1, object_points @ e2])
+    centroid = footprint.mean(axis=0)
+    _, _, axes = np.linalg.svd(footprint - centroid, full_matrices=False)
+    major, minor = axes[0], axes[1]
+    along_major = (footprint - centroid) @ major
+    band = np.abs(along_major) < config.band_m
+    across = (footprint[band] - centroid) @ minor
+    width = float(across.max() - across.min())
+    top = float(object_heights[band].max())
+
+    base = centroid[0] * e1 + centroid[1] * e2 + offset * normal
+    centre = base + normal * top + minor @ np.stack([e1, e2]) * float((across.max() + across.min()) / 2)
+    jaw = minor[0] * e1 + minor[1] * e2
+    plate = major[0] * e1 + major[1] * e2
+    rect = _project_rectangle(centre, jaw, plate, width, config.plate_m, view.intrinsics)
+    return Detections(rect[None], np.ones(1))
+
+
+@register_policy("pca")
+def make_pca_policy() -> Policy:
+    return pca_grasp

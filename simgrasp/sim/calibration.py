@@ -1,0 +1,109 @@
+"""The paper's 4-point camera-robot calibration, done in the simulator as it is done on a robot.
+
+Four coloured marker spheres are placed at robot-frame points ``O + (0,0,0)``, ``O + (L,0,0)``,
+``O + (0,L,0)`` and ``O + (L,L,L)`` (Lenz et al.'s choice, L = 0.15 m as in the paper). Each is
+found in the rendered RGB image by its colour; its pixel centroid and depth give its centre in
+the camera frame; a least-squares rigid transform (Kabsch) maps the camera points onto the
+known robot points. The trial maps grasps with this *estimated* ``T_robot_camera``, never the
+simulator's true camera pose. The residual is the RMS distance [m] between the mapped camera
+points and the robot points.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+
+from simgrasp.sim.camera import CameraFrame
+
+#: Edge length L [m] of the calibration pattern (the paper used about 15 cm).
+CALIBRATION_EDGE_M = 0.15
+#: Radius [m] of the marker spheres.
+MARKER_RADIUS_M = 0.012
+#: Marker colours (RGB, 0-255), one per calibration point; rendered unlit so they stay exact.
+MARKER_COLOURS = ((255, 0, 0), (0, 255, 0), (0, 0, 255), (255, 255, 0))
+#: A pixel belongs to a marker if each channel is within this of the marker's colour.
+COLOUR_TOLERANCE = 40
+
+
+def calibration_points(origin_robot_m: np.ndarray, edge_m: float = CALIBRATION_EDGE_M) -> np.ndarray:
+    """``(4, 3)`` robot-frame marker centres [m]: O, O+(L,0,0), O+(0,L,0), O+(L,L,L)."""
+    pattern = np.array([[0, 0, 0], [1, 0, 0], [0, 1, 0], [1, 1, 1]], dtype=np.float64) * edge_m
+    return np.asarray(origin_robot_m, dtype=np.float64).reshape(1, 3) + pattern
+
+
+@dataclass(frozen=True)
+class Calibration:
+    """An estimated camera-robot transform.
+
+    Attributes:
+        T_robot_camera: ``(4, 4)`` maps optical-camera-frame points to the robot frame.
+        residual_m: RMS fit residual over the calibration points [m].
+        point_residuals_m: ``(4,)`` residual per point [m].
+    """
+
+    T_robot_camera: np.ndarray
+    residual_m: float
+    point_residuals_m: np.ndarray
+
+    def to_robot(self, points_camera: np.ndarray) -> np.ndarray:
+        """Robot-frame points ``(N, 3)`` of camera-frame points ``(N, 3)``."""
+        p = np.asarray(points_camera, dtype=np.float64).reshape(-1, 3)
+        return p @ self.T_robot_camera[:3, :3].T + self.T_robot_camera[:3, 3]
+
+    def as_dict(self) -> dict[str, object]:
+        return {
+            "T_robot_camera": np.round(self.T_robot_camera, 6).tolist(),
+            "residual_mm": round(1000 * self.residual_m, 4),
+            "point_residuals_mm": np.round(1000 * self.point_residuals_m, 4).tolist(),
+        }
+
+
+class CalibrationError(RuntimeError):
+    """A marker could not be located in the calibration image."""
+
+
+def fit_rigid_transform(points_from: np.ndarray, points_to: np.ndarray) -> np.ndarray:
+    """``(4, 4)`` rigid transform T minimising ``sum |T p_from - p_to|^2`` (Kabsch, no scale)."""
+    a = np.asarray(points_from, dtype=np.float64).reshape(-1, 3)
+    b = np.asarray(points_to, dtype=np.float64).reshape(-1, 3)
+    ca, cb = a.mean(axis=0), b.mean(axis=0)
+    u, _, vt = np.linalg.svd((a - ca).T @ (b - cb))
+    d = np.sign(np.linalg.det(vt.T @ u.T))
+    R = vt.T @ np.diag([1.0, 1.0, d]) @ u.T
+    T = np.eye(4)
+    T[:3, :3] = R
+    T[:3, 3] = cb - R @ ca
+    return T
+
+
+def locate_marker_camera(
+    frame: CameraFrame, colour: tuple[int, int, int], radius_m: float = MARKER_RADIUS_M
+) -> np.ndarray:
+    """Camera-frame centre ``(3,)`` [m] of the marker sphere of ``colour`` in ``frame``.
+
+    The colour mask's centroid gives the pixel; the median depth of the mask's inner pixels
+    gives the visible surface; the centre lies one radius further along the viewing ray.
+    """
+    rgb = frame.rgb.astype(np.int32)
+    mask = np.all(np.abs(rgb - np.asarray(colour)[None, None]) <= COLOUR_TOLERANCE, axis=-1)
+    mask &= np.isfinite(frame.depth_m)
+    if mask.sum() < 4:
+        raise CalibrationError(f"marker of colour {colour} not visible in the calibration image")
+    rows, cols = np.nonzero(mask)
+    pixel = np.array([[cols.mean(), rows.mean()]])
+    centre_px = np.round(pixel[0]).astype(int)
+    near = (np.abs(rows - centre_px[1]) <= 2) & (np.abs(cols - centre_px[0]) <= 2)
+    depth = float(np.median(frame.depth_m[rows[near], cols[near]] if near.any() else frame.depth_m[mask]))
+    surface = frame.intrinsics.deproject(pixel, np.array([depth]))[0]
+    return surface + radius_m * surface / np.linalg.norm(surface)
+
+
+def calibrate_from_frame(frame: CameraFrame, points_robot: np.ndarray) -> Calibration:
+    """Estimate ``T_robot_camera`` from one image showing the four markers at ``points_robot``."""
+    points_camera = np.stack([locate_marker_camera(frame, colour) for colour in MARKER_COLOURS])
+    T = fit_rigid_transform(points_camera, points_robot)
+    mapped = points_camera @ T[:3, :3].T + T[:3, 3]
+    residuals = np.linalg.norm(mapped - points_robot, axis=1)
+    return Calibration(T, float(np.sqrt(np.mean(residuals**2))), residuals)

@@ -1,0 +1,83 @@
+"""Depth-sensor models applied to the renderer's exact depth: ``ideal`` and ``kinect``.
+
+A model takes the exact z-depth, the camera-frame surface normals and the geoms seen at each
+pixel, and returns what the sensor would report (NaN = no return). Models register in
+:data:`DEPTH_SENSORS`; the CLI's ``--depth-sensor`` choices come from it.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass
+
+import numpy as np
+
+from simgrasp.errors import UserError
+
+
+@dataclass(frozen=True)
+class DepthInput:
+    """What a depth model sees of one frame.
+
+    Attributes:
+        depth_m: ``(H, W)`` exact z-depth [m], NaN where nothing was hit.
+        normals_camera: ``(H, W, 3)`` unit surface normals in the camera frame (facing it).
+        points_camera: ``(H, W, 3)`` camera-frame points [m].
+        transparent: ``(H, W)`` bool, pixels that show a transparent object.
+    """
+
+    depth_m: np.ndarray
+    normals_camera: np.ndarray
+    points_camera: np.ndarray
+    transparent: np.ndarray
+
+
+DepthModel = Callable[[DepthInput, np.random.Generator], np.ndarray]
+DEPTH_SENSORS: dict[str, DepthModel] = {}
+
+
+def register_depth_sensor(name: str) -> Callable[[DepthModel], DepthModel]:
+    def decorator(model: DepthModel) -> DepthModel:
+        DEPTH_SENSORS[name] = model
+        return model
+
+    return decorator
+
+
+def get_depth_sensor(name: str) -> DepthModel:
+    """The depth model called ``name``; a :class:`UserError` lists the valid names."""
+    try:
+        return DEPTH_SENSORS[name]
+    except KeyError:
+        raise UserError(
+            f"unknown depth sensor {name!r}; valid: {', '.join(sorted(DEPTH_SENSORS))}"
+        ) from None
+
+
+@register_depth_sensor("ideal")
+def ideal_depth(frame: DepthInput, rng: np.random.Generator) -> np.ndarray:
+    """Exact depth, everything visible returns (the glass too)."""
+    del rng
+    return frame.depth_m.astype(np.float32, copy=True)
+
+
+#: Kinect-like parameters: axial noise sigma(z) = A + B (z - Z0)^2 [m] (the shape reported for
+#: structured-light Kinect sensors), no return beyond MAX_INCIDENCE_DEG between the ray and the
+#: surface normal, and none through transparent surfaces.
+KINECT_NOISE_A_M = 0.0012
+KINECT_NOISE_B_PER_M = 0.0019
+KINECT_NOISE_Z0_M = 0.4
+KINECT_MAX_INCIDENCE_DEG = 78.0
+
+
+@register_depth_sensor("kinect")
+def kinect_depth(frame: DepthInput, rng: np.random.Generator) -> np.ndarray:
+    """Noise growing with distance, no depth at grazing angles and on transparent objects."""
+    depth = frame.depth_m.astype(np.float64)
+    sigma = KINECT_NOISE_A_M + KINECT_NOISE_B_PER_M * (depth - KINECT_NOISE_Z0_M) ** 2
+    noisy = depth + rng.standard_normal(depth.shape) * np.nan_to_num(sigma)
+    rays = frame.points_camera / np.linalg.norm(frame.points_camera, axis=-1, keepdims=True)
+    cos_incidence = np.abs(np.sum(rays * frame.normals_camera, axis=-1))
+    grazing = cos_incidence < np.cos(np.deg2rad(KINECT_MAX_INCIDENCE_DEG))
+    missing = frame.transparent | grazing | ~np.isfinite(cos_incidence)
+    return np.where(missing, np.nan, noisy).astype(np.float32)
