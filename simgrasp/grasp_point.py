@@ -89,7 +89,9 @@ def grasp_from_rectangle(
 
 def _mean_approach(points: np.ndarray, row: int, col: int, half: int) -> np.ndarray:
     """Negated mean camera-facing normal in the window around pixel (row, col)."""
-    window = points[max(row - half - 1, 0) : row + half + 2, max(col - half - 1, 0) : col + half + 2]
+    window = points[
+        max(row - half - 1, 0) : row + half + 2, max(col - half - 1, 0) : col + half + 2
+    ]
     normals = surface_normals(window).reshape(-1, 3)
     normals = normals[np.all(np.isfinite(normals), axis=1)]
     if len(normals) == 0:

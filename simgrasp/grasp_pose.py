@@ -51,7 +51,9 @@ class GraspPose:
     def transformed(self, T_to_from: np.ndarray) -> GraspPose:
         """This grasp expressed in another frame, given the ``(4, 4)`` transform to it."""
         R, t = T_to_from[:3, :3], T_to_from[:3, 3]
-        return GraspPose(R @ self.position_m + t, R @ self.approach, R @ self.jaw_axis, self.opening_m)
+        return GraspPose(
+            R @ self.position_m + t, R @ self.approach, R @ self.jaw_axis, self.opening_m
+        )
 
     def as_dict(self) -> dict[str, object]:
         return {

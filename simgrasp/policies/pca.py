@@ -63,7 +63,11 @@ def fit_table_plane(
 
 
 def _project_rectangle(
-    centre: np.ndarray, jaw: np.ndarray, plate: np.ndarray, width_m: float, plate_m: float,
+    centre: np.ndarray,
+    jaw: np.ndarray,
+    plate: np.ndarray,
+    width_m: float,
+    plate_m: float,
     intrinsics: CameraIntrinsics,
 ) -> np.ndarray:
     """Image rectangle ``(5,)`` of a camera-frame grasp: corners projected, then measured."""
@@ -109,7 +113,9 @@ def pca_grasp(view: View, rng: np.random.Generator, config: PcaConfig = PcaConfi
     top = float(object_heights[band].max())
 
     base = centroid[0] * e1 + centroid[1] * e2 + offset * normal
-    centre = base + normal * top + minor @ np.stack([e1, e2]) * float((across.max() + across.min()) / 2)
+    centre = (
+        base + normal * top + minor @ np.stack([e1, e2]) * float((across.max() + across.min()) / 2)
+    )
     jaw = minor[0] * e1 + minor[1] * e2
     plate = major[0] * e1 + major[1] * e2
     rect = _project_rectangle(centre, jaw, plate, width, config.plate_m, view.intrinsics)

@@ -27,7 +27,9 @@ MARKER_COLOURS = ((255, 0, 0), (0, 255, 0), (0, 0, 255), (255, 255, 0))
 COLOUR_TOLERANCE = 40
 
 
-def calibration_points(origin_robot_m: np.ndarray, edge_m: float = CALIBRATION_EDGE_M) -> np.ndarray:
+def calibration_points(
+    origin_robot_m: np.ndarray, edge_m: float = CALIBRATION_EDGE_M
+) -> np.ndarray:
     """``(4, 3)`` robot-frame marker centres [m]: O, O+(L,0,0), O+(0,L,0), O+(L,L,L)."""
     pattern = np.array([[0, 0, 0], [1, 0, 0], [0, 1, 0], [1, 1, 1]], dtype=np.float64) * edge_m
     return np.asarray(origin_robot_m, dtype=np.float64).reshape(1, 3) + pattern
@@ -95,7 +97,9 @@ def locate_marker_camera(
     pixel = np.array([[cols.mean(), rows.mean()]])
     centre_px = np.round(pixel[0]).astype(int)
     near = (np.abs(rows - centre_px[1]) <= 2) & (np.abs(cols - centre_px[0]) <= 2)
-    depth = float(np.median(frame.depth_m[rows[near], cols[near]] if near.any() else frame.depth_m[mask]))
+    depth = float(
+        np.median(frame.depth_m[rows[near], cols[near]] if near.any() else frame.depth_m[mask])
+    )
     surface = frame.intrinsics.deproject(pixel, np.array([depth]))[0]
     return surface + radius_m * surface / np.linalg.norm(surface)
 

@@ -103,7 +103,11 @@ class RGBDCamera:
     """
 
     def __init__(
-        self, model: mujoco.MjModel, camera: str, width: int | None = None, height: int | None = None
+        self,
+        model: mujoco.MjModel,
+        camera: str,
+        width: int | None = None,
+        height: int | None = None,
     ) -> None:
         """Render ``width`` x ``height`` pixels (default: the model's off-screen buffer size)."""
         camera_id = mujoco.mj_name2id(model, mujoco.mjtObj.mjOBJ_CAMERA, camera)
@@ -113,7 +117,9 @@ class RGBDCamera:
         self.camera = camera
         width = int(width or model.vis.global_.offwidth)
         height = int(height or model.vis.global_.offheight)
-        self.intrinsics = CameraIntrinsics.from_fovy(width, height, float(model.cam_fovy[camera_id]))
+        self.intrinsics = CameraIntrinsics.from_fovy(
+            width, height, float(model.cam_fovy[camera_id])
+        )
         self._renderer = open_renderer(model, height, width)
 
     def capture(self, data: mujoco.MjData) -> CameraFrame:
