@@ -151,7 +151,7 @@ def _quad_intersection_area(ca: np.ndarray, cb: np.ndarray) -> np.ndarray:
     scale = max(1.0, float(np.abs(np.concatenate([ca.ravel(), cb.ravel()])).max(initial=1.0)))
     eps = 1e-9 * scale * scale
 
-    a_in_b = _inside(ca, cb, eps)  # (N, M, 4)
+    a_in_b = _inside(ca, cb, eps)  # (..., 4)
     b_in_a = _inside(cb, ca, eps)
 
     # Edge crossings: edge i of a (p + s r) with edge j of b (q + t e), s, t in [0, 1].
