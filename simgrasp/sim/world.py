@@ -1,0 +1,489 @@
+"""The simulated grasp world: table, Baxter-like left arm, cameras and one object.
+
+Composition (``mujoco.MjSpec``): ``scenes/table_workspace.xml`` is the root; the torso and
+left arm of ``scenes/baxter_left_arm.xml`` are attached to its world body at the origin;
+the head and side cameras and the object (a free body named ``object``) are added in code.
+Parsing and attaching happen once per process; each :func:`build_world` copies that cached
+spec, adds the object and compiles (a few milliseconds), so building one world per trial is
+cheap. A :class:`World` can also be reused across trials of the same object: call
+:meth:`World.reset` and :meth:`World.spawn_object` again.
+
+Frames and units: metres, radians, seconds. The world frame is Baxter's torso frame (x
+forward, y to the robot's left, z up); the table top is the plane z = ``table_height_m``.
+Quaternions are ``(w, x, y, z)``. Camera poses use MuJoCo's camera frame convention: the
+camera looks along its -z axis, image right is +x and image up is +y.
+"""
+
+from __future__ import annotations
+
+import functools
+import warnings
+from dataclasses import dataclass
+from pathlib import Path
+
+import mujoco
+import numpy as np
+import trimesh
+
+from simgrasp.sim.objects.asset import ObjectAsset
+
+SCENES_DIR = Path(__file__).resolve().parents[2] / "scenes"
+ARM_XML = SCENES_DIR / "baxter_left_arm.xml"
+TABLE_XML = SCENES_DIR / "table_workspace.xml"
+
+#: Arm joints from shoulder to wrist, in qpos order.
+ARM_JOINTS = ("left_s0", "left_s1", "left_e0", "left_e1", "left_w0", "left_w1", "left_w2")
+#: The arm's position actuators carry the names of their joints.
+ARM_ACTUATORS = ARM_JOINTS
+FINGER_JOINTS = ("left_finger_slide", "right_finger_slide")
+#: Position actuator whose control is the target opening between the pads [m]; a negative
+#: target squeezes with the actuator's full force limit.
+GRIPPER_ACTUATOR = "gripper"
+#: Site at the centre between the finger pads: z = approach direction, x = jaw axis.
+TCP_SITE = "tcp"
+PAD_GEOMS = ("left_pad", "right_pad")
+#: Largest opening between the pad faces [m] (each finger slides 0 .. 0.055 m).
+GRIPPER_MAX_OPENING_M = 0.11
+#: How far the fingertips reach beyond the TCP along the approach [m].
+FINGERTIP_BEYOND_TCP_M = 0.02
+#: The first body of the robot: every body in its subtree is "the robot".
+ROBOT_ROOT_BODY = "torso"
+OBJECT_BODY = "object"
+TABLE_GEOMS = ("table_top", "floor")
+HEAD_CAMERA = "head_camera"
+SIDE_CAMERA = "side_camera"
+
+#: Object geom groups: the renderer shows groups 0-2 by default, so collision parts are hidden.
+VISUAL_GROUP = 2
+COLLISION_GROUP = 3
+
+
+@dataclass(frozen=True)
+class WorldConfig:
+    """The numbers that define the world around the arm.
+
+    Attributes:
+        timestep_s: physics timestep [s].
+        workspace_center_m: ``(x, y)`` centre of the square workspace on the table [m].
+        workspace_size_m: side of the square workspace [m]; spawned footprints stay inside.
+        head_camera_xy_m: ``(x, y)`` of the head camera above the torso [m].
+        head_camera_depression_deg: angle of the optical axis below the horizontal [deg];
+            the camera's height follows from it (it looks at the workspace centre).
+        head_camera_fovy_deg: vertical field of view [deg].
+        image_size_px: width and height of the head camera's square image [px].
+        side_camera_position_m: where the video camera stands; it looks at the workspace.
+        ready_height_m: height of the TCP above the workspace centre in the ready pose [m].
+        spawn_drop_m: height above the table an object is released from [m].
+        settle_max_s: longest simulated time to wait for an object to come to rest [s].
+        settle_speed_m_s: linear speed below which the object counts as at rest [m/s].
+        settle_angular_speed_rad_s: angular speed below which it counts as at rest [rad/s].
+    """
+
+    timestep_s: float = 0.002
+    workspace_center_m: tuple[float, float] = (0.60, 0.25)
+    workspace_size_m: float = 0.30
+    head_camera_xy_m: tuple[float, float] = (0.15, 0.0)
+    head_camera_depression_deg: float = 60.0
+    head_camera_fovy_deg: float = 20.0
+    image_size_px: int = 320
+    side_camera_position_m: tuple[float, float, float] = (1.45, -0.45, 0.55)
+    ready_height_m: float = 0.30
+    spawn_drop_m: float = 0.003
+    settle_max_s: float = 1.5
+    settle_speed_m_s: float = 0.003
+    settle_angular_speed_rad_s: float = 0.03
+
+    def workspace_center_world_m(self, table_height_m: float = 0.0) -> np.ndarray:
+        """``(3,)`` the workspace centre on the table top [m]."""
+        x, y = self.workspace_center_m
+        return np.array([x, y, table_height_m])
+
+    def head_camera_position_m(self, table_height_m: float = 0.0) -> np.ndarray:
+        """``(3,)`` the head camera's position: above ``head_camera_xy_m`` at the height
+        from which the optical axis meets the workspace centre at the depression angle [m]."""
+        target = self.workspace_center_world_m(table_height_m)
+        xy = np.asarray(self.head_camera_xy_m, dtype=np.float64)
+        distance_m = float(np.linalg.norm(target[:2] - xy))
+        height_m = distance_m * np.tan(np.deg2rad(self.head_camera_depression_deg))
+        return np.array([xy[0], xy[1], table_height_m + height_m])
+
+    def T_world_head_camera(self, table_height_m: float = 0.0) -> np.ndarray:
+        """``(4, 4)`` the head camera's pose (MuJoCo camera frame: looks along -z, +y up)."""
+        eye = self.head_camera_position_m(table_height_m)
+        return look_at(eye, self.workspace_center_world_m(table_height_m))
+
+
+def look_at(eye_m: np.ndarray, target_m: np.ndarray) -> np.ndarray:
+    """``(4, 4)`` pose of a MuJoCo camera at ``eye_m`` looking at ``target_m`` with no roll.
+
+    The camera looks along its -z axis; its +x (image right) is horizontal and its +y
+    (image up) points upward, so the image's horizontal is parallel to the table.
+    """
+    eye = np.asarray(eye_m, dtype=np.float64)
+    forward = np.asarray(target_m, dtype=np.float64) - eye
+    forward /= np.linalg.norm(forward)
+    right = np.cross(forward, [0.0, 0.0, 1.0])
+    right /= np.linalg.norm(right)
+    up = np.cross(right, forward)
+    T = np.eye(4)
+    T[:3, :3] = np.column_stack([right, up, -forward])
+    T[:3, 3] = eye
+    return T
+
+
+def _quat_from_matrix(R: np.ndarray) -> np.ndarray:
+    quat = np.zeros(4)
+    mujoco.mju_mat2Quat(quat, np.ascontiguousarray(R, dtype=np.float64).reshape(9))
+    return quat
+
+
+@functools.lru_cache(maxsize=1)
+def _robot_on_table_spec() -> mujoco.MjSpec:
+    """The table scene with the arm attached at the origin; parsed once, copied per world."""
+    table = mujoco.MjSpec.from_file(str(TABLE_XML))
+    arm = mujoco.MjSpec.from_file(str(ARM_XML))
+    frame = table.worldbody.add_frame()
+    # An empty prefix keeps the arm's names (``tcp``, ``left_pad``...). MuJoCo warns that
+    # such a spec may not save back to XML; we never save it, so the warning is silenced.
+    previous_handler = mujoco.get_mju_user_warning()
+    mujoco.set_mju_user_warning(lambda message: None)
+    try:
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", UserWarning)
+            frame.attach_body(arm.body(ROBOT_ROOT_BODY), "", "")
+            table.compile()  # resolve the attachment once, so copies compile quickly
+    finally:
+        mujoco.set_mju_user_warning(previous_handler)
+    return table
+
+
+@functools.lru_cache(maxsize=256)
+def _convex_volume_m3(path: Path) -> float:
+    """Volume [m^3] of the convex hull of one collision part (MuJoCo collides hulls)."""
+    mesh = trimesh.load(str(path), force="mesh", process=False)
+    return float(mesh.convex_hull.volume)
+
+
+def _add_cameras(spec: mujoco.MjSpec, config: WorldConfig) -> None:
+    T_world_head = config.T_world_head_camera()
+    spec.worldbody.add_camera(
+        name=HEAD_CAMERA,
+        pos=T_world_head[:3, 3],
+        quat=_quat_from_matrix(T_world_head[:3, :3]),
+        fovy=config.head_camera_fovy_deg,
+        resolution=[config.image_size_px, config.image_size_px],
+    )
+    target = config.workspace_center_world_m() + np.array([0.0, 0.0, 0.08])
+    T_world_side = look_at(np.asarray(config.side_camera_position_m), target)
+    spec.worldbody.add_camera(
+        name=SIDE_CAMERA,
+        pos=T_world_side[:3, 3],
+        quat=_quat_from_matrix(T_world_side[:3, :3]),
+        fovy=45.0,
+    )
+
+
+def _add_object(spec: mujoco.MjSpec, obj: ObjectAsset) -> None:
+    """A free body with one visual mesh and one collision geom per convex part.
+
+    The asset's mass is split over the parts in proportion to their convex volumes.
+    """
+    body = spec.worldbody.add_body(name=OBJECT_BODY, pos=[0.0, 0.0, 0.5])
+    body.add_freejoint(name=f"{OBJECT_BODY}_free")
+    spec.add_mesh(name=f"{OBJECT_BODY}_visual", file=str(obj.visual_mesh))
+    body.add_geom(
+        name=f"{OBJECT_BODY}_visual",
+        type=mujoco.mjtGeom.mjGEOM_MESH,
+        meshname=f"{OBJECT_BODY}_visual",
+        contype=0,
+        conaffinity=0,
+        group=VISUAL_GROUP,
+        mass=0.0,
+        rgba=list(obj.rgba),
+    )
+    volumes_m3 = np.array([_convex_volume_m3(Path(p)) for p in obj.collision_meshes])
+    masses_kg = obj.mass_kg * volumes_m3 / volumes_m3.sum()
+    for i, (path, mass_kg) in enumerate(zip(obj.collision_meshes, masses_kg, strict=True)):
+        name = f"{OBJECT_BODY}_part_{i}"
+        spec.add_mesh(name=name, file=str(path))
+        body.add_geom(
+            name=name,
+            type=mujoco.mjtGeom.mjGEOM_MESH,
+            meshname=name,
+            contype=1,
+            conaffinity=1,
+            group=COLLISION_GROUP,
+            mass=float(mass_kg),
+            friction=[obj.friction, 0.005, 0.0001],
+            rgba=[0.5, 0.5, 0.5, 0.0],
+        )
+
+
+def build_world(obj: ObjectAsset | None, config: WorldConfig = WorldConfig()) -> World:
+    """Compile the table, the arm (in its ready pose) and, if given, the object.
+
+    The object starts out of the way (0.5 m above the origin); place it with
+    :meth:`World.spawn_object` or :meth:`World.set_object_pose`.
+    """
+    spec = _robot_on_table_spec().copy()
+    spec.option.timestep = config.timestep_s
+    _add_cameras(spec, config)
+    if obj is not None:
+        _add_object(spec, obj)
+    model = spec.compile()
+    world = World(model, mujoco.MjData(model), config, obj)
+    world.reset()
+    return world
+
+
+class World:
+    """A compiled world and its state, with the queries a grasp trial needs.
+
+    Attributes:
+        model, data: the MuJoCo model and its state.
+        config: the :class:`WorldConfig` it was built from.
+        asset: the object in the world, or None.
+    """
+
+    def __init__(
+        self,
+        model: mujoco.MjModel,
+        data: mujoco.MjData,
+        config: WorldConfig,
+        asset: ObjectAsset | None,
+    ) -> None:
+        self.model = model
+        self.data = data
+        self.config = config
+        self.asset = asset
+        self.arm_qpos_ids = np.array([model.joint(j).qposadr[0] for j in ARM_JOINTS])
+        self.arm_dof_ids = np.array([model.joint(j).dofadr[0] for j in ARM_JOINTS])
+        self.finger_qpos_ids = np.array([model.joint(j).qposadr[0] for j in FINGER_JOINTS])
+        self.finger_dof_ids = np.array([model.joint(j).dofadr[0] for j in FINGER_JOINTS])
+        self.arm_actuator_ids = np.array([model.actuator(a).id for a in ARM_ACTUATORS])
+        self.gripper_actuator_id = model.actuator(GRIPPER_ACTUATOR).id
+        self.tcp_site_id = model.site(TCP_SITE).id
+        self.pad_geom_ids = tuple(model.geom(g).id for g in PAD_GEOMS)
+        self.table_geom_ids = frozenset(model.geom(g).id for g in TABLE_GEOMS)
+        root = model.body(ROBOT_ROOT_BODY).id
+        robot_bodies = {b for b in range(model.nbody) if _is_in_subtree(model, b, root)}
+        self.robot_geom_ids = frozenset(
+            g for g in range(model.ngeom) if int(model.geom_bodyid[g]) in robot_bodies
+        )
+        table_top = model.geom("table_top")
+        self.table_height_m = float(table_top.pos[2] + table_top.size[2])
+        if asset is not None:
+            body = model.body(OBJECT_BODY)
+            joint = model.joint(f"{OBJECT_BODY}_free")
+            self.object_body_id = body.id
+            self._object_qpos = slice(joint.qposadr[0], joint.qposadr[0] + 7)
+            self._object_dofs = slice(joint.dofadr[0], joint.dofadr[0] + 6)
+            self.object_geom_ids = frozenset(
+                g for g in range(model.ngeom) if int(model.geom_bodyid[g]) == body.id
+            )
+        else:
+            self.object_body_id = -1
+            self.object_geom_ids = frozenset()
+
+    # --- state -------------------------------------------------------------------------
+
+    @property
+    def time_s(self) -> float:
+        return float(self.data.time)
+
+    def reset(self) -> None:
+        """Reset all state (time, velocities, warm starts) and put the arm in its ready pose."""
+        mujoco.mj_resetData(self.model, self.data)
+        self.reset_arm_to_ready()
+
+    def reset_arm_to_ready(self) -> None:
+        """Teleport the arm to the cached ready pose (TCP ``ready_height_m`` above the
+        workspace centre, pointing down), gripper fully open, actuators holding it there."""
+        # The ready pose is solved by the IK layer once per process and cached there.
+        from simgrasp.control.ik import ready_arm_qpos
+
+        self.set_arm_qpos(ready_arm_qpos(self.config), GRIPPER_MAX_OPENING_M)
+
+    def set_arm_qpos(self, arm_qpos: np.ndarray, opening_m: float) -> None:
+        """Teleport the arm to joint angles ``(7,)`` [rad] and the gripper to ``opening_m``,
+        at rest, with the actuators commanded to hold this configuration."""
+        opening_m = float(np.clip(opening_m, 0.0, GRIPPER_MAX_OPENING_M))
+        self.data.qpos[self.arm_qpos_ids] = arm_qpos
+        self.data.qpos[self.finger_qpos_ids] = opening_m / 2.0
+        self.data.qvel[self.arm_dof_ids] = 0.0
+        self.data.qvel[self.finger_dof_ids] = 0.0
+        self.data.ctrl[self.arm_actuator_ids] = arm_qpos
+        self.data.ctrl[self.gripper_actuator_id] = opening_m
+        mujoco.mj_forward(self.model, self.data)
+
+    def arm_qpos(self) -> np.ndarray:
+        """``(7,)`` current arm joint angles [rad]."""
+        return self.data.qpos[self.arm_qpos_ids].copy()
+
+    def gripper_opening_m(self) -> float:
+        """Current distance between the pad faces [m]."""
+        return float(self.data.qpos[self.finger_qpos_ids].sum())
+
+    def T_world_tcp(self) -> np.ndarray:
+        """``(4, 4)`` current pose of the TCP site."""
+        T = np.eye(4)
+        T[:3, :3] = self.data.site_xmat[self.tcp_site_id].reshape(3, 3)
+        T[:3, 3] = self.data.site_xpos[self.tcp_site_id]
+        return T
+
+    def T_world_camera_true(self, camera: str = HEAD_CAMERA) -> np.ndarray:
+        """``(4, 4)`` the simulator's true pose of ``camera`` in the world.
+
+        MuJoCo camera convention: the camera looks along its -z axis, image right is +x,
+        image up is +y (not the optical/OpenCV frame; flip y and z for that).
+        """
+        camera_id = self.model.camera(camera).id
+        T = np.eye(4)
+        T[:3, :3] = self.data.cam_xmat[camera_id].reshape(3, 3)
+        T[:3, 3] = self.data.cam_xpos[camera_id]
+        return T
+
+    def step(self, n_steps: int = 1) -> None:
+        """Advance the physics by ``n_steps`` timesteps with the current controls."""
+        mujoco.mj_step(self.model, self.data, nstep=n_steps)
+
+    def has_diverged(self) -> bool:
+        """True if the state is not finite or MuJoCo raised a simulation warning."""
+        if not np.all(np.isfinite(self.data.qpos)) or not np.all(np.isfinite(self.data.qvel)):
+            return True
+        bad = (
+            mujoco.mjtWarning.mjWARN_BADQACC,
+            mujoco.mjtWarning.mjWARN_BADQPOS,
+            mujoco.mjtWarning.mjWARN_BADQVEL,
+        )
+        return any(self.data.warning[w].number > 0 for w in bad)
+
+    # --- the object --------------------------------------------------------------------
+
+    def _require_object(self) -> None:
+        if self.asset is None:
+            raise RuntimeError("this world was built without an object (build_world(None))")
+
+    def object_pose(self) -> tuple[np.ndarray, np.ndarray]:
+        """The object frame's position ``(3,)`` [m] and orientation ``(4,)`` (w, x, y, z)."""
+        self._require_object()
+        qpos = self.data.qpos[self._object_qpos]
+        return qpos[:3].copy(), qpos[3:].copy()
+
+    def T_world_object(self) -> np.ndarray:
+        """``(4, 4)`` pose of the object frame in the world."""
+        position, quat = self.object_pose()
+        R = np.zeros(9)
+        mujoco.mju_quat2Mat(R, quat)
+        T = np.eye(4)
+        T[:3, :3] = R.reshape(3, 3)
+        T[:3, 3] = position
+        return T
+
+    def object_speed(self) -> tuple[float, float]:
+        """The object's linear [m/s] and angular [rad/s] speed."""
+        self._require_object()
+        qvel = self.data.qvel[self._object_dofs]
+        return float(np.linalg.norm(qvel[:3])), float(np.linalg.norm(qvel[3:]))
+
+    def set_object_pose(self, position_m: np.ndarray, quat_wxyz: np.ndarray) -> None:
+        """Teleport the object frame to a pose, at rest."""
+        self._require_object()
+        quat = np.asarray(quat_wxyz, dtype=np.float64)
+        quat = quat / np.linalg.norm(quat)
+        self.data.qpos[self._object_qpos] = np.concatenate([position_m, quat])
+        self.data.qvel[self._object_dofs] = 0.0
+        mujoco.mj_forward(self.model, self.data)
+
+    def sample_object_pose(self, rng: np.random.Generator) -> tuple[np.ndarray, np.ndarray]:
+        """A random resting pose: random yaw, and a centre drawn so that the yawed
+        footprint (the bounding box of the object frame's x-y extents) stays inside the
+        workspace square; released ``spawn_drop_m`` above the table."""
+        self._require_object()
+        yaw_rad = float(rng.uniform(-np.pi, np.pi))
+        half_x, half_y = 0.5 * self.asset.size_m[0], 0.5 * self.asset.size_m[1]
+        c, s = abs(np.cos(yaw_rad)), abs(np.sin(yaw_rad))
+        extent_m = np.array([c * half_x + s * half_y, s * half_x + c * half_y])
+        slack_m = np.maximum(0.5 * self.config.workspace_size_m - extent_m, 0.0)
+        xy = np.asarray(self.config.workspace_center_m) + rng.uniform(-slack_m, slack_m)
+        position = np.array([xy[0], xy[1], self.table_height_m + self.config.spawn_drop_m])
+        quat = np.array([np.cos(yaw_rad / 2.0), 0.0, 0.0, np.sin(yaw_rad / 2.0)])
+        return position, quat
+
+    def spawn_object(self, rng: np.random.Generator) -> tuple[np.ndarray, np.ndarray]:
+        """Drop the object at :meth:`sample_object_pose` and let it settle; returns the
+        settled pose (position [m], quaternion w, x, y, z)."""
+        self.set_object_pose(*self.sample_object_pose(rng))
+        self.settle()
+        return self.object_pose()
+
+    def settle(self, max_time_s: float | None = None) -> bool:
+        """Step the physics until the object is at rest (or ``max_time_s`` passed, default
+        ``config.settle_max_s``); True if it came to rest."""
+        if self.asset is None:
+            return True
+        max_time_s = self.config.settle_max_s if max_time_s is None else max_time_s
+        dt = self.model.opt.timestep
+        chunk = max(1, int(round(0.01 / dt)))  # check every 10 ms
+        n_checks = max(1, int(np.ceil(max_time_s / (chunk * dt))))
+        calm = 0
+        for _ in range(n_checks):
+            self.step(chunk)
+            linear, angular = self.object_speed()
+            calm = (
+                calm + 1
+                if (
+                    linear < self.config.settle_speed_m_s
+                    and angular < self.config.settle_angular_speed_rad_s
+                )
+                else 0
+            )
+            if calm >= 3:
+                return True
+        return False
+
+    # --- contacts ----------------------------------------------------------------------
+
+    def _contact_pairs(self) -> list[tuple[int, int]]:
+        n = self.data.ncon
+        if n == 0:
+            return []
+        geom = self.data.contact.geom[:n]
+        return [(int(a), int(b)) for a, b in geom]
+
+    def object_touches_pads(self) -> tuple[bool, bool]:
+        """Whether the object touches the (left, right) finger pad."""
+        left_pad, right_pad = self.pad_geom_ids
+        left = right = False
+        for a, b in self._contact_pairs():
+            other = b if a in (left_pad, right_pad) else a if b in (left_pad, right_pad) else -1
+            if other in self.object_geom_ids:
+                left |= left_pad in (a, b)
+                right |= right_pad in (a, b)
+        return left, right
+
+    def robot_touches_table(self) -> bool:
+        """Whether any geom of the arm or gripper touches the table top or the floor."""
+        for a, b in self._contact_pairs():
+            if (a in self.robot_geom_ids and b in self.table_geom_ids) or (
+                b in self.robot_geom_ids and a in self.table_geom_ids
+            ):
+                return True
+        return False
+
+    def object_touches_robot(self) -> bool:
+        """Whether the object touches any geom of the arm or gripper."""
+        for a, b in self._contact_pairs():
+            if (a in self.robot_geom_ids and b in self.object_geom_ids) or (
+                b in self.robot_geom_ids and a in self.object_geom_ids
+            ):
+                return True
+        return False
+
+
+def _is_in_subtree(model: mujoco.MjModel, body: int, root: int) -> bool:
+    while body > 0:
+        if body == root:
+            return True
+        body = int(model.body_parentid[body])
+    return root == 0
