@@ -17,7 +17,7 @@
   <size memory="20M"/>
 
   <visual>
-    <headlight ambient="0.35 0.35 0.35" diffuse="0.45 0.45 0.45" specular="0.05 0.05 0.05"/>
+    <headlight ambient="0.25 0.25 0.25" diffuse="0.3 0.3 0.3" specular="0.05 0.05 0.05"/>
     <quality shadowsize="2048"/>
     <global offwidth="640" offheight="480"/>
   </visual>
@@ -26,12 +26,12 @@
     <texture name="floor_grid" type="2d" builtin="checker" width="256" height="256"
              rgb1="0.55 0.55 0.57" rgb2="0.45 0.45 0.47"/>
     <material name="floor" texture="floor_grid" texrepeat="8 8"/>
-    <material name="table_top" rgba="0.82 0.80 0.76 1" specular="0.1"/>
+    <material name="table_top" rgba="0.70 0.68 0.64 1" specular="0.1"/>
     <material name="table_leg" rgba="0.35 0.3 0.25 1"/>
   </asset>
 
   <worldbody>
-    <light name="key" pos="0.6 0.0 2.0" dir="0 0.1 -1" diffuse="0.5 0.5 0.5"
+    <light name="key" pos="0.6 0.0 2.0" dir="0 0.1 -1" diffuse="0.4 0.4 0.4"
            castshadow="true"/>
     <light name="fill" pos="1.5 1.0 1.5" dir="-0.6 -0.4 -0.7" diffuse="0.25 0.25 0.25"
            castshadow="false"/>

@@ -224,26 +224,46 @@ def T_world_ready_tcp(config: WorldConfig, table_height_m: float = 0.0) -> np.nd
     return T
 
 
-@functools.lru_cache(maxsize=8)
-def ready_arm_qpos(config: WorldConfig, table_height_m: float = 0.0) -> np.ndarray:
-    """``(7,)`` joint angles [rad] of the ready pose, solved once from the neutral posture
-    and cached (read-only)."""
+def T_world_clear_tcp(config: WorldConfig, table_height_m: float = 0.0) -> np.ndarray:
+    """``(4, 4)`` the camera-clear TCP pose: at ``clear_tcp_position_m`` (beside the
+    workspace, out of the head camera's view), pointing down."""
+    T = T_world_ready_tcp(config, table_height_m)
+    T[:3, 3] = np.asarray(config.clear_tcp_position_m) + [0.0, 0.0, table_height_m]
+    return T
+
+
+def _solve_rest_pose(T_world_tcp: np.ndarray, seed_arm_qpos: np.ndarray, what: str) -> np.ndarray:
     ik = ArmIK(
         IKConfig(
-            max_iterations=200,
+            max_iterations=300,
             position_tolerance_m=1e-5,
             orientation_tolerance_rad=1e-5,
             posture_cost=1e-3,
         )
     )
-    ik.set_posture(NEUTRAL_ARM_QPOS)
-    result, _ = ik.solve_either_yaw(T_world_ready_tcp(config, table_height_m), NEUTRAL_ARM_QPOS)
+    ik.set_posture(seed_arm_qpos)
+    result, _ = ik.solve_either_yaw(T_world_tcp, seed_arm_qpos)
     if not result.within(1e-4, 1e-3):
         raise RuntimeError(
-            f"the ready pose above the workspace centre {config.workspace_center_m} is out of "
+            f"the {what} TCP position {np.round(T_world_tcp[:3, 3], 3).tolist()} is out of "
             f"reach (IK error {result.position_error_m * 1e3:.1f} mm, "
-            f"{np.rad2deg(result.orientation_error_rad):.1f} deg); move the workspace closer"
+            f"{np.rad2deg(result.orientation_error_rad):.1f} deg); change the WorldConfig"
         )
     arm_qpos = result.arm_qpos
     arm_qpos.setflags(write=False)
     return arm_qpos
+
+
+@functools.lru_cache(maxsize=8)
+def ready_arm_qpos(config: WorldConfig, table_height_m: float = 0.0) -> np.ndarray:
+    """``(7,)`` joint angles [rad] of the ready pose (:func:`T_world_ready_tcp`), solved
+    once from Baxter's neutral posture and cached (read-only)."""
+    return _solve_rest_pose(T_world_ready_tcp(config, table_height_m), NEUTRAL_ARM_QPOS, "ready")
+
+
+@functools.lru_cache(maxsize=8)
+def clear_arm_qpos(config: WorldConfig, table_height_m: float = 0.0) -> np.ndarray:
+    """``(7,)`` joint angles [rad] of the camera-clear pose (:func:`T_world_clear_tcp`),
+    solved once from the ready pose (so the move between them is short) and cached."""
+    ready = ready_arm_qpos(config, table_height_m)
+    return _solve_rest_pose(T_world_clear_tcp(config, table_height_m), ready, "camera-clear")

@@ -73,6 +73,9 @@ class WorldConfig:
         image_size_px: width and height of the head camera's square image [px].
         side_camera_position_m: where the video camera stands; it looks at the workspace.
         ready_height_m: height of the TCP above the workspace centre in the ready pose [m].
+        clear_tcp_position_m: where the TCP waits, pointing down, while the head camera
+            takes its picture: beside the workspace, out of view, its shadow off the
+            workspace [m].
         spawn_drop_m: height above the table an object is released from [m].
         settle_max_s: longest simulated time to wait for an object to come to rest [s].
         settle_speed_m_s: linear speed below which the object counts as at rest [m/s].
@@ -88,6 +91,7 @@ class WorldConfig:
     image_size_px: int = 320
     side_camera_position_m: tuple[float, float, float] = (1.45, -0.45, 0.55)
     ready_height_m: float = 0.30
+    clear_tcp_position_m: tuple[float, float, float] = (0.35, 0.65, 0.25)
     spawn_drop_m: float = 0.003
     settle_max_s: float = 1.5
     settle_speed_m_s: float = 0.003
@@ -220,7 +224,7 @@ def _add_object(spec: mujoco.MjSpec, obj: ObjectAsset) -> None:
 
 
 def build_world(obj: ObjectAsset | None, config: WorldConfig = WorldConfig()) -> World:
-    """Compile the table, the arm (in its ready pose) and, if given, the object.
+    """Compile the table, the arm (in its camera-clear pose) and, if given, the object.
 
     The object starts out of the way (0.5 m above the origin); place it with
     :meth:`World.spawn_object` or :meth:`World.set_object_pose`.
@@ -292,17 +296,26 @@ class World:
         return float(self.data.time)
 
     def reset(self) -> None:
-        """Reset all state (time, velocities, warm starts) and put the arm in its ready pose."""
+        """Reset all state (time, velocities, warm starts) and put the arm in its
+        camera-clear pose, out of the head camera's view."""
         mujoco.mj_resetData(self.model, self.data)
-        self.reset_arm_to_ready()
+        self.reset_arm_to_clear()
+
+    # The rest poses are solved by the IK layer once per process and cached there.
 
     def reset_arm_to_ready(self) -> None:
-        """Teleport the arm to the cached ready pose (TCP ``ready_height_m`` above the
-        workspace centre, pointing down), gripper fully open, actuators holding it there."""
-        # The ready pose is solved by the IK layer once per process and cached there.
+        """Teleport the arm to the ready pose (TCP ``ready_height_m`` above the workspace
+        centre, pointing down), gripper fully open, actuators holding it there."""
         from simgrasp.control.ik import ready_arm_qpos
 
-        self.set_arm_qpos(ready_arm_qpos(self.config), GRIPPER_MAX_OPENING_M)
+        self.set_arm_qpos(ready_arm_qpos(self.config, self.table_height_m), GRIPPER_MAX_OPENING_M)
+
+    def reset_arm_to_clear(self) -> None:
+        """Teleport the arm to the camera-clear pose (TCP at ``clear_tcp_position_m``,
+        pointing down), gripper fully open, actuators holding it there."""
+        from simgrasp.control.ik import clear_arm_qpos
+
+        self.set_arm_qpos(clear_arm_qpos(self.config, self.table_height_m), GRIPPER_MAX_OPENING_M)
 
     def set_arm_qpos(self, arm_qpos: np.ndarray, opening_m: float) -> None:
         """Teleport the arm to joint angles ``(7,)`` [rad] and the gripper to ``opening_m``,
