@@ -1,0 +1,81 @@
+"""The library manifest: ``assets/objects/manifest.json``, one record per object.
+
+Each record holds the :class:`~simgrasp.sim.objects.asset.ObjectAsset` fields (mesh paths
+relative to the manifest's folder) plus how the object was made (``generator``, ``seed``,
+``params``) and ``visual_sha256``, the sha256 of its ``visual.obj``.
+"""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+from simgrasp.errors import UserError
+from simgrasp.sim.objects.asset import ObjectAsset
+
+#: The library's asset folder, found from this file (the repository's ``assets/objects``).
+LIBRARY_DIR = Path(__file__).resolve().parents[3] / "assets" / "objects"
+MANIFEST_NAME = "manifest.json"
+#: Bumped when the record layout changes.
+MANIFEST_VERSION = 1
+
+
+def read_manifest(directory: Path = LIBRARY_DIR) -> list[dict]:
+    """The records of ``directory/manifest.json``, in library order."""
+    path = directory / MANIFEST_NAME
+    try:
+        data = json.loads(path.read_text())
+    except (OSError, json.JSONDecodeError) as error:
+        raise UserError(
+            f"cannot read the object manifest {path}: {error}; "
+            "regenerate it with `python -m simgrasp.sim.objects.build`"
+        ) from None
+    if data.get("version") != MANIFEST_VERSION:
+        raise UserError(
+            f"object manifest {path} has version {data.get('version')!r}, expected "
+            f"{MANIFEST_VERSION}; regenerate it with `python -m simgrasp.sim.objects.build`"
+        )
+    return data["objects"]
+
+
+def write_manifest(records: list[dict], directory: Path) -> Path:
+    """Write ``records`` as ``directory/manifest.json`` (stable key order, 2-space indent)."""
+    path = directory / MANIFEST_NAME
+    text = json.dumps({"version": MANIFEST_VERSION, "objects": records}, indent=2)
+    path.write_text(text + "\n")
+    return path
+
+
+def asset_from_record(record: dict, directory: Path) -> ObjectAsset:
+    """The :class:`ObjectAsset` a manifest record describes, paths resolved under
+    ``directory``."""
+    return ObjectAsset(
+        name=record["name"],
+        category=record["category"],
+        split=record["split"],
+        mass_kg=float(record["mass_kg"]),
+        friction=float(record["friction"]),
+        visual_mesh=directory / record["visual_mesh"],
+        collision_meshes=tuple(directory / p for p in record["collision_meshes"]),
+        size_m=tuple(float(v) for v in record["size_m"]),
+        rgba=tuple(float(v) for v in record["rgba"]),
+        transparent=bool(record["transparent"]),
+    )
+
+
+def record_from_asset(asset: ObjectAsset, directory: Path, **provenance) -> dict:
+    """The manifest record of ``asset`` (paths relative to ``directory``) plus
+    ``provenance`` entries."""
+    return {
+        "name": asset.name,
+        "category": asset.category,
+        "split": asset.split,
+        "mass_kg": round(asset.mass_kg, 4),
+        "friction": asset.friction,
+        "size_m": [round(v, 6) for v in asset.size_m],
+        "rgba": list(asset.rgba),
+        "transparent": asset.transparent,
+        "visual_mesh": asset.visual_mesh.relative_to(directory).as_posix(),
+        "collision_meshes": [p.relative_to(directory).as_posix() for p in asset.collision_meshes],
+        **provenance,
+    }

@@ -1,0 +1,25 @@
+"""Geometric building blocks for procedural objects: each returns a :class:`Solid`."""
+
+from simgrasp.sim.objects.shapes.convex2d import convex_partition
+from simgrasp.sim.objects.shapes.extrude import extrude
+from simgrasp.sim.objects.shapes.revolve import revolve
+from simgrasp.sim.objects.shapes.solid import (
+    Solid,
+    box_solid,
+    convex_solid,
+    to_object_frame,
+    union,
+)
+from simgrasp.sim.objects.shapes.sweep import sweep
+
+__all__ = [
+    "Solid",
+    "box_solid",
+    "convex_partition",
+    "convex_solid",
+    "extrude",
+    "revolve",
+    "sweep",
+    "to_object_frame",
+    "union",
+]

@@ -1,0 +1,168 @@
+"""Users' own meshes (``--objects-dir``): checked, put in the object frame, decomposed and
+cached like library objects.
+
+Rules, in order, for each ``*.obj`` / ``*.stl`` file (case-insensitive) directly in the folder
+(category ``custom``) or in one of its sub-folders (category = the sub-folder's name):
+
+1. Units are metres; if the bounding-box diagonal exceeds :data:`MILLIMETRE_DIAGONAL_M` the
+   file is taken to be in millimetres, scaled by 1/1000, and a warning says so.
+2. The mesh must load and be watertight, else it is skipped with a warning.
+3. The mesh rests as given (z up); it is moved so its footprint is centred at the origin and
+   its lowest vertex is at z = 0.
+4. It must fit the gripper: the smaller side of its horizontal bounding box must not exceed
+   ``max_opening_m``, else it is skipped with a warning.
+5. Mass = :data:`DENSITY_KG_M3` x volume, clamped to [:data:`MIN_MASS_KG`,
+   :data:`MAX_MASS_KG`]; friction :data:`FRICTION`; split ``custom``.
+
+Each kept mesh is decomposed with :func:`~simgrasp.sim.objects.decompose.convex_decomposition`
+and written to ``<cache_dir>/<sha256 of the file and settings>/`` (reused on the next run).
+"""
+
+from __future__ import annotations
+
+import hashlib
+import json
+import os
+from pathlib import Path
+
+import numpy as np
+
+from simgrasp.errors import UserError
+from simgrasp.sim.objects.asset import ObjectAsset
+from simgrasp.sim.objects.decompose import convex_decomposition
+from simgrasp.sim.objects.meshfile import load_mesh, write_object_meshes
+from simgrasp.sim.objects.shapes import Solid, to_object_frame
+
+MESH_SUFFIXES = (".obj", ".stl")
+#: The category of meshes lying directly in the folder.
+ROOT_CATEGORY = "custom"
+DENSITY_KG_M3 = 500.0
+MIN_MASS_KG, MAX_MASS_KG = 0.02, 1.0
+FRICTION = 0.8
+#: A bounding-box diagonal above this means the file is in millimetres [m].
+MILLIMETRE_DIAGONAL_M = 2.0
+#: Changes whenever processing changes, so stale cache entries are not reused.
+_PIPELINE_VERSION = "user-mesh-1"
+
+
+def default_cache_dir() -> Path:
+    """``$XDG_CACHE_HOME/simgrasp/objects``, or ``~/.cache/simgrasp/objects``."""
+    root = os.environ.get("XDG_CACHE_HOME") or Path.home() / ".cache"
+    return Path(root) / "simgrasp" / "objects"
+
+
+def find_mesh_files(directory: Path) -> list[tuple[Path, str]]:
+    """``(file, category)`` for every mesh in ``directory`` and its immediate sub-folders.
+
+    Raises:
+        UserError: the folder is missing, unreadable, or holds no mesh files.
+    """
+    if not directory.is_dir():
+        raise UserError(f"objects folder {directory} does not exist or is not a folder")
+    try:
+        entries = sorted(directory.iterdir())
+        found = [(p, ROOT_CATEGORY) for p in entries if _is_mesh(p)]
+        for sub in (p for p in entries if p.is_dir()):
+            found += [(p, sub.name) for p in sorted(sub.iterdir()) if _is_mesh(p)]
+    except OSError as error:
+        raise UserError(f"cannot read objects folder {directory}: {error}") from None
+    if not found:
+        raise UserError(
+            f"objects folder {directory} holds no meshes: put {' or '.join(MESH_SUFFIXES)} "
+            "files in it (a sub-folder's name becomes their category)"
+        )
+    return found
+
+
+def load_objects_dir(
+    path: Path | str, max_opening_m: float = 0.10, cache_dir: Path | None = None
+) -> tuple[list[ObjectAsset], list[str]]:
+    """The usable meshes of a user's folder as objects, and one warning per skipped or
+    rescaled mesh (see the module docstring for the rules).
+
+    Raises:
+        UserError: the folder is missing, unreadable, holds no meshes, or none is usable.
+    """
+    directory = Path(path).expanduser()
+    cache = default_cache_dir() if cache_dir is None else Path(cache_dir)
+    assets: list[ObjectAsset] = []
+    warnings: list[str] = []
+    for file, category in find_mesh_files(directory):
+        asset, notes = _load_one(file, category, max_opening_m, cache)
+        warnings += notes
+        if asset is None:
+            continue
+        if any(a.name == asset.name for a in assets):
+            warnings.append(f"{file}: skipped, another mesh is already named {asset.name!r}")
+            continue
+        assets.append(asset)
+    if not assets:
+        raise UserError(f"no usable mesh in {directory}: " + "; ".join(warnings))
+    return assets, warnings
+
+
+def _is_mesh(path: Path) -> bool:
+    return path.is_file() and path.suffix.lower() in MESH_SUFFIXES
+
+
+def _load_one(
+    file: Path, category: str, max_opening_m: float, cache: Path
+) -> tuple[ObjectAsset | None, list[str]]:
+    """One user mesh as an asset (None if skipped) and its warnings."""
+    notes: list[str] = []
+    try:
+        raw = file.read_bytes()
+        mesh = load_mesh(file)
+    except Exception as error:  # noqa: BLE001 - any loader failure means "unreadable mesh"
+        return None, [f"{file}: skipped, cannot read it as a mesh ({error})"]
+    if len(mesh.faces) == 0:
+        return None, [f"{file}: skipped, it has no triangles"]
+    if not mesh.is_watertight:
+        return None, [
+            f"{file}: skipped, the mesh is not watertight (it has holes or open edges); "
+            "close it (e.g. trimesh.repair.fill_holes, or MeshLab) and try again"
+        ]
+    if np.linalg.norm(mesh.extents) > MILLIMETRE_DIAGONAL_M:
+        mesh.apply_scale(0.001)
+        notes.append(
+            f"{file}: bounding box diagonal over {MILLIMETRE_DIAGONAL_M:g} m, "
+            "assuming millimetres and scaling by 1/1000"
+        )
+    if mesh.volume < 0:
+        mesh.invert()
+    mesh = to_object_frame(Solid(visual=mesh, convex_parts=())).visual
+    width_m = float(min(mesh.extents[:2]))
+    if width_m > max_opening_m:
+        return None, notes + [
+            f"{file}: skipped, too big for the gripper: its narrower horizontal side is "
+            f"{width_m * 100:.1f} cm, the gripper opens {max_opening_m * 100:.1f} cm"
+        ]
+    key = hashlib.sha256(raw + f"{_PIPELINE_VERSION}:{mesh.extents.tolist()}".encode())
+    directory = cache / key.hexdigest()[:24]
+    meta_path = directory / "meta.json"
+    if meta_path.is_file():
+        meta = json.loads(meta_path.read_text())
+    else:
+        parts = convex_decomposition(mesh)
+        visual_name, collision_names, sha = write_object_meshes(mesh, parts, directory)
+        mass = float(np.clip(DENSITY_KG_M3 * mesh.volume, MIN_MASS_KG, MAX_MASS_KG))
+        meta = {
+            "visual_mesh": visual_name,
+            "collision_meshes": collision_names,
+            "visual_sha256": sha,
+            "mass_kg": mass,
+            "size_m": [float(v) for v in mesh.extents],
+        }
+        meta_path.write_text(json.dumps(meta, indent=2) + "\n")
+    asset = ObjectAsset(
+        name=file.stem,
+        category=category,
+        split="custom",
+        mass_kg=meta["mass_kg"],
+        friction=FRICTION,
+        visual_mesh=directory / meta["visual_mesh"],
+        collision_meshes=tuple(directory / n for n in meta["collision_meshes"]),
+        size_m=tuple(meta["size_m"]),
+        rgba=(0.6, 0.6, 0.6, 1.0),
+    )
+    return asset, notes
