@@ -1,0 +1,53 @@
+"""A box object for the control tests (no dependence on the generated object library)."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import numpy as np
+import pytest
+import trimesh
+
+from simgrasp.grasp_pose import GraspPose
+from simgrasp.sim.objects.asset import ObjectAsset
+from simgrasp.sim.world import World, build_world
+
+BOX_SIZE_M = (0.05, 0.05, 0.05)
+BOX_MASS_KG = 0.2
+
+
+def write_box_asset(folder: Path, size_m=BOX_SIZE_M, mass_kg=BOX_MASS_KG) -> ObjectAsset:
+    """A box ObjectAsset (object frame: footprint centre at the origin, bottom at z = 0)."""
+    mesh = trimesh.creation.box(extents=size_m)
+    mesh.apply_translation([0.0, 0.0, size_m[2] / 2.0])
+    path = folder / "box.obj"
+    mesh.export(path)
+    return ObjectAsset(
+        "box", "test", "custom", mass_kg, 0.8, path, (path,), tuple(size_m), (0.8, 0.3, 0.2, 1.0)
+    )
+
+
+def top_down_box_grasp(world: World, opening_m: float = 0.08) -> GraspPose:
+    """By hand: the centre of the settled box's top face, approach straight down, the jaw
+    across the box's x faces (the box frame's x axis, given by the object's yaw)."""
+    position, quat = world.object_pose()
+    yaw = 2.0 * np.arctan2(quat[3], quat[0])
+    top = position + np.array([0.0, 0.0, BOX_SIZE_M[2]])
+    return GraspPose(top, [0.0, 0.0, -1.0], [np.cos(yaw), np.sin(yaw), 0.0], opening_m)
+
+
+@pytest.fixture(scope="module")
+def box_asset(tmp_path_factory) -> ObjectAsset:
+    """A 5 cm, 200 g box."""
+    return write_box_asset(tmp_path_factory.mktemp("box"))
+
+
+@pytest.fixture(scope="module")
+def box_world(box_asset) -> World:
+    return build_world(box_asset)
+
+
+@pytest.fixture()
+def top_down_grasp():
+    """:func:`top_down_box_grasp`, for tests (conftest modules are not importable)."""
+    return top_down_box_grasp
