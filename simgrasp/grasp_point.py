@@ -1,12 +1,16 @@
 """From an image rectangle to a 3D grasp in the camera frame (paper, "Robotic Experiments").
 
-- Grasp point: the minimum-depth point inside the chosen rectangle (after a 3x3 median filter,
-  so one noisy pixel does not decide), moved along the jaw axis to the rectangle's centre line
-  so the object sits between the fingers.
-- Grasp vector: the mean surface normal in a small window around the grasp point; the
-  approach direction is its negation (the gripper moves into the surface).
-- Jaw axis: the rectangle's jaw direction (theta) lifted into 3D at the grasp point's depth
-  and made orthogonal to the approach.
+- Grasp point: the minimum-depth point inside the chosen rectangle, among the pixels where the
+  surface is locally smooth (every normal of its window within ``smooth_deg`` of the window's
+  mean normal), so
+  a box's corner or a depth edge, whose averaged normal is meaningless, cannot be chosen; the
+  depth is median-filtered (3x3) so one noisy pixel does not decide. The point is then moved
+  along the jaw axis to where the rectangle centre's viewing ray meets the surface's tangent
+  plane, so the object sits between the fingers.
+- Grasp vector: the mean surface normal in the window around the grasp point; the approach
+  direction is its negation (the gripper moves into the surface).
+- Jaw axis: the rectangle's jaw line (theta) lifted into 3D onto the surface's tangent plane
+  (orthogonal to the approach).
 - Opening: the rectangle width converted to metres at the grasp point's depth, plus a margin.
 """
 
@@ -28,11 +32,13 @@ class GraspPointConfig:
 
     Attributes:
         normal_window_px: half-size of the square window of normals averaged [px].
+        smooth_deg: a pixel is smooth if its normal is this close to its window's mean [deg].
         opening_margin_m: added to the rectangle's width in metres [m].
         min_valid_pixels: fewer valid depth pixels than this inside the rectangle means no depth.
     """
 
     normal_window_px: int = 4
+    smooth_deg: float = 10.0
     opening_margin_m: float = 0.02
     min_valid_pixels: int = 5
 
@@ -47,6 +53,18 @@ def rectangle_mask(rect: np.ndarray, shape: tuple[int, int]) -> np.ndarray:
     corners = np.round(rectangle_corners(rect)[0]).astype(np.int32)
     cv2.fillConvexPoly(mask, corners, 1)
     return mask.astype(bool)
+
+
+def mean_normals(normals: np.ndarray, half: int) -> tuple[np.ndarray, np.ndarray]:
+    """Window means ``(H, W, 3)`` (unit) of camera-frame normals, and whether every pixel of
+    the ``(2 half + 1)^2`` window was valid ``(H, W)``."""
+    valid = np.all(np.isfinite(normals), axis=-1)
+    size = (2 * half + 1, 2 * half + 1)
+    summed = cv2.boxFilter(np.where(valid[..., None], normals, 0.0), -1, size, normalize=False)
+    count = cv2.boxFilter(valid.astype(np.float64), -1, size, normalize=False)
+    with np.errstate(invalid="ignore", divide="ignore"):
+        mean = summed / np.linalg.norm(summed, axis=-1, keepdims=True)
+    return mean, count >= size[0] * size[1] - 0.5
 
 
 def grasp_from_rectangle(
@@ -67,36 +85,37 @@ def grasp_from_rectangle(
     inside = rectangle_mask(rect, depth.shape) & valid & (smoothed < 1e2)
     if inside.sum() < config.min_valid_pixels:
         raise NoDepthError(f"only {int(inside.sum())} valid depth pixels inside the rectangle")
-    rows, cols = np.nonzero(inside)
+
+    points = point_cloud(depth, intrinsics)
+    normals = surface_normals(points)
+    window_normals, full_window = mean_normals(normals, config.normal_window_px)
+    agreement = np.sum(normals * window_normals, axis=-1)
+    smooth = full_window & (agreement > np.cos(np.deg2rad(config.smooth_deg)))
+    # A candidate's whole window must be smooth, so its mean normal mixes no other face.
+    window = np.ones((2 * config.normal_window_px + 1,) * 2, dtype=np.uint8)
+    smooth = cv2.erode(smooth.astype(np.uint8), window).astype(bool)
+    candidates = inside & smooth if np.any(inside & smooth) else inside
+    rows, cols = np.nonzero(candidates)
     best = int(np.argmin(smoothed[rows, cols]))
     row, col = int(rows[best]), int(cols[best])
 
-    points = point_cloud(depth, intrinsics)
     p_min = points[row, col]
+    normal = window_normals[row, col]
+    if not np.all(np.isfinite(normal)):  # no neighbourhood: approach along the viewing ray
+        normal = -p_min
+    approach = -normal / np.linalg.norm(normal)
+    # The jaw: where the plane of viewing rays through the rectangle's jaw line meets the
+    # surface's tangent plane (orthogonal to the approach).
     jaw_image = jaw_axis(rect[4])
-    ends_px = np.stack([rect[:2] - jaw_image, rect[:2] + jaw_image])
-    ends = intrinsics.deproject(ends_px, np.full(2, p_min[2]))
-    jaw = ends[1] - ends[0]
-    centre_on_plane = intrinsics.deproject(rect[None, :2], np.array([p_min[2]]))[0]
-
-    approach = _mean_approach(points, row, col, config.normal_window_px)
-    jaw = jaw - approach * float(jaw @ approach)
+    rays = intrinsics.deproject(np.stack([rect[:2] - jaw_image, rect[:2] + jaw_image]), np.ones(2))
+    jaw = np.cross(np.cross(rays[0], rays[1]), approach)
+    if float(jaw @ (rays[1] - rays[0])) < 0:
+        jaw = -jaw
     jaw /= np.linalg.norm(jaw)
-    position = p_min + jaw * float((centre_on_plane - p_min) @ jaw)
+    # Where the rectangle centre's viewing ray meets the surface's tangent plane at p_min.
+    ray = intrinsics.deproject(rect[None, :2], np.ones(1))[0]
+    along = float(ray @ approach)
+    centre = ray * float(p_min @ approach) / along if abs(along) > 1e-6 else p_min
+    position = p_min + jaw * float((centre - p_min) @ jaw)
     opening = rect[2] * intrinsics.metres_per_pixel(p_min[2]) + config.opening_margin_m
     return GraspPose(position, approach, jaw, opening)
-
-
-def _mean_approach(points: np.ndarray, row: int, col: int, half: int) -> np.ndarray:
-    """Negated mean camera-facing normal in the window around pixel (row, col)."""
-    window = points[
-        max(row - half - 1, 0) : row + half + 2, max(col - half - 1, 0) : col + half + 2
-    ]
-    normals = surface_normals(window).reshape(-1, 3)
-    normals = normals[np.all(np.isfinite(normals), axis=1)]
-    if len(normals) == 0:
-        # No neighbourhood: approach along the viewing ray.
-        ray = points[row, col]
-        return ray / np.linalg.norm(ray)
-    mean = normals.mean(axis=0)
-    return -mean / np.linalg.norm(mean)

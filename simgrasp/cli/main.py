@@ -16,7 +16,7 @@ from collections.abc import Sequence
 from simgrasp.errors import UserError
 
 #: Modules that register commands, in the order ``simgrasp --help`` lists them.
-COMMAND_MODULES: tuple[str, ...] = ()
+COMMAND_MODULES: tuple[str, ...] = ("simgrasp.cli.sim_commands",)
 
 
 class _Parser(argparse.ArgumentParser):
@@ -27,7 +27,11 @@ class _Parser(argparse.ArgumentParser):
 
 
 def build_parser() -> argparse.ArgumentParser:
-    parser = _Parser(prog="simgrasp", description=__doc__.splitlines()[0])
+    parser = _Parser(
+        prog="simgrasp",
+        description="simgrasp: closed-loop MuJoCo grasp benchmark around the oriented-anchor-box "
+        "grasp detector.",
+    )
     subparsers = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
     for module_name in COMMAND_MODULES:
         importlib.import_module(module_name).register(subparsers)

@@ -13,14 +13,19 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+import mujoco
 import numpy as np
 
-from simgrasp.sim.camera import CameraFrame
+from simgrasp.sim.camera import CameraFrame, RGBDCamera
+from simgrasp.sim.world import HEAD_CAMERA, TABLE_XML, WorldConfig
+from simgrasp.sim.world import _add_cameras as add_cameras
 
 #: Edge length L [m] of the calibration pattern (the paper used about 15 cm).
 CALIBRATION_EDGE_M = 0.15
 #: Radius [m] of the marker spheres.
 MARKER_RADIUS_M = 0.012
+#: The pattern's origin O sits this far from the workspace centre in -x and -y [m].
+PATTERN_OFFSET_M = 0.12
 #: Marker colours (RGB, 0-255), one per calibration point; rendered unlit so they stay exact.
 MARKER_COLOURS = ((255, 0, 0), (0, 255, 0), (0, 0, 255), (255, 255, 0))
 #: A pixel belongs to a marker if each channel is within this of the marker's colour.
@@ -111,3 +116,44 @@ def calibrate_from_frame(frame: CameraFrame, points_robot: np.ndarray) -> Calibr
     mapped = points_camera @ T[:3, :3].T + T[:3, 3]
     residuals = np.linalg.norm(mapped - points_robot, axis=1)
     return Calibration(T, float(np.sqrt(np.mean(residuals**2))), residuals)
+
+
+def calibration_origin_m(config: WorldConfig, table_height_m: float = 0.0) -> np.ndarray:
+    """``(3,)`` robot-frame point O of the pattern [m]: its three lower markers rest on the table
+    around the workspace, placed so that the raised (L, L, L) marker stays inside the head
+    camera's narrow (20 degree) view."""
+    centre = config.workspace_center_world_m(table_height_m)
+    return centre + np.array([-PATTERN_OFFSET_M, -PATTERN_OFFSET_M, MARKER_RADIUS_M])
+
+
+def _calibration_model(config: WorldConfig, points_robot: np.ndarray) -> mujoco.MjModel:
+    """The table and the head camera (the arm moved out of view) with the four markers."""
+    spec = mujoco.MjSpec.from_file(str(TABLE_XML))
+    add_cameras(spec, config)
+    for i, (point, colour) in enumerate(zip(points_robot, MARKER_COLOURS, strict=True)):
+        name = f"calibration_marker_{i}"
+        rgba = [c / 255 for c in colour] + [1.0]
+        spec.add_material(name=name, rgba=rgba, emission=1.0, specular=0.0, shininess=0.0)
+        spec.worldbody.add_geom(
+            name=name,
+            type=mujoco.mjtGeom.mjGEOM_SPHERE,
+            size=[MARKER_RADIUS_M, 0, 0],
+            pos=point,
+            material=name,
+            contype=0,
+            conaffinity=0,
+        )
+    return spec.compile()
+
+
+def run_calibration(config: WorldConfig = WorldConfig()) -> Calibration:
+    """Render the marker pattern from the head camera and estimate ``T_robot_camera``."""
+    table_height_m = 0.0
+    points_robot = calibration_points(calibration_origin_m(config, table_height_m))
+    model = _calibration_model(config, points_robot)
+    data = mujoco.MjData(model)
+    mujoco.mj_forward(model, data)
+    size = config.image_size_px
+    with RGBDCamera(model, HEAD_CAMERA, size, size) as camera:
+        frame = camera.capture(data)
+    return calibrate_from_frame(frame, points_robot)

@@ -1,0 +1,168 @@
+"""The benchmark's commands: ``run``, ``objects``, ``calibrate`` and ``report``."""
+
+from __future__ import annotations
+
+import argparse
+import sys
+import time
+from pathlib import Path
+
+from simgrasp.errors import UserError
+
+DEFAULT_POLICY = "oracle"
+
+
+def _positive_int(text: str) -> int:
+    try:
+        value = int(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a whole number, got {text!r}") from None
+    if value < 1:
+        raise argparse.ArgumentTypeError(f"must be at least 1, got {value}")
+    return value
+
+
+def register(subparsers: argparse._SubParsersAction) -> None:
+    from simgrasp.sim.depth_sensor import DEPTH_SENSORS
+
+    run = subparsers.add_parser(
+        "run",
+        help="run closed-loop grasp trials and print the paper's robot table",
+        description="Run grasp trials in simulation; writes results/<run-id>/trials.jsonl, "
+        "summary.json and table.md.",
+    )
+    source = run.add_mutually_exclusive_group()
+    source.add_argument(
+        "--objects",
+        default="all",
+        help="'familiar', 'unseen', 'all' (default) or a comma list of names (see "
+        "'simgrasp objects')",
+    )
+    source.add_argument(
+        "--objects-dir",
+        type=Path,
+        help="a folder of your own OBJ/STL meshes in metres; a sub-folder name is the category",
+    )
+    run.add_argument("--trials", type=_positive_int, default=10, help="trials per object (10)")
+    run.add_argument(
+        "--policy",
+        default=DEFAULT_POLICY,
+        help=f"a registered policy (oracle, pca) or a detector checkpoint path "
+        f"(default {DEFAULT_POLICY})",
+    )
+    run.add_argument("--seed", type=int, default=0, help="run seed (0)")
+    run.add_argument(
+        "--depth-sensor", choices=sorted(DEPTH_SENSORS), default="ideal", help="depth model"
+    )
+    run.add_argument("--out", type=Path, help="run folder (default results/<run-id>)")
+    run.add_argument(
+        "--resume", action="store_true", help="keep the trials already in --out and run the rest"
+    )
+    run.add_argument("--quiet", action="store_true", help="no per-trial progress lines")
+    run.set_defaults(func=run_command)
+
+    objects = subparsers.add_parser("objects", help="list the object library")
+    objects.add_argument("--objects-dir", type=Path, help="list a folder of your own meshes")
+    objects.set_defaults(func=objects_command)
+
+    calibrate = subparsers.add_parser(
+        "calibrate", help="run the 4-point camera-robot calibration and print the residual"
+    )
+    calibrate.set_defaults(func=calibrate_command)
+
+    report = subparsers.add_parser(
+        "report", help="recompute summary.json and table.md of a run from its trials.jsonl"
+    )
+    report.add_argument("run_dir", type=Path, help="a folder written by 'simgrasp run'")
+    report.set_defaults(func=report_command)
+
+
+def _select_objects(args: argparse.Namespace) -> list:
+    from simgrasp.sim.objects import load_library, load_objects_dir
+
+    if args.objects_dir is not None:
+        assets, warnings = load_objects_dir(args.objects_dir)
+        for warning in warnings:
+            print(f"simgrasp: warning: {warning}", file=sys.stderr)
+        if not assets:
+            raise UserError(f"no usable meshes in {args.objects_dir} (see the warnings above)")
+        return assets
+    return load_library().select(args.objects)
+
+
+def run_command(args: argparse.Namespace) -> int:
+    from simgrasp.benchmark import print_progress, run_benchmark, trial_list
+    from simgrasp.policies import make_policy
+    from simgrasp.report import format_overview, format_table
+    from simgrasp.trial import TrialConfig
+
+    objects = _select_objects(args)
+    policy = make_policy(args.policy)
+    policy_name = Path(args.policy).name if args.policy not in {"oracle", "pca"} else args.policy
+    if args.out is not None:
+        run_dir = args.out
+    else:
+        run_dir = Path("results") / f"{time.strftime('%Y%m%d-%H%M%S')}-{policy_name}-s{args.seed}"
+    if args.resume and args.out is None:
+        raise UserError("--resume needs --out RUN_DIR, the run to continue")
+    specs = trial_list(objects, args.trials, args.seed)
+    print(
+        f"simgrasp run: {len(objects)} objects x {args.trials} trials, policy {policy_name}, "
+        f"seed {args.seed}, depth {args.depth_sensor} -> {run_dir}",
+        file=sys.stderr,
+    )
+    summary = run_benchmark(
+        specs,
+        policy_name,
+        policy,
+        run_dir,
+        TrialConfig(depth_sensor=args.depth_sensor),
+        progress=None if args.quiet else print_progress(),
+        resume=args.resume,
+    )
+    print(format_table(summary))
+    print(format_overview(summary), end="")
+    print(f"results: {run_dir}")
+    return 0
+
+
+def objects_command(args: argparse.Namespace) -> int:
+    from simgrasp.sim.objects import load_library, load_objects_dir
+
+    if args.objects_dir is not None:
+        assets, warnings = load_objects_dir(args.objects_dir)
+        for warning in warnings:
+            print(f"simgrasp: warning: {warning}", file=sys.stderr)
+    else:
+        assets = load_library().select("all")
+    print(f"{'name':<18} {'category':<11} {'split':<9} {'size (cm)':<18} {'mass (g)':>8}")
+    for asset in assets:
+        size = " x ".join(f"{100 * s:.1f}" for s in asset.size_m)
+        print(
+            f"{asset.name:<18} {asset.category:<11} {asset.split:<9} {size:<18} "
+            f"{1000 * asset.mass_kg:>8.0f}"
+        )
+    return 0
+
+
+def calibrate_command(args: argparse.Namespace) -> int:
+    import numpy as np
+
+    from simgrasp.sim.calibration import run_calibration
+
+    calibration = run_calibration()
+    print("4-point calibration (markers at O, O+(L,0,0), O+(0,L,0), O+(L,L,L), L = 0.15 m)")
+    print("T_robot_camera (optical camera frame -> robot frame):")
+    print(np.array2string(calibration.T_robot_camera, precision=5, suppress_small=True))
+    per_point = ", ".join(f"{1000 * r:.3f}" for r in calibration.point_residuals_m)
+    print(f"residual: {1000 * calibration.residual_m:.3f} mm RMS (per point: {per_point} mm)")
+    return 0
+
+
+def report_command(args: argparse.Namespace) -> int:
+    from simgrasp.report import format_overview, format_table, read_trials, write_report
+
+    summary = write_report(args.run_dir, read_trials(args.run_dir))
+    print(format_table(summary))
+    print(format_overview(summary), end="")
+    return 0

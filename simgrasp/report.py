@@ -1,0 +1,218 @@
+"""Summaries and tables derived from trial rows alone (``trials.jsonl``).
+
+Everything here is a pure function of the rows, so ``simgrasp report RUN_DIR`` recomputes the
+same ``summary.json`` and ``table.md`` that ``simgrasp run`` wrote. The table has the form of
+the paper's robot table: per category, each object's Suc./Tr. and Det./Tr., the category
+average, and familiar/unseen totals side by side.
+"""
+
+from __future__ import annotations
+
+import json
+from collections import Counter, defaultdict
+from collections.abc import Iterable, Sequence
+from pathlib import Path
+
+from simgrasp.errors import UserError
+
+#: The paper's category order; other (user) categories follow alphabetically.
+CATEGORY_ORDER = ("fruits", "tools", "containers", "others")
+SPLIT_ORDER = ("familiar", "unseen", "custom")
+
+TRIALS_FILE = "trials.jsonl"
+SUMMARY_FILE = "summary.json"
+TABLE_FILE = "table.md"
+
+
+def read_trials(run_dir: Path) -> list[dict]:
+    """The rows of ``run_dir/trials.jsonl``; a :class:`UserError` if missing or unreadable."""
+    path = Path(run_dir) / TRIALS_FILE
+    if not path.is_file():
+        raise UserError(f"{path} not found: RUN_DIR must be a folder written by 'simgrasp run'")
+    rows = []
+    for number, line in enumerate(path.read_text().splitlines(), start=1):
+        if not line.strip():
+            continue
+        try:
+            rows.append(json.loads(line))
+        except json.JSONDecodeError as error:
+            raise UserError(f"{path}:{number}: not a JSON line ({error.msg})") from None
+    if not rows:
+        raise UserError(f"{path} holds no trials")
+    return rows
+
+
+def _rate(numerator: int, denominator: int) -> float | None:
+    return None if denominator == 0 else numerator / denominator
+
+
+def _tally(rows: Sequence[dict]) -> dict:
+    trials = len(rows)
+    successes = sum(bool(r["success"]) for r in rows)
+    judged = [r for r in rows if r.get("detection_ok") is not None]
+    detections = sum(bool(r["detection_ok"]) for r in judged)
+    return {
+        "trials": trials,
+        "successes": successes,
+        "success_rate": _rate(successes, trials),
+        "detections": detections,
+        "detections_judged": len(judged),
+        "detection_rate": _rate(detections, len(judged)),
+    }
+
+
+def _category_key(category: str) -> tuple[int, str]:
+    order = CATEGORY_ORDER.index(category) if category in CATEGORY_ORDER else len(CATEGORY_ORDER)
+    return order, category
+
+
+def summarize(rows: Sequence[dict]) -> dict:
+    """The run summary: tallies per object, category and split, failures, mean timings."""
+    by_split: dict[str, dict[str, dict[str, list[dict]]]] = defaultdict(
+        lambda: defaultdict(lambda: defaultdict(list))
+    )
+    for row in rows:
+        by_split[row["split"]][row["category"]][row["object"]].append(row)
+
+    splits = {}
+    for split in sorted(by_split, key=lambda s: SPLIT_ORDER.index(s)):
+        categories = {}
+        for category in sorted(by_split[split], key=_category_key):
+            objects = by_split[split][category]
+            category_rows = [r for name in objects for r in objects[name]]
+            categories[category] = {
+                **_tally(category_rows),
+                "objects": {name: _tally(objects[name]) for name in sorted(objects)},
+            }
+        split_rows = [r for c in by_split[split].values() for o in c.values() for r in o]
+        splits[split] = {**_tally(split_rows), "categories": categories}
+
+    phases: dict[str, list[float]] = defaultdict(list)
+    for row in rows:
+        for phase, seconds in row.get("timings", {}).items():
+            phases[phase].append(float(seconds))
+    failures = Counter(row["failure"] for row in rows if row["failure"] is not None)
+    runs = sorted({(r["policy"], r.get("depth_sensor", "ideal")) for r in rows})
+    residuals = sorted(
+        {r["calibration_residual_mm"] for r in rows if "calibration_residual_mm" in r}
+    )
+    return {
+        "policies": sorted({policy for policy, _ in runs}),
+        "depth_sensors": sorted({sensor for _, sensor in runs}),
+        "calibration_residual_mm": residuals[0] if len(residuals) == 1 else residuals,
+        "overall": _tally(rows),
+        "splits": splits,
+        "failures": dict(sorted(failures.items())),
+        "mean_seconds": {phase: round(sum(v) / len(v), 6) for phase, v in sorted(phases.items())},
+    }
+
+
+def _fraction(tally: dict, key: str, judged: str) -> str:
+    denominator = tally[judged]
+    return "n/a" if denominator == 0 else f"{tally[key]} / {denominator}"
+
+
+def _percent(rate: float | None) -> str:
+    return "n/a" if rate is None else f"{100 * rate:.1f}%"
+
+
+def _split_column(split: str, summary: dict) -> list[tuple[str, str, str, str]]:
+    """Rows ``(kind, label, suc, det)`` for one side of the table; kind: header/object/avg."""
+    lines: list[tuple[str, str, str, str]] = []
+    for category, tally in summary["splits"][split]["categories"].items():
+        lines.append(("header", category.capitalize(), "", ""))
+        for name, obj in tally["objects"].items():
+            lines.append(
+                (
+                    "object",
+                    name,
+                    _fraction(obj, "successes", "trials"),
+                    _fraction(obj, "detections", "detections_judged"),
+                )
+            )
+        lines.append(
+            (
+                "average",
+                "Average(%)",
+                _percent(tally["success_rate"]),
+                _percent(tally["detection_rate"]),
+            )
+        )
+    return lines
+
+
+def format_table(summary: dict) -> str:
+    """The paper-style robot table as Markdown (splits side by side, categories as blocks)."""
+    splits = list(summary["splits"])
+    header = " || ".join(f"{split.capitalize()} | Suc./Tr. | Det./Tr." for split in splits)
+    divider = " || ".join("--- | :---: | :---:" for _ in splits)
+    columns = {split: _split_column(split, summary) for split in splits}
+    categories = []
+    for split in splits:
+        for category in summary["splits"][split]["categories"]:
+            if category not in categories:
+                categories.append(category)
+    categories.sort(key=_category_key)
+
+    out = [f"| {header} |", f"| {divider} |"]
+    for category in categories:
+        blocks = {}
+        for split in splits:
+            rows = columns[split]
+            label = category.capitalize()
+            start = next(
+                (i for i, r in enumerate(rows) if r[0] == "header" and r[1] == label), None
+            )
+            if start is None:
+                blocks[split] = []
+                continue
+            end = next(
+                (i for i in range(start + 1, len(rows)) if rows[i][0] == "header"), len(rows)
+            )
+            blocks[split] = rows[start + 1 : end]
+        out.append(f"| **{category.capitalize()}** |" + " |" * (4 * len(splits) - 2))
+        height = max(len(b) for b in blocks.values())
+        for i in range(height):
+            cells = []
+            for split in splits:
+                block = blocks[split]
+                if i < len(block):
+                    kind, label, suc, det = block[i]
+                    label = f"*{label}*" if kind == "average" else label
+                    cells.append(f"{label} | {suc} | {det}")
+                else:
+                    cells.append(" | | ")
+            out.append(f"| {' || '.join(cells)} |")
+    totals = " || ".join(
+        f"Total(%) | {_percent(summary['splits'][s]['success_rate'])} | "
+        f"{_percent(summary['splits'][s]['detection_rate'])}"
+        for s in splits
+    )
+    out.append(f"| {totals} |")
+    return "\n".join(out) + "\n"
+
+
+def format_overview(summary: dict) -> str:
+    """A few lines under the table: overall rates, failures, timing, calibration."""
+    overall = summary["overall"]
+    lines = [
+        f"policy: {', '.join(summary['policies'])}; depth sensor: "
+        f"{', '.join(summary['depth_sensors'])}; calibration residual: "
+        f"{summary['calibration_residual_mm']} mm",
+        f"overall: success {_percent(overall['success_rate'])} "
+        f"({overall['successes']} / {overall['trials']}), detection "
+        f"{_percent(overall['detection_rate'])}",
+        "failures: " + (", ".join(f"{k} {v}" for k, v in summary["failures"].items()) or "none"),
+        "mean wall time per trial [s]: "
+        + ", ".join(f"{k} {v:.3f}" for k, v in summary["mean_seconds"].items()),
+    ]
+    return "\n".join(lines) + "\n"
+
+
+def write_report(run_dir: Path, rows: Iterable[dict]) -> dict:
+    """Write ``summary.json`` and ``table.md`` for ``rows`` into ``run_dir``; return the summary."""
+    summary = summarize(list(rows))
+    run_dir = Path(run_dir)
+    (run_dir / SUMMARY_FILE).write_text(json.dumps(summary, indent=2) + "\n")
+    (run_dir / TABLE_FILE).write_text(format_table(summary) + "\n" + format_overview(summary))
+    return summary

@@ -1,0 +1,187 @@
+"""Ground-truth grasp rectangles of a view, from the object's mesh in its actual pose.
+
+Two stages:
+
+1. :func:`object_grasp_candidates` (once per object, object frame): antipodal contact pairs
+   from :mod:`simgrasp.sim.antipodal`, each with the height of the object's top surface above
+   its centre and whether the fingers, open beside the contacts, would come down on the object
+   (a vertical ray cast beside each contact, at the plate's edges).
+2. :func:`ground_truth_rectangles` (per view, world and image frames): the candidates in the
+   object's pose, kept if the jaw axis is near horizontal, the pads reach the contacts from
+   above without the fingertips touching the table, and the grasp's top point is visible;
+   then projected into the image as rectangles ``(x, y, w, h, theta)``.
+
+These rectangles are what the oracle policy returns, what Det./Tr. is judged against, and
+(later) the detector's training labels.
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass
+
+import numpy as np
+import trimesh
+
+from simgrasp.grasp import rectangles_from_corners
+from simgrasp.sim.antipodal import sample_antipodal_grasps
+from simgrasp.sim.camera import CameraFrame
+
+
+@dataclass(frozen=True)
+class LabelConfig:
+    """Geometry of acceptable ground-truth grasps.
+
+    Attributes:
+        n_samples: surface points the antipodal sampler starts from.
+        max_width_m: widest object part the gripper may close on [m] (the opening adds a
+            margin on top; the gripper opens 0.10 m).
+        friction_coef: friction coefficient for the antipodal cone (conservative).
+        max_jaw_tilt_deg: jaw axis may tilt this far from horizontal [deg].
+        finger_reach_m: the pad centre may go this far below the grasp's top surface [m].
+        min_centre_height_m: the contacts' centre must be this far above the table [m].
+        finger_clearance_m: the fingers come down this far outside each contact [m].
+        plate_m: finger plate size, drawn as the rectangle's height h [m].
+        visible_tolerance_m: the top point counts as visible if the depth there matches
+            its own z-depth within this [m].
+    """
+
+    n_samples: int = 800
+    max_width_m: float = 0.075
+    friction_coef: float = 0.4
+    max_jaw_tilt_deg: float = 20.0
+    finger_reach_m: float = 0.04
+    min_centre_height_m: float = 0.004
+    finger_clearance_m: float = 0.012
+    plate_m: float = 0.02
+    visible_tolerance_m: float = 0.01
+
+
+@dataclass(frozen=True)
+class ObjectGraspCandidates:
+    """Antipodal grasps of one object in its object frame (z up in the resting pose).
+
+    Attributes:
+        centre: ``(K, 3)`` midpoint of the two contacts [m].
+        axis: ``(K, 3)`` unit jaw axis (contact a -> contact b).
+        width_m: ``(K,)`` distance between the contacts [m].
+        quality: ``(K,)`` antipodal quality in ``[0, 1]`` (1 = normals along the axis).
+        top_z: ``(K,)`` height [m] of the object's top surface above the centre's xy.
+        clear: ``(K,)`` True if the open fingers come down beside the contacts freely.
+    """
+
+    centre: np.ndarray
+    axis: np.ndarray
+    width_m: np.ndarray
+    quality: np.ndarray
+    top_z: np.ndarray
+    clear: np.ndarray
+
+
+def _highest_surface_z(mesh: trimesh.Trimesh, xy: np.ndarray) -> np.ndarray:
+    """``(N,)`` z [m] of the highest mesh surface above each ``xy (N, 2)``; -inf where none."""
+    start_z = float(mesh.bounds[1, 2]) + 0.05
+    origins = np.column_stack([xy, np.full(len(xy), start_z)])
+    directions = np.tile([0.0, 0.0, -1.0], (len(xy), 1))
+    locations, ray_ids, _ = mesh.ray.intersects_location(origins, directions, multiple_hits=False)
+    top = np.full(len(xy), -np.inf)
+    np.maximum.at(top, ray_ids, locations[:, 2])
+    return top
+
+
+def object_grasp_candidates(
+    mesh: trimesh.Trimesh, rng: np.random.Generator, config: LabelConfig = LabelConfig()
+) -> ObjectGraspCandidates:
+    """Antipodal grasps of ``mesh`` (object frame) with their top heights and finger clearance."""
+    grasps = sample_antipodal_grasps(
+        mesh,
+        rng,
+        n_samples=config.n_samples,
+        max_width_m=config.max_width_m,
+        friction_coef=config.friction_coef,
+    )
+    centre, axis = grasps.centre, grasps.axis
+    top_z = _highest_surface_z(mesh, centre[:, :2])
+
+    # Beside each contact, at the plate's two edges: the finger column must stay clear of the
+    # object down to the pad centre's height (the contacts' height).
+    horizontal = axis.copy()
+    horizontal[:, 2] = 0.0
+    horizontal /= np.maximum(np.linalg.norm(horizontal, axis=1, keepdims=True), 1e-9)
+    plate = np.cross([0.0, 0.0, 1.0], horizontal)
+    probes = []
+    for contact, sign in ((grasps.contact_a, -1.0), (grasps.contact_b, 1.0)):
+        outside = contact + sign * horizontal * config.finger_clearance_m
+        for offset in (-0.5, 0.5):
+            probes.append(outside + plate * offset * config.plate_m)
+    probe_xy = np.concatenate([p[:, :2] for p in probes])
+    probe_top = _highest_surface_z(mesh, probe_xy).reshape(len(probes), -1)
+    clear = np.all(probe_top < centre[None, :, 2], axis=0)
+    return ObjectGraspCandidates(
+        centre, axis, grasps.width_m, grasps.quality, top_z - centre[:, 2], clear
+    )
+
+
+def ground_truth_rectangles(
+    candidates: ObjectGraspCandidates,
+    T_world_object: np.ndarray,
+    table_z_m: float,
+    frame: CameraFrame,
+    config: LabelConfig = LabelConfig(),
+) -> tuple[np.ndarray, np.ndarray]:
+    """Ground-truth rectangles ``(M, 5)`` and scores ``(M,)`` in ``(0.5, 1]`` for one view.
+
+    Uses the *true* camera pose of ``frame`` and its (exact) depth for visibility. The score
+    grows with antipodal quality and with closeness to the object's centre.
+    """
+    R, t = T_world_object[:3, :3], T_world_object[:3, 3]
+    centre = candidates.centre @ R.T + t
+    axis = candidates.axis @ R.T
+    top = (candidates.centre + np.outer(candidates.top_z, [0.0, 0.0, 1.0])) @ R.T + t
+    keep = (
+        candidates.clear
+        & (np.abs(axis[:, 2]) < np.sin(np.deg2rad(config.max_jaw_tilt_deg)))
+        & (centre[:, 2] - table_z_m > config.min_centre_height_m)
+        & (top[:, 2] - centre[:, 2] < config.finger_reach_m)
+    )
+    if not keep.any():
+        return np.zeros((0, 5)), np.zeros(0)
+    centre, axis, top = centre[keep], axis[keep], top[keep]
+    width = candidates.width_m[keep]
+    quality = candidates.quality[keep]
+
+    T_camera_world = np.linalg.inv(frame.T_world_camera)
+    to_camera = lambda p: p @ T_camera_world[:3, :3].T + T_camera_world[:3, 3]  # noqa: E731
+    top_camera = to_camera(top)
+    pixels = frame.intrinsics.project(top_camera)
+    height, width_px = frame.depth_m.shape
+    cols, rows = np.round(pixels[:, 0]).astype(int), np.round(pixels[:, 1]).astype(int)
+    inside = (cols >= 0) & (cols < width_px) & (rows >= 0) & (rows < height)
+    seen = np.full(len(top), np.nan)
+    seen[inside] = frame.depth_m[rows[inside], cols[inside]]
+    visible = np.abs(seen - top_camera[:, 2]) < config.visible_tolerance_m
+    if not visible.any():
+        return np.zeros((0, 5)), np.zeros(0)
+
+    top, axis, width, quality = top[visible], axis[visible], width[visible], quality[visible]
+    jaw = axis.copy()
+    jaw[:, 2] = 0.0
+    jaw /= np.linalg.norm(jaw, axis=1, keepdims=True)
+    plate = np.cross([0.0, 0.0, 1.0], jaw)
+    half_w, half_h = (width / 2)[:, None], config.plate_m / 2
+    corners = np.stack(
+        [
+            top - jaw * half_w - plate * half_h,
+            top + jaw * half_w - plate * half_h,
+            top + jaw * half_w + plate * half_h,
+            top - jaw * half_w + plate * half_h,
+        ],
+        axis=1,
+    )  # (M, 4, 3)
+    corner_px = frame.intrinsics.project(to_camera(corners.reshape(-1, 3))).reshape(-1, 4, 2)
+    rects = rectangles_from_corners(corner_px)
+
+    object_xy = t[:2]
+    spread = np.linalg.norm(top[:, :2] - object_xy, axis=1)
+    centrality = 1.0 / (1.0 + spread / 0.02)
+    scores = 0.5 + 0.5 * (0.5 * np.clip(quality, 0.0, 1.0) + 0.5 * centrality)
+    return rects, scores

@@ -1,0 +1,195 @@
+"""One grasp trial, from a seed to one row of ``trials.jsonl``.
+
+The path (``shared/ARCHITECTURE.md``): spawn the object (seeded) and let it settle; render
+RGB-D from the head camera; apply the depth-sensor model; the policy proposes rectangles;
+the paper's selection picks one; the rectangle becomes a 3D grasp in the camera frame; the
+*estimated* calibration maps it to the robot frame; mink IK executes it; the execution layer
+judges the outcome; Det./Tr. is the rectangle metric against this view's ground truth.
+
+Trial ``i`` of an object depends only on its own seed (:func:`trial_seed`): the world is
+reset completely before each trial, so it is the same whichever trials ran before it.
+"""
+
+from __future__ import annotations
+
+import time
+import zlib
+from dataclasses import dataclass, field
+from typing import Any
+
+import mujoco
+import numpy as np
+import trimesh
+
+from simgrasp.control.execution import ExecutionConfig, execute_grasp
+from simgrasp.grasp import Detections, GraspRectangle, rectangle_metric
+from simgrasp.grasp_point import GraspPointConfig, NoDepthError, grasp_from_rectangle
+from simgrasp.outcome import Failure
+from simgrasp.policies.base import Policy, View
+from simgrasp.selection import select_grasp
+from simgrasp.sim.calibration import Calibration
+from simgrasp.sim.camera import CameraFrame, RGBDCamera, point_cloud, surface_normals
+from simgrasp.sim.depth_sensor import DepthInput, get_depth_sensor
+from simgrasp.sim.grasp_labels import (
+    LabelConfig,
+    ObjectGraspCandidates,
+    ground_truth_rectangles,
+    object_grasp_candidates,
+)
+from simgrasp.sim.objects.asset import ObjectAsset
+from simgrasp.sim.world import HEAD_CAMERA, World, WorldConfig, build_world
+
+
+def trial_seed(run_seed: int, object_name: str, trial: int) -> int:
+    """The seed of trial ``trial`` of ``object_name`` in a run seeded ``run_seed``."""
+    sequence = np.random.SeedSequence([int(run_seed), zlib.crc32(object_name.encode()), int(trial)])
+    return int(sequence.generate_state(1, dtype=np.uint32)[0])
+
+
+@dataclass(frozen=True)
+class TrialConfig:
+    """Everything a trial needs besides the object, the policy and the seed."""
+
+    depth_sensor: str = "ideal"
+    world: WorldConfig = field(default_factory=WorldConfig)
+    labels: LabelConfig = field(default_factory=LabelConfig)
+    grasp_point: GraspPointConfig = field(default_factory=GraspPointConfig)
+    execution: ExecutionConfig = field(default_factory=ExecutionConfig)
+
+
+def sense(frame: CameraFrame, world: World, sensor: str, rng: np.random.Generator) -> np.ndarray:
+    """The depth ``(H, W)`` [m] the sensor model reports for a rendered frame."""
+    points = point_cloud(frame.depth_m, frame.intrinsics)
+    transparent = np.zeros(frame.depth_m.shape, dtype=bool)
+    if world.asset is not None and world.asset.transparent:
+        transparent = np.isin(frame.geom_ids, list(world.object_geom_ids))
+    depth_input = DepthInput(frame.depth_m, surface_normals(points), points, transparent)
+    return get_depth_sensor(sensor)(depth_input, rng)
+
+
+class ObjectSession:
+    """The world, camera and ground-truth candidates of one object, reused across its trials."""
+
+    def __init__(self, asset: ObjectAsset, config: TrialConfig) -> None:
+        self.asset = asset
+        self.world = build_world(asset, config.world)
+        size = config.world.image_size_px
+        self.camera = RGBDCamera(self.world.model, HEAD_CAMERA, size, size)
+        mesh = trimesh.load(str(asset.visual_mesh), force="mesh")
+        label_rng = np.random.default_rng(zlib.crc32(asset.name.encode()))
+        self.candidates: ObjectGraspCandidates = object_grasp_candidates(
+            mesh, label_rng, config.labels
+        )
+
+    def close(self) -> None:
+        self.camera.close()
+
+
+def _rounded(values: np.ndarray, digits: int = 6) -> list[float]:
+    return [round(float(v), digits) for v in np.asarray(values).ravel()]
+
+
+def base_row(
+    asset: ObjectAsset,
+    trial: int,
+    seed: int,
+    policy_name: str,
+    config: TrialConfig,
+    calibration: Calibration,
+) -> dict[str, Any]:
+    """The fields every trial row has, filled for a trial that has not succeeded (yet)."""
+    return {
+        "object": asset.name,
+        "category": asset.category,
+        "split": asset.split,
+        "trial": trial,
+        "seed": seed,
+        "policy": policy_name,
+        "depth_sensor": config.depth_sensor,
+        "calibration_residual_mm": round(1000 * calibration.residual_m, 4),
+        "success": False,
+        "detection_ok": None,
+        "failure": None,
+        "grasp": None,
+        "score": None,
+        "n_ground_truth": 0,
+        "timings": {},
+    }
+
+
+def run_trial(
+    session: ObjectSession,
+    trial: int,
+    seed: int,
+    policy_name: str,
+    policy: Policy,
+    calibration: Calibration,
+    config: TrialConfig,
+) -> dict[str, Any]:
+    """Run one trial and return its row (see the README for the fields)."""
+    asset, world = session.asset, session.world
+    spawn_rng, sensor_rng, policy_rng = (
+        np.random.default_rng(s) for s in np.random.SeedSequence(seed).spawn(3)
+    )
+    row = base_row(asset, trial, seed, policy_name, config, calibration)
+    timings: dict[str, float] = {}
+    clock = time.perf_counter()
+
+    def lap(phase: str) -> None:
+        nonlocal clock
+        now = time.perf_counter()
+        timings[phase] = round(now - clock, 6)
+        clock = now
+
+    world.reset()
+    position, quat = world.spawn_object(spawn_rng)
+    row["object_pose"] = {"position_m": _rounded(position), "quat_wxyz": _rounded(quat)}
+    lap("settle")
+
+    frame = session.camera.capture(world.data)
+    depth_m = sense(frame, world, config.depth_sensor, sensor_rng)
+    gt_rects, gt_scores = ground_truth_rectangles(
+        session.candidates, world.T_world_object(), world.table_height_m, frame, config.labels
+    )
+    row["n_ground_truth"] = int(len(gt_rects))
+    lap("render")
+
+    view = View(frame.rgb, depth_m, frame.intrinsics, gt_rects, gt_scores)
+    detections: Detections = policy(view, policy_rng)
+    lap("policy")
+    if len(detections) == 0:
+        return _finish(row, Failure.NO_CANDIDATE, timings)
+
+    chosen = select_grasp(detections.rects, detections.scores)
+    rect = detections.rects[chosen]
+    row["grasp"] = GraspRectangle.from_array(rect).as_dict()
+    row["score"] = round(float(detections.scores[chosen]), 6)
+    row["detection_ok"] = bool(rectangle_metric(rect, gt_rects)) if len(gt_rects) else None
+
+    try:
+        grasp_camera = grasp_from_rectangle(rect, depth_m, frame.intrinsics, config.grasp_point)
+    except NoDepthError:
+        return _finish(row, Failure.NO_DEPTH, timings)
+    grasp_robot = grasp_camera.transformed(calibration.T_robot_camera)
+    row["grasp_pose_robot"] = grasp_robot.as_dict()
+    lap("grasp_point")
+
+    try:
+        result = execute_grasp(world, grasp_robot, config.execution)
+    except (mujoco.FatalError, FloatingPointError, ValueError) as error:
+        row["error"] = f"{type(error).__name__}: {error}"
+        return _finish(row, Failure.PHYSICS_ERROR, timings)
+    execution = result.as_dict()
+    row["success"] = bool(execution.pop("success"))
+    execution.pop("failure")
+    timings.update({f"execute_{k}": v for k, v in execution.pop("phase_timings_s").items()})
+    row["execution"] = execution
+    return _finish(row, result.failure, timings)
+
+
+def _finish(row: dict[str, Any], failure: Failure | None, timings: dict[str, float]) -> dict:
+    row["failure"] = None if failure is None else failure.value
+    row["success"] = bool(row["success"]) and failure is None
+    timings["total"] = round(sum(timings.values()), 6)
+    row["timings"] = timings
+    return row

@@ -1,0 +1,35 @@
+"""The 4-point calibration recovers the true camera pose from the rendered image alone."""
+
+from __future__ import annotations
+
+import numpy as np
+from scipy.spatial.transform import Rotation
+
+from simgrasp.sim.calibration import fit_rigid_transform, run_calibration
+from simgrasp.sim.camera import camera_pose_world
+from simgrasp.sim.world import HEAD_CAMERA, build_world
+
+
+def test_kabsch_recovers_a_random_rigid_transform():
+    rng = np.random.default_rng(0)
+    T = np.eye(4)
+    T[:3, :3] = Rotation.random(random_state=1).as_matrix()
+    T[:3, 3] = rng.normal(size=3)
+    points = rng.normal(size=(4, 3))
+    moved = points @ T[:3, :3].T + T[:3, 3]
+    np.testing.assert_allclose(fit_rigid_transform(points, moved), T, atol=1e-12)
+
+
+def test_calibration_recovers_true_transform_within_2mm():
+    calibration = run_calibration()
+    world = build_world(None)
+    T_true = camera_pose_world(world.model, world.data, HEAD_CAMERA)
+    assert calibration.residual_m < 0.002
+    # Every point of the workspace volume maps to within 2 mm of where it truly is.
+    rng = np.random.default_rng(0)
+    centre = world.config.workspace_center_world_m(world.table_height_m)
+    points_world = centre + rng.uniform([-0.15, -0.15, 0.0], [0.15, 0.15, 0.15], (200, 3))
+    T_inv = np.linalg.inv(T_true)
+    points_camera = points_world @ T_inv[:3, :3].T + T_inv[:3, 3]
+    error = np.linalg.norm(calibration.to_robot(points_camera) - points_world, axis=1)
+    assert error.max() < 0.002
