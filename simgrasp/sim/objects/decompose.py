@@ -10,7 +10,7 @@ import trimesh
 #: Most convex parts one object gets.
 MAX_PARTS = 32
 #: Most vertices one convex part keeps (MuJoCo collides with each part's hull).
-MAX_PART_VERTICES = 64
+MAX_PART_VERTICES = 96
 #: A mesh whose hull is at most this much larger (by volume) counts as convex.
 CONVEX_VOLUME_SLACK = 0.03
 

@@ -14,6 +14,21 @@ from simgrasp.sim.objects.shapes import Solid, revolve, sweep
 _PROFILE_POINTS = 40
 
 
+def _flat_bottom(profile_rz_m: np.ndarray, cut_m: float) -> np.ndarray:
+    """The pole-to-pole profile (P, 2) sliced flat ``cut_m`` above its lowest point, where a
+    real fruit sits on a small flat patch; ``cut_m = 0`` leaves it as it is [m]."""
+    if cut_m <= 0.0:
+        return profile_rz_m
+    r, z = profile_rz_m[:, 0], profile_rz_m[:, 1]
+    z_cut = z.min() + cut_m
+    equator = int(np.argmax(r))
+    below = np.flatnonzero(z[:equator] < z_cut)
+    k = int(below.max()) + 1  # first point of the lower side that stays above the cut
+    w = (z_cut - z[k - 1]) / (z[k] - z[k - 1])
+    r_cut = r[k - 1] + w * (r[k] - r[k - 1])
+    return np.vstack([[(0.0, z_cut), (r_cut, z_cut)], profile_rz_m[k:]])
+
+
 def _pole_to_pole(height_m: float) -> np.ndarray:
     """Heights (P,) from 0 to ``height_m``, denser near the poles [m]."""
     return height_m * (1.0 - np.cos(np.linspace(0.0, np.pi, _PROFILE_POINTS))) / 2.0
@@ -28,6 +43,7 @@ class RoundFruitParams:
         height_m: pole-to-pole height [m].
         top_width_bias: > 0 makes the fruit wider above its middle (an apple's shoulders).
         dimple_m: depth of the dimples at both poles (stalk and base) [m].
+        base_cut_m: height of the flat patch it sits on, above its lowest point [m].
         spread: relative random variation of every size of an instance.
     """
 
@@ -35,6 +51,7 @@ class RoundFruitParams:
     height_m: float
     top_width_bias: float = 0.0
     dimple_m: float = 0.0
+    base_cut_m: float = 0.002
     spread: float = 0.05
 
 
@@ -48,7 +65,7 @@ def round_fruit(rng: np.random.Generator, p: RoundFruitParams) -> Solid:
     r = radius * np.sin(t) * (1.0 - bias * np.cos(t)) / (1.0 + abs(bias) * 0.5)
     near_base, near_top = np.exp(-((t / 0.45) ** 2)), np.exp(-(((np.pi - t) / 0.45) ** 2))
     z = height * (1.0 - np.cos(t)) / 2.0 + dimple * (near_base - near_top)
-    return revolve(np.column_stack([r, z]))
+    return revolve(_flat_bottom(np.column_stack([r, z]), p.base_cut_m))
 
 
 @dataclass(frozen=True)
@@ -60,6 +77,7 @@ class GourdFruitParams:
         height_m: pole-to-pole length [m].
         lying: True to lay it on its side (an avocado), else it stands on its bulb (a pear).
         flatten: vertical squash of a lying fruit's cross-section so it does not roll.
+        base_cut_m: height of the flat patch a standing fruit sits on [m].
         spread: relative random variation of every size of an instance.
     """
 
@@ -68,6 +86,7 @@ class GourdFruitParams:
     height_m: float
     lying: bool = False
     flatten: float = 0.92
+    base_cut_m: float = 0.003
     spread: float = 0.05
 
 
@@ -81,14 +100,13 @@ def gourd_fruit(rng: np.random.Generator, p: GourdFruitParams) -> Solid:
     bulb = np.sqrt(np.clip(rb**2 - (z - zb) ** 2, 0.0, None))
     neck = np.sqrt(np.clip(rn**2 - (z - zn) ** 2, 0.0, None))
     r = (bulb**4 + neck**4) ** 0.25
-    solid = revolve(np.column_stack([r, z]))
+    profile = np.column_stack([r, z])
     if not p.lying:
-        return solid
-    # Tilt so the line tangent to both lobes is the table: 90 deg minus the tangent's slope.
-    slope = np.arcsin((rb - rn) / (zn - zb))
-    solid = solid.transformed(rotation_matrix(np.pi / 2.0 - slope, [0.0, 1.0, 0.0]))
-    squash = np.diag([1.0, 1.0, p.flatten, 1.0])
-    return solid.transformed(squash)
+        return revolve(_flat_bottom(profile, p.base_cut_m))
+    # On its side, squashed a little across so it does not roll; the registry's
+    # rest_stably then tips it onto both lobes.
+    solid = revolve(profile).transformed(rotation_matrix(np.pi / 2.0, [0.0, 1.0, 0.0]))
+    return solid.transformed(np.diag([1.0, 1.0, p.flatten, 1.0]))
 
 
 @dataclass(frozen=True)

@@ -16,7 +16,7 @@ from typing import Any
 import numpy as np
 
 from simgrasp.errors import UserError
-from simgrasp.sim.objects.shapes import Solid, to_object_frame
+from simgrasp.sim.objects.shapes import Solid, rest_stably, to_object_frame
 
 #: The paper's four object categories, in its table's order.
 CATEGORIES = ("fruits", "tools", "containers", "others")
@@ -52,9 +52,10 @@ class ObjectGenerator:
     transparent: bool = False
 
     def generate(self, rng: np.random.Generator, params: Any = None) -> Solid:
-        """One instance in the object frame (see ``ObjectAsset``); ``params`` default to the
-        benchmark's."""
-        return to_object_frame(self.make(rng, self.default_params if params is None else params))
+        """One instance at rest on a table (see :func:`rest_stably`), in the object frame of
+        ``ObjectAsset``; ``params`` default to the benchmark's."""
+        solid = self.make(rng, self.default_params if params is None else params)
+        return to_object_frame(rest_stably(solid))
 
     def benchmark_instance(self) -> Solid:
         """The instance the benchmark uses: :data:`BENCHMARK_SEED` and the default params."""

@@ -25,11 +25,9 @@ def _bar(points_xy_m: list[tuple[float, float]], width_m: float) -> Polygon:
     return LineString(points_xy_m).buffer(width_m / 2.0, quad_segs=6)
 
 
-def _lay_along_x(solid: Solid, roll_rad: float = 0.0) -> Solid:
-    """Turn a solid of revolution built along z to lie along x, rolled about its axis."""
-    return solid.transformed(rotation_matrix(roll_rad, [0.0, 0.0, 1.0])).transformed(
-        rotation_matrix(np.pi / 2.0, [0.0, 1.0, 0.0])
-    )
+def _lay_along_x(solid: Solid) -> Solid:
+    """Turn a solid of revolution built along z to lie along x."""
+    return solid.transformed(rotation_matrix(np.pi / 2.0, [0.0, 1.0, 0.0]))
 
 
 @dataclass(frozen=True)
@@ -112,8 +110,8 @@ def turned_tool(rng: np.random.Generator, p: TurnedToolParams) -> Solid:
         ]
     )
     body = revolve(profile, sections=p.sides)
-    # A flat face down: roll by half a side, then lay the axis along x.
-    solid = _lay_along_x(body, np.pi / p.sides)
+    # Roll half a side so a flat faces down, then lay the axis along x.
+    solid = _lay_along_x(body.transformed(rotation_matrix(np.pi / p.sides, [0.0, 0.0, 1.0])))
     if not p.clip:
         return solid
     apothem = hr * np.cos(np.pi / p.sides)

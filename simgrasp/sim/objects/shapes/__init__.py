@@ -2,6 +2,7 @@
 
 from simgrasp.sim.objects.shapes.convex2d import convex_partition
 from simgrasp.sim.objects.shapes.extrude import extrude
+from simgrasp.sim.objects.shapes.rest import rest_stably
 from simgrasp.sim.objects.shapes.revolve import revolve
 from simgrasp.sim.objects.shapes.solid import (
     Solid,
@@ -18,6 +19,7 @@ __all__ = [
     "convex_partition",
     "convex_solid",
     "extrude",
+    "rest_stably",
     "revolve",
     "sweep",
     "to_object_frame",

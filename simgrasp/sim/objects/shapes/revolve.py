@@ -11,6 +11,8 @@ from simgrasp.sim.objects.shapes.solid import Solid
 
 #: A piece whose inner radius is below this touches the axis and becomes one convex part [m].
 _AXIS_TOL_M = 1e-6
+#: Most meridians of a convex part around the axis.
+_MAX_AXIS_STEPS = 24
 
 
 def revolve(
@@ -45,11 +47,13 @@ def revolve(
     visual = trimesh.creation.revolve(line, sections=sections)
     if visual.volume < 0:
         visual.invert()
+    # Every k-th visual meridian, so the part is inscribed in the visual mesh.
+    axis_steps = sections // int(np.ceil(sections / _MAX_AXIS_STEPS))
     parts: list[trimesh.Trimesh] = []
     for piece in convex_partition(Polygon(profile), tolerance_m):
         rz = np.asarray(piece.exterior.coords)[:-1]
         if rz[:, 0].min() <= _AXIS_TOL_M:
-            parts.append(_revolved_points(rz, 0.0, 2.0 * np.pi, sections // 2))
+            parts.append(_revolved_points(rz, 0.0, 2.0 * np.pi, axis_steps))
         else:
             edges = np.linspace(0.0, 2.0 * np.pi, collision_sectors + 1)
             parts.extend(
