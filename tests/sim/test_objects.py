@@ -1,0 +1,257 @@
+"""The object library: assets on disk, generators, the build, and users' own meshes."""
+
+from __future__ import annotations
+
+import json
+
+import numpy as np
+import pytest
+import trimesh
+
+import simgrasp.sim.objects as objects
+from simgrasp.errors import UserError
+from simgrasp.sim.objects import load_library, load_objects_dir
+from simgrasp.sim.objects.build import build_library
+from simgrasp.sim.objects.decompose import MAX_PART_VERTICES, MAX_PARTS, convex_decomposition
+from simgrasp.sim.objects.generators import BENCHMARK_SEED, CATEGORIES, GENERATORS
+from simgrasp.sim.objects.manifest import LIBRARY_DIR, MANIFEST_NAME, read_manifest
+from simgrasp.sim.objects.meshfile import mesh_sha256
+
+#: The paper's objects (Robotic Experiments), by split and category.
+PAPER_OBJECTS = {
+    "familiar": {
+        "fruits": {"banana", "apple", "orange"},
+        "tools": {"scissors", "screwdriver", "tape"},
+        "containers": {"colorful_box", "cup", "bowl"},
+        "others": {"glasses", "stapler", "spoon"},
+    },
+    "unseen": {
+        "fruits": {"peach", "pear", "avocado"},
+        "tools": {"wrench", "pliers", "electroprobe"},
+        "containers": {"ice_cube_tray", "spectacle_case", "glass"},
+        "others": {"wrist_developer", "push_up_bar", "table_tennis_bat"},
+    },
+}
+ALL_NAMES = sorted(n for cats in PAPER_OBJECTS.values() for names in cats.values() for n in names)
+LIBRARY = load_library()
+
+
+def _meshes(name: str) -> tuple[trimesh.Trimesh, list[trimesh.Trimesh]]:
+    asset = LIBRARY.get(name)
+    visual = trimesh.load(asset.visual_mesh, force="mesh")
+    return visual, [trimesh.load(p, force="mesh") for p in asset.collision_meshes]
+
+
+def _inside_convex(part: trimesh.Trimesh, points: np.ndarray) -> np.ndarray:
+    """(N,) whether each point is inside the convex ``part`` (half-space test)."""
+    offsets = points[:, None, :] - part.triangles[None, :, 0, :]  # (N, F, 3)
+    return np.all(np.einsum("nfk,fk->nf", offsets, part.face_normals) <= 1e-9, axis=1)
+
+
+def test_every_public_name_imports():
+    for name in objects.__all__:
+        assert getattr(objects, name) is not None
+
+
+def test_library_holds_the_papers_objects_in_their_categories_and_splits():
+    assert sorted(LIBRARY.names()) == ALL_NAMES
+    for split, categories in PAPER_OBJECTS.items():
+        assert len(LIBRARY.select(split)) == 12
+        for category, names in categories.items():
+            got = {a.name for a in LIBRARY.assets if a.split == split and a.category == category}
+            assert got == names
+    assert LIBRARY.categories() == list(CATEGORIES)
+    assert set(GENERATORS) == set(ALL_NAMES)
+
+
+@pytest.mark.parametrize("name", ALL_NAMES)
+def test_object_meshes_match_the_manifest_and_the_object_frame(name):
+    asset = LIBRARY.get(name)
+    visual, parts = _meshes(name)
+    assert visual.is_watertight and visual.volume > 0
+    assert len(visual.faces) <= 5000
+    lo, hi = visual.bounds
+    np.testing.assert_allclose(hi - lo, asset.size_m, atol=1e-3)
+    assert lo[2] == pytest.approx(0.0, abs=1e-6)  # lowest vertex at z = 0
+    np.testing.assert_allclose((lo[:2] + hi[:2]) / 2, 0.0, atol=1e-6)  # footprint centred
+    assert asset.mass_kg > 0 and asset.friction > 0
+    assert 0.005 <= asset.mass_kg <= 1.0
+    assert all(0.0 <= c <= 1.0 for c in asset.rgba)
+    assert 1 <= len(parts) <= MAX_PARTS
+    for part in parts:
+        assert part.is_watertight and len(part.vertices) <= MAX_PART_VERTICES
+        # Convex up to the files' 1 um rounding: its hull adds (almost) no volume.
+        assert part.convex_hull.volume == pytest.approx(part.volume, rel=1e-3)
+
+
+@pytest.mark.parametrize("name", ALL_NAMES)
+def test_collision_parts_follow_the_visual_shape(name):
+    visual, parts = _meshes(name)
+    merged = parts[0] if len(parts) == 1 else trimesh.boolean.union(parts, engine="manifold")
+    assert merged.volume == pytest.approx(visual.volume, rel=0.25)
+    # No part vertex lies more than 1 mm outside the visual surface (inside is fine: parts
+    # overlap where pieces join).
+    vertices = np.vstack([p.vertices for p in parts])
+    assert trimesh.proximity.signed_distance(visual, vertices).min() > -1e-3
+    # Points inside the parts stick out of the visual mesh by at most 5 mm (a single hull
+    # of a cup or a tray would fill its cavity by centimetres).
+    rng = np.random.default_rng(0)
+    lo, hi = visual.bounds
+    grid = lo + rng.random((3000, 3)) * (hi - lo)
+    in_parts = np.zeros(len(grid), dtype=bool)
+    for part in parts:
+        in_parts |= _inside_convex(part, grid)
+    depth = trimesh.proximity.signed_distance(visual, grid[in_parts])  # > 0 inside
+    assert depth.min() > -5e-3
+
+
+@pytest.mark.parametrize("name", ["cup", "bowl", "ice_cube_tray", "scissors", "pliers", "glasses"])
+def test_non_convex_objects_have_several_collision_parts(name):
+    assert len(LIBRARY.get(name).collision_meshes) >= 2
+
+
+@pytest.mark.parametrize("name", ["cup", "bowl", "glass"])
+def test_vessel_cavity_is_empty_in_collision(name):
+    visual, parts = _meshes(name)
+    top = visual.vertices[visual.vertices[:, 2] > visual.bounds[1, 2] - 1e-6]  # the rim ring
+    cavity = np.array([[*top[:, :2].mean(axis=0), 0.6 * visual.bounds[1, 2]]])
+    assert visual.convex_hull.contains(cavity)[0]  # one hull would fill it ...
+    assert not visual.contains(cavity)[0]  # ... but it is the empty inside
+    assert not any(_inside_convex(p, cavity)[0] for p in parts)
+
+
+def test_ice_cube_tray_cells_are_empty_in_collision():
+    visual, parts = _meshes("ice_cube_tray")
+    # The centre of the first cell: half a cell (plus the outer wall) in from a corner.
+    lo, hi = visual.bounds
+    cell = GENERATORS["ice_cube_tray"].default_params.cell_m
+    point = np.array([[lo[0] + 0.003 + cell / 2, lo[1] + 0.003 + cell / 2, hi[2] * 0.6]])
+    assert not visual.contains(point)[0]
+    assert not any(_inside_convex(p, point)[0] for p in parts)
+
+
+@pytest.mark.parametrize("name", ALL_NAMES)
+def test_generators_are_deterministic_and_vary_with_the_seed(name):
+    generator = GENERATORS[name]
+    first = generator.generate(np.random.default_rng(7))
+    again = generator.generate(np.random.default_rng(7))
+    other = generator.generate(np.random.default_rng(8))
+    assert mesh_sha256(first.visual) == mesh_sha256(again.visual)
+    assert mesh_sha256(first.visual) != mesh_sha256(other.visual)
+    assert first.visual.is_watertight and other.visual.is_watertight
+    benchmark = mesh_sha256(generator.benchmark_instance().visual)
+    assert benchmark not in {mesh_sha256(first.visual), mesh_sha256(other.visual)}
+
+
+def test_manifest_sha_matches_a_regenerated_mesh():
+    for record in read_manifest():
+        solid = GENERATORS[record["name"]].benchmark_instance()
+        assert record["seed"] == BENCHMARK_SEED
+        assert mesh_sha256(solid.visual) == record["visual_sha256"], record["name"]
+
+
+def test_build_is_byte_for_byte_reproducible(tmp_path):
+    build_library(tmp_path)
+    assert (tmp_path / MANIFEST_NAME).read_text() == (LIBRARY_DIR / MANIFEST_NAME).read_text()
+    for record in json.loads((tmp_path / MANIFEST_NAME).read_text())["objects"]:
+        for file in [record["visual_mesh"], *record["collision_meshes"]]:
+            assert (tmp_path / file).read_bytes() == (LIBRARY_DIR / file).read_bytes(), file
+
+
+def test_library_paths_do_not_depend_on_the_working_directory(tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    library = load_library()
+    assert all(a.visual_mesh.is_absolute() and a.visual_mesh.is_file() for a in library.assets)
+
+
+def test_select_and_get():
+    assert [a.name for a in LIBRARY.select("banana,wrench")] == ["banana", "wrench"]
+    assert len(LIBRARY.select("all")) == 24
+    assert {a.name for a in LIBRARY.select("fruits")} >= {"banana", "peach"}
+    assert LIBRARY.get("glass").transparent and LIBRARY.get("glass").rgba[3] < 0.5
+    with pytest.raises(UserError, match="unknown object 'bananna'.*banana, apple"):
+        LIBRARY.select("bananna")
+    with pytest.raises(UserError, match="unknown object 'x'.*wrench"):
+        LIBRARY.get("x")
+    with pytest.raises(UserError, match="no objects selected"):
+        LIBRARY.select(" , ")
+
+
+# --- users' own meshes ---------------------------------------------------------------------
+
+
+def _u_shape() -> trimesh.Trimesh:
+    """A 6 x 4 x 4 cm block with a 4 x 4 x 3 cm slot cut from its top: not convex."""
+    block = trimesh.creation.box([0.06, 0.04, 0.04])
+    slot = trimesh.creation.box([0.04, 0.05, 0.03])
+    slot.apply_translation([0.0, 0.0, 0.02])
+    return block.difference(slot, engine="manifold")
+
+
+def test_convex_decomposition_splits_a_u_shape():
+    mesh = _u_shape()
+    parts = convex_decomposition(mesh)
+    assert 2 <= len(parts) <= MAX_PARTS
+    assert all(len(p.vertices) <= MAX_PART_VERTICES and p.is_convex for p in parts)
+    merged = trimesh.boolean.union(parts, engine="manifold")
+    assert merged.volume == pytest.approx(mesh.volume, rel=0.25)
+    gap = np.array([[0.0, 0.0, 0.01]])  # inside the slot
+    assert not any(_inside_convex(p, gap)[0] for p in parts)
+
+
+def test_convex_decomposition_keeps_a_convex_mesh_whole():
+    box = trimesh.creation.box([0.05, 0.03, 0.02])
+    (part,) = convex_decomposition(box)
+    assert part.volume == pytest.approx(box.volume)
+
+
+def test_load_objects_dir_missing_folder(tmp_path):
+    with pytest.raises(UserError, match="does not exist"):
+        load_objects_dir(tmp_path / "nope", cache_dir=tmp_path / "cache")
+
+
+def test_load_objects_dir_empty_folder(tmp_path):
+    (tmp_path / "notes.txt").write_text("no meshes here")
+    with pytest.raises(UserError, match=r"holds no meshes: put \.obj or \.stl files"):
+        load_objects_dir(tmp_path, cache_dir=tmp_path / "cache")
+
+
+def test_load_objects_dir_keeps_good_meshes_and_warns_about_the_rest(tmp_path):
+    folder = tmp_path / "meshes"
+    (folder / "toys").mkdir(parents=True)
+    trimesh.creation.box([0.05, 0.03, 0.02]).export(folder / "block.stl")
+    trimesh.creation.box([50.0, 30.0, 20.0]).export(folder / "toys" / "block_mm.obj")
+    _u_shape().export(folder / "toys" / "holder.obj")
+    open_box = trimesh.creation.box([0.04, 0.04, 0.04])
+    open_box.update_faces(np.arange(len(open_box.faces)) != 0)
+    open_box.export(folder / "leaky.obj")
+    trimesh.creation.box([0.2, 0.15, 0.05]).export(folder / "crate.stl")
+    (folder / "broken.obj").write_text("this is not a mesh\n")
+
+    assets, warnings = load_objects_dir(folder, cache_dir=tmp_path / "cache")
+
+    by_name = {a.name: a for a in assets}
+    assert set(by_name) == {"block", "block_mm", "holder"}
+    assert by_name["block"].category == "custom" and by_name["holder"].category == "toys"
+    assert all(a.split == "custom" and a.friction > 0 for a in assets)
+    np.testing.assert_allclose(by_name["block_mm"].size_m, [0.05, 0.03, 0.02], atol=1e-6)
+    # 500 kg/m^3 x 30 cm^3 = 15 g, clamped to the 20 g minimum.
+    assert by_name["block"].mass_kg == pytest.approx(0.02)
+    assert len(by_name["holder"].collision_meshes) >= 2
+    text = "\n".join(warnings)
+    assert "leaky.obj: skipped, the mesh is not watertight" in text
+    assert "crate.stl: skipped, too big for the gripper" in text and "15.0 cm" in text
+    assert "block_mm.obj: bounding box diagonal over 2 m, assuming millimetres" in text
+    assert "broken.obj: skipped" in text
+    for asset in assets:
+        mesh = trimesh.load(asset.visual_mesh, force="mesh")
+        assert mesh.bounds[0, 2] == pytest.approx(0.0, abs=1e-6)
+
+    again, _ = load_objects_dir(folder, cache_dir=tmp_path / "cache")  # from the cache
+    assert [a.visual_mesh for a in again] == [a.visual_mesh for a in assets]
+
+
+def test_load_objects_dir_with_nothing_usable(tmp_path):
+    trimesh.creation.box([0.3, 0.3, 0.3]).export(tmp_path / "huge.stl")
+    with pytest.raises(UserError, match="no usable mesh.*too big for the gripper"):
+        load_objects_dir(tmp_path, cache_dir=tmp_path / "cache")
