@@ -47,8 +47,9 @@ def trial_list(objects: Sequence[ObjectAsset], trials: int, run_seed: int) -> li
 ProgressFn = Callable[[int, int, dict], None]
 
 
-def print_progress(stream: TextIO = sys.stderr) -> ProgressFn:
-    """A progress callback printing one line per finished trial and the running rate."""
+def print_progress(stream: TextIO | None = None) -> ProgressFn:
+    """A progress callback printing one line per finished trial and the running rate
+    (to ``stream``, default: the standard error of the moment)."""
     started = time.perf_counter()
     successes = 0
 
@@ -60,7 +61,7 @@ def print_progress(stream: TextIO = sys.stderr) -> ProgressFn:
         print(
             f"[{done:>4}/{total}] {row['object']:<18} #{row['trial']:<3} {outcome:<13} "
             f"running success {100 * successes / done:5.1f}%  ({elapsed:6.1f} s)",
-            file=stream,
+            file=stream or sys.stderr,
             flush=True,
         )
 

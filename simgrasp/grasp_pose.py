@@ -48,6 +48,25 @@ class GraspPose:
         """The same grasp with the jaw axis reversed (the TCP yawed by 180 degrees)."""
         return GraspPose(self.position_m, self.approach, -self.jaw_axis, self.opening_m)
 
+    def with_tilt_limit(self, down: np.ndarray, max_tilt_rad: float) -> GraspPose:
+        """This grasp with its approach turned toward ``down`` until it is at most
+        ``max_tilt_rad`` from it (unchanged if already within); the jaw axis follows."""
+        down = _unit(down)
+        tilt = float(np.arccos(np.clip(self.approach @ down, -1.0, 1.0)))
+        if tilt <= max_tilt_rad:
+            return self
+        axis = np.cross(self.approach, down)
+        if np.linalg.norm(axis) < 1e-9:  # pointing straight up: turn about the jaw axis
+            axis = self.jaw_axis
+        axis = _unit(axis)
+        angle = tilt - max_tilt_rad
+        return GraspPose(
+            self.position_m,
+            _rotate(self.approach, axis, angle),
+            _rotate(self.jaw_axis, axis, angle),
+            self.opening_m,
+        )
+
     def transformed(self, T_to_from: np.ndarray) -> GraspPose:
         """This grasp expressed in another frame, given the ``(4, 4)`` transform to it."""
         R, t = T_to_from[:3, :3], T_to_from[:3, 3]
@@ -62,6 +81,12 @@ class GraspPose:
             "jaw_axis": [round(float(v), 6) for v in self.jaw_axis],
             "opening_m": round(self.opening_m, 6),
         }
+
+
+def _rotate(vector: np.ndarray, axis: np.ndarray, angle_rad: float) -> np.ndarray:
+    """``vector`` rotated by ``angle_rad`` about the unit ``axis`` (Rodrigues)."""
+    c, s = np.cos(angle_rad), np.sin(angle_rad)
+    return vector * c + np.cross(axis, vector) * s + axis * float(axis @ vector) * (1 - c)
 
 
 def _unit(vector: np.ndarray) -> np.ndarray:

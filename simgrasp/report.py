@@ -82,7 +82,7 @@ def summarize(rows: Sequence[dict]) -> dict:
             category_rows = [r for name in objects for r in objects[name]]
             categories[category] = {
                 **_tally(category_rows),
-                "objects": {name: _tally(objects[name]) for name in sorted(objects)},
+                "objects": {name: _tally(objects[name]) for name in objects},  # run order
             }
         split_rows = [r for c in by_split[split].values() for o in c.values() for r in o]
         splits[split] = {**_tally(split_rows), "categories": categories}

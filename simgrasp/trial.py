@@ -46,11 +46,21 @@ def trial_seed(run_seed: int, object_name: str, trial: int) -> int:
     return int(sequence.generate_state(1, dtype=np.uint32)[0])
 
 
+#: The robot frame's downward direction: approaches are limited to a cone around it.
+DOWN = np.array([0.0, 0.0, -1.0])
+
+
 @dataclass(frozen=True)
 class TrialConfig:
-    """Everything a trial needs besides the object, the policy and the seed."""
+    """Everything a trial needs besides the object, the policy and the seed.
+
+    ``max_approach_tilt_deg``: the grasp vector (the mean surface normal) is turned toward
+    straight down until it is at most this far from it, as a robot's planner would clip it to
+    the arm's dexterous cone (FINDINGS: IK converges for tilts up to 30 degrees).
+    """
 
     depth_sensor: str = "ideal"
+    max_approach_tilt_deg: float = 30.0
     world: WorldConfig = field(default_factory=WorldConfig)
     labels: LabelConfig = field(default_factory=LabelConfig)
     grasp_point: GraspPointConfig = field(default_factory=GraspPointConfig)
@@ -170,7 +180,9 @@ def run_trial(
         grasp_camera = grasp_from_rectangle(rect, depth_m, frame.intrinsics, config.grasp_point)
     except NoDepthError:
         return _finish(row, Failure.NO_DEPTH, timings)
-    grasp_robot = grasp_camera.transformed(calibration.T_robot_camera)
+    grasp_robot = grasp_camera.transformed(calibration.T_robot_camera).with_tilt_limit(
+        DOWN, np.deg2rad(config.max_approach_tilt_deg)
+    )
     row["grasp_pose_robot"] = grasp_robot.as_dict()
     lap("grasp_point")
 

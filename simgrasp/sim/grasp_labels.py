@@ -33,8 +33,8 @@ class LabelConfig:
 
     Attributes:
         n_samples: surface points the antipodal sampler starts from.
-        max_width_m: widest object part the gripper may close on [m] (the opening adds a
-            margin on top; the gripper opens 0.10 m).
+        max_width_m: widest object part the gripper may close on [m] (the executed opening
+            adds a 2 cm margin; the gripper opens 0.11 m).
         friction_coef: friction coefficient for the antipodal cone (conservative).
         max_jaw_tilt_deg: jaw axis may tilt this far from horizontal [deg].
         finger_reach_m: the pad centre may go this far below the grasp's top surface [m].
@@ -46,7 +46,7 @@ class LabelConfig:
     """
 
     n_samples: int = 800
-    max_width_m: float = 0.075
+    max_width_m: float = 0.085
     friction_coef: float = 0.4
     max_jaw_tilt_deg: float = 20.0
     finger_reach_m: float = 0.04

@@ -1,0 +1,67 @@
+"""Many trials in the real simulator: determinism, independence of trials, recomputable reports."""
+
+from __future__ import annotations
+
+import json
+
+import pytest
+
+from simgrasp.benchmark import run_benchmark, trial_list
+from simgrasp.policies import make_policy
+from simgrasp.report import SUMMARY_FILE, TRIALS_FILE, read_trials, summarize
+from simgrasp.sim.calibration import run_calibration
+from simgrasp.trial import TrialConfig
+
+
+@pytest.fixture(scope="module")
+def calibration():
+    return run_calibration()
+
+
+def _without_timings(rows: list[dict]) -> list[dict]:
+    return [{k: v for k, v in row.items() if k != "timings"} for row in rows]
+
+
+def test_oracle_run_is_deterministic_and_recomputable(box, tmp_path, calibration):
+    specs = trial_list([box], trials=3, run_seed=0)
+    policy = make_policy("oracle")
+    first = run_benchmark(specs, "oracle", policy, tmp_path / "a", calibration=calibration)
+    run_benchmark(specs, "oracle", policy, tmp_path / "b", calibration=calibration)
+    rows_a, rows_b = read_trials(tmp_path / "a"), read_trials(tmp_path / "b")
+    assert _without_timings(rows_a) == _without_timings(rows_b)
+
+    # The summary on disk is a function of the rows alone.
+    written = json.loads((tmp_path / "a" / SUMMARY_FILE).read_text())
+    assert written == json.loads(json.dumps(summarize(rows_a)))
+    assert written == json.loads(json.dumps(first))
+
+    # The oracle grasps a box: lifted at least 10 cm whenever it counts as a success.
+    assert sum(row["success"] for row in rows_a) >= 2
+    for row in rows_a:
+        if row["success"]:
+            assert row["execution"]["lift_m"] >= 0.10
+            assert row["detection_ok"] is True
+
+
+def test_trial_does_not_depend_on_the_trials_before_it(box, tmp_path, calibration):
+    policy = make_policy("oracle")
+    specs = trial_list([box], trials=3, run_seed=7)
+    run_benchmark(specs, "oracle", policy, tmp_path / "all", calibration=calibration)
+    run_benchmark(specs[2:], "oracle", policy, tmp_path / "last", calibration=calibration)
+    last_of_all = _without_timings(read_trials(tmp_path / "all"))[2]
+    alone = _without_timings(read_trials(tmp_path / "last"))[0]
+    assert last_of_all == alone
+
+
+def test_resume_keeps_finished_trials(box, tmp_path, calibration):
+    policy = make_policy("oracle")
+    specs = trial_list([box], trials=2, run_seed=0)
+    run_dir = tmp_path / "run"
+    run_benchmark(specs[:1], "oracle", policy, run_dir, calibration=calibration)
+    first_line = (run_dir / TRIALS_FILE).read_text().splitlines()[0]
+    summary = run_benchmark(
+        specs, "oracle", policy, run_dir, TrialConfig(), calibration=calibration, resume=True
+    )
+    lines = (run_dir / TRIALS_FILE).read_text().splitlines()
+    assert lines[0] == first_line and len(lines) == 2
+    assert summary["overall"]["trials"] == 2

@@ -1,0 +1,75 @@
+"""The command line: bad input gives one line and exit code 2; a small real run works."""
+
+from __future__ import annotations
+
+import json
+
+import pytest
+import trimesh
+
+from simgrasp.cli.main import main
+
+
+def _error_line(capsys) -> str:
+    err = capsys.readouterr().err.strip().splitlines()
+    assert len(err) == 1, err  # one line, no traceback
+    return err[0]
+
+
+def test_unknown_object_lists_valid_names(capsys):
+    assert main(["run", "--objects", "bananna", "--trials", "1"]) == 2
+    line = _error_line(capsys)
+    assert "bananna" in line and "banana" in line and "wrench" in line
+
+
+@pytest.mark.parametrize("trials", ["0", "-3", "many"])
+def test_bad_trial_count(capsys, trials):
+    with pytest.raises(SystemExit) as exit_info:
+        main(["run", "--trials", trials])
+    assert exit_info.value.code == 2
+    assert "--trials" in _error_line(capsys)
+
+
+def test_unknown_policy_and_missing_checkpoint(capsys, tmp_path):
+    assert main(["run", "--objects", "banana", "--trials", "1", "--policy", "magic"]) == 2
+    line = _error_line(capsys)
+    assert "oracle" in line and "pca" in line
+    missing = tmp_path / "nothing.pt"
+    assert main(["run", "--objects", "banana", "--trials", "1", "--policy", str(missing)]) == 2
+    assert "does not exist" in _error_line(capsys)
+
+
+def test_missing_and_empty_mesh_folders(capsys, tmp_path):
+    assert main(["run", "--objects-dir", str(tmp_path / "nowhere"), "--trials", "1"]) == 2
+    _error_line(capsys)
+    assert main(["run", "--objects-dir", str(tmp_path), "--trials", "1"]) == 2
+    _error_line(capsys)
+
+
+def test_report_of_a_folder_without_trials(capsys, tmp_path):
+    assert main(["report", str(tmp_path)]) == 2
+    assert "trials.jsonl" in _error_line(capsys)
+
+
+def test_run_on_user_meshes_writes_the_run_folder(capsys, tmp_path):
+    meshes = tmp_path / "meshes" / "blocks"
+    meshes.mkdir(parents=True)
+    trimesh.creation.box(extents=(0.05, 0.06, 0.05)).export(meshes / "block.stl")
+    trimesh.creation.box(extents=(0.4, 0.4, 0.05)).export(meshes / "slab.stl")  # too big
+    out = tmp_path / "run"
+    code = main(
+        ["run", "--objects-dir", str(tmp_path / "meshes"), "--trials", "2", "--out", str(out)]
+    )
+    assert code == 0
+    captured = capsys.readouterr()
+    assert "slab" in captured.err  # skipped with a warning, the run goes on
+    rows = [json.loads(line) for line in (out / "trials.jsonl").read_text().splitlines()]
+    assert [(r["object"], r["category"], r["split"]) for r in rows] == [
+        ("block", "blocks", "custom")
+    ] * 2
+    assert "Suc./Tr." in (out / "table.md").read_text()
+    summary = json.loads((out / "summary.json").read_text())
+    assert summary["overall"]["trials"] == 2
+    # ``report`` recomputes the same summary from trials.jsonl.
+    assert main(["report", str(out)]) == 0
+    assert json.loads((out / "summary.json").read_text()) == summary
