@@ -76,6 +76,7 @@ class GourdFruitParams:
         bulb_diameter_m, neck_diameter_m: diameters of the two lobes [m].
         height_m: pole-to-pole length [m].
         lying: True to lay it on its side (an avocado), else it stands on its bulb (a pear).
+        waist: how far the middle is pinched in, as a fraction of its radius.
         flatten: vertical squash of a lying fruit's cross-section so it does not roll.
         base_cut_m: height of the flat patch a standing fruit sits on [m].
         spread: relative random variation of every size of an instance.
@@ -85,21 +86,30 @@ class GourdFruitParams:
     neck_diameter_m: float
     height_m: float
     lying: bool = False
+    waist: float = 0.0
     flatten: float = 0.92
     base_cut_m: float = 0.003
     spread: float = 0.05
 
 
 def gourd_fruit(rng: np.random.Generator, p: GourdFruitParams) -> Solid:
-    """A pear or avocado: the smooth maximum of two circles' profiles, revolved."""
+    """A pear or avocado: two spheres joined by the cone tangent to both, with an optional
+    waist pinched into the cone, revolved."""
     rb = vary(rng, p.bulb_diameter_m, p.spread) / 2.0
     rn = vary(rng, p.neck_diameter_m, p.spread) / 2.0
     height = vary(rng, p.height_m, p.spread)
+    waist = p.waist * (1.0 + rng.uniform(-0.3, 0.3))
     z = _pole_to_pole(height)
     zb, zn = rb, height - rn  # lobe centres on the axis [m]
+    slope = np.arcsin((rb - rn) / (zn - zb))  # the tangent cone's half-angle
+    z_lo, z_hi = zb + rb * np.sin(slope), zn + rn * np.sin(slope)  # where it touches the lobes
     bulb = np.sqrt(np.clip(rb**2 - (z - zb) ** 2, 0.0, None))
     neck = np.sqrt(np.clip(rn**2 - (z - zn) ** 2, 0.0, None))
-    r = (bulb**4 + neck**4) ** 0.25
+    w = np.clip((z - z_lo) / (z_hi - z_lo), 0.0, 1.0)
+    cone = np.where(
+        (z > z_lo) & (z < z_hi), (1 - w) * rb * np.cos(slope) + w * rn * np.cos(slope), 0
+    )
+    r = np.maximum.reduce([bulb, neck, cone * (1.0 - waist * np.sin(np.pi * w) ** 2)])
     profile = np.column_stack([r, z])
     if not p.lying:
         return revolve(_flat_bottom(profile, p.base_cut_m))
@@ -198,7 +208,7 @@ register(
         category="fruits",
         split="unseen",
         make=gourd_fruit,
-        default_params=GourdFruitParams(0.068, 0.044, 0.10),
+        default_params=GourdFruitParams(0.068, 0.042, 0.105, waist=0.12),
         density_kg_m3=950.0,
         friction=0.8,
         rgba=(0.72, 0.80, 0.25, 1.0),
@@ -210,7 +220,7 @@ register(
         category="fruits",
         split="unseen",
         make=gourd_fruit,
-        default_params=GourdFruitParams(0.068, 0.05, 0.105, lying=True),
+        default_params=GourdFruitParams(0.068, 0.048, 0.10, lying=True, waist=0.02),
         density_kg_m3=1000.0,
         friction=0.8,
         rgba=(0.20, 0.30, 0.10, 1.0),
