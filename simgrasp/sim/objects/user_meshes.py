@@ -113,7 +113,7 @@ def _load_one(
     try:
         raw = file.read_bytes()
         mesh = load_mesh(file)
-    except Exception as error:  # noqa: BLE001 - any loader failure means "unreadable mesh"
+    except Exception as error:  # any loader failure (format, parse, IO) means "unreadable"
         return None, [f"{file}: skipped, cannot read it as a mesh ({error})"]
     if len(mesh.faces) == 0:
         return None, [f"{file}: skipped, it has no triangles"]
