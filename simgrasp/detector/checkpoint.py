@@ -1,0 +1,100 @@
+"""One file per trained detector: weights, every setting to rebuild it, training metadata.
+
+Format (``torch.save`` of a dict of plain types and tensors, read back with
+``weights_only=True`` so loading runs no pickled code)::
+
+    {"format": "simgrasp-detector", "version": 1,
+     "config": DetectorConfig.to_dict(), "model": state_dict,
+     "metadata": {...JSON-able: training settings, epoch, step, data...},
+     "training_state": None or {"optimizer": ..., "scheduler": ..., "epoch": ..., "step": ...}}
+
+Files are written atomically (temporary file + rename), so an interrupted save never leaves
+a half-written checkpoint under the final name.
+"""
+
+from __future__ import annotations
+
+import os
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import torch
+
+from simgrasp.detector.config import DetectorConfig
+from simgrasp.detector.model import GraspNet
+from simgrasp.errors import UserError
+
+FORMAT = "simgrasp-detector"
+VERSION = 1
+
+
+class CheckpointError(UserError):
+    """A checkpoint file that is missing, corrupted, truncated or incompatible."""
+
+
+@dataclass(frozen=True)
+class Checkpoint:
+    """The content of a checkpoint file (see the module docstring)."""
+
+    config: DetectorConfig
+    model_state: dict
+    metadata: dict = field(default_factory=dict)
+    training_state: dict | None = None
+
+
+def save_checkpoint(path: Path, checkpoint: Checkpoint) -> None:
+    """Write ``checkpoint`` to ``path`` atomically, creating parent folders."""
+    path = Path(path)
+    path.parent.mkdir(parents=True, exist_ok=True)
+    payload = {
+        "format": FORMAT,
+        "version": VERSION,
+        "config": checkpoint.config.to_dict(),
+        "model": checkpoint.model_state,
+        "metadata": checkpoint.metadata,
+        "training_state": checkpoint.training_state,
+    }
+    temporary = path.with_name(path.name + ".tmp")
+    torch.save(payload, temporary)
+    os.replace(temporary, path)
+
+
+def load_checkpoint(path: Path) -> Checkpoint:
+    """Read a checkpoint; :class:`CheckpointError` says what is wrong with a bad file."""
+    path = Path(path)
+    if not path.is_file():
+        raise CheckpointError(
+            f"no checkpoint file at {path}; train one with `simgrasp train --out {path}`"
+        )
+    try:
+        payload = torch.load(path, map_location="cpu", weights_only=True)
+    except Exception as error:  # torch raises many types for damaged zips and pickles
+        raise CheckpointError(
+            f"{path} is corrupted or truncated and cannot be read ({type(error).__name__}); "
+            "use another checkpoint or retrain"
+        ) from error
+    if not isinstance(payload, dict) or payload.get("format") != FORMAT:
+        raise CheckpointError(f"{path} is not a simgrasp detector checkpoint")
+    if payload.get("version") != VERSION:
+        raise CheckpointError(
+            f"{path} has checkpoint version {payload.get('version')!r}; "
+            f"this simgrasp reads version {VERSION}"
+        )
+    try:
+        config = DetectorConfig.from_dict(payload["config"])
+        return Checkpoint(config, payload["model"], payload["metadata"], payload["training_state"])
+    except (KeyError, TypeError, UserError) as error:
+        raise CheckpointError(f"{path} is incompatible with this simgrasp: {error}") from error
+
+
+def model_from_checkpoint(checkpoint: Checkpoint, source: Path | str = "checkpoint") -> GraspNet:
+    """Rebuild the network of ``checkpoint`` and load its weights (CPU, eval mode)."""
+    model = GraspNet(checkpoint.config)
+    try:
+        model.load_state_dict(checkpoint.model_state)
+    except (RuntimeError, TypeError, AttributeError) as error:
+        raise CheckpointError(
+            f"{source}: weights do not fit a {checkpoint.config.backbone} "
+            f"{checkpoint.config.feature} k={checkpoint.config.k} detector: {error}"
+        ) from error
+    return model.eval()

@@ -1,0 +1,125 @@
+"""Top-1 evaluation with the rectangle metric and the paper's Tables III and IV.
+
+Results are data first: :func:`evaluate` returns one :class:`EvaluationRow` per test image
+holding the top-1 prediction and its angle difference and Jaccard index with every ground
+truth; every accuracy (any thresholds) is recomputed from those rows. A prediction is
+correct when some ground truth has angle difference < the angle threshold and Jaccard index
+> the Jaccard threshold (:func:`simgrasp.grasp.rectangle_metric`).
+"""
+
+from __future__ import annotations
+
+from collections.abc import Sequence
+from dataclasses import asdict, dataclass
+
+import numpy as np
+
+from simgrasp.data.cornell import CornellDataset
+from simgrasp.detector.inference import Detector
+from simgrasp.grasp import METRIC_ANGLE_DEG, METRIC_JACCARD, angle_difference_deg, rotated_iou
+
+#: Table III: Jaccard thresholds at the 30 degree angle threshold.
+JACCARD_THRESHOLDS = (0.20, 0.25, 0.30, 0.35)
+#: Table IV: angle thresholds [deg] at Jaccard 0.25.
+ANGLE_THRESHOLDS_DEG = (10.0, 15.0, 20.0, 25.0, 30.0)
+
+
+@dataclass(frozen=True)
+class EvaluationRow:
+    """One test image: its top-1 prediction against its ground truths.
+
+    Attributes:
+        image_id: the image number.
+        prediction: ``(x, y, w, h, theta_deg)`` in the image's pixels.
+        score: graspable probability of the prediction.
+        angle_difference_deg: per ground truth, modulo 180.
+        jaccard: per ground truth, exact rotated IoU.
+    """
+
+    image_id: int
+    prediction: tuple[float, ...]
+    score: float
+    angle_difference_deg: tuple[float, ...]
+    jaccard: tuple[float, ...]
+
+    def correct(self, angle_threshold_deg: float, jaccard_threshold: float) -> bool:
+        angle = np.asarray(self.angle_difference_deg) < angle_threshold_deg
+        return bool(np.any(angle & (np.asarray(self.jaccard) > jaccard_threshold)))
+
+    def to_dict(self) -> dict:
+        return asdict(self)
+
+
+def evaluation_row(
+    image_id: int, prediction: np.ndarray, score: float, grasps: np.ndarray
+) -> EvaluationRow:
+    """Compare one prediction ``(5,)`` with ground truth ``(M, 5)``."""
+    grasps = np.asarray(grasps, dtype=np.float64).reshape(-1, 5)
+    angle = np.atleast_1d(angle_difference_deg(prediction[4], grasps[:, 4]))
+    jaccard = rotated_iou(prediction[None], grasps)[0]
+    return EvaluationRow(
+        int(image_id),
+        tuple(map(float, prediction)),
+        float(score),
+        tuple(map(float, angle)),
+        tuple(map(float, jaccard)),
+    )
+
+
+def evaluate(
+    detector: Detector, dataset: CornellDataset, indices: Sequence[int], batch_size: int = 8
+) -> list[EvaluationRow]:
+    """Top-1 rows for ``dataset[indices]`` (each image centre-cropped by the detector)."""
+    rows = []
+    indices = list(indices)
+    for start in range(0, len(indices), batch_size):
+        samples = [dataset[i] for i in indices[start : start + batch_size]]
+        detections = detector.detect_batch(
+            [s.rgb for s in samples], [s.depth_m for s in samples], score_threshold=np.inf
+        )
+        for sample, found in zip(samples, detections, strict=True):
+            rows.append(evaluation_row(sample.image_id, found.top1, found.scores[0], sample.grasps))
+    return rows
+
+
+def accuracy(
+    rows: Sequence[EvaluationRow],
+    angle_threshold_deg: float = METRIC_ANGLE_DEG,
+    jaccard_threshold: float = METRIC_JACCARD,
+) -> float:
+    """Fraction of rows whose prediction is correct at the given thresholds (NaN if empty)."""
+    if not rows:
+        return float("nan")
+    return float(np.mean([r.correct(angle_threshold_deg, jaccard_threshold) for r in rows]))
+
+
+def paper_tables(rows: Sequence[EvaluationRow]) -> dict[str, dict[str, float]]:
+    """``{"jaccard": {"0.20": acc, ...}, "angle": {"10": acc, ...}}`` (Tables III and IV)."""
+    return {
+        "jaccard": {f"{j:.2f}": accuracy(rows, METRIC_ANGLE_DEG, j) for j in JACCARD_THRESHOLDS},
+        "angle": {f"{a:g}": accuracy(rows, a, METRIC_JACCARD) for a in ANGLE_THRESHOLDS_DEG},
+    }
+
+
+def mean_tables(tables: Sequence[dict[str, dict[str, float]]]) -> dict[str, dict[str, float]]:
+    """Average of per-fold :func:`paper_tables` (the paper reports the 5-fold mean)."""
+    return {
+        part: {key: float(np.mean([t[part][key] for t in tables])) for key in tables[0][part]}
+        for part in tables[0]
+    }
+
+
+def format_tables(named_tables: dict[str, dict[str, dict[str, float]]]) -> str:
+    """Text of Table III and Table IV with one line per name (e.g. fold 0..4, mean), in %."""
+    first = next(iter(named_tables.values()))
+    lines = []
+    for part, title in (
+        ("jaccard", "Table III: accuracy (%) at Jaccard thresholds (angle < 30 deg)"),
+        ("angle", "Table IV: accuracy (%) at angle thresholds [deg] (Jaccard > 0.25)"),
+    ):
+        keys = list(first[part])
+        lines += [title, f"{'':>8}" + "".join(f"{k:>8}" for k in keys)]
+        for name, table in named_tables.items():
+            lines.append(f"{name:>8}" + "".join(f"{100 * table[part][k]:8.1f}" for k in keys))
+        lines.append("")
+    return "\n".join(lines).rstrip()

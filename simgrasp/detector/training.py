@@ -1,0 +1,243 @@
+"""The training loop (paper, Section IV.B): SGD with momentum, Angle Matching, online augmentation.
+
+Learning-rate decay: the paper gives "a learning rate of 0.002 for RGD input and 0.001 for
+RGB input with a learning rate decay of 0.0002 and 0.0001". We read the decay as
+Keras-style inverse-time decay per optimiser step, ``lr(step) = lr0 / (1 + decay * step)``
+(with ~44 steps per epoch on Cornell, 1000 epochs end near lr0 / 10). Both numbers are
+options (``learning_rate``, ``lr_decay``); weight decay is a separate option, default 0.
+
+Batch norm: running statistics are updated with momentum ``batch_norm_momentum`` (0.1,
+PyTorch's default; torchvision's MobileNetV3 ships 0.01, whose running statistics lag far
+behind a short training run and wreck eval-mode outputs).
+
+Determinism: epoch ``e`` shuffles and augments with ``numpy.random.default_rng([seed, e])``,
+so a run resumed from an epoch-end checkpoint draws what the uninterrupted run would have.
+Checkpoints are written every ``checkpoint_every_epochs`` epochs and at the end; ``--resume``
+continues after the last completed epoch.
+"""
+
+from __future__ import annotations
+
+import json
+import math
+import time
+from collections.abc import Callable, Sequence
+from dataclasses import asdict, dataclass
+from pathlib import Path
+
+import numpy as np
+import torch
+from torch import nn
+
+from simgrasp.data.augment import AugmentConfig
+from simgrasp.data.cornell import CornellDataset
+from simgrasp.detector.checkpoint import (
+    Checkpoint,
+    CheckpointError,
+    load_checkpoint,
+    save_checkpoint,
+)
+from simgrasp.detector.config import DetectorConfig
+from simgrasp.detector.loss import detection_loss
+from simgrasp.detector.matching import MATCHERS
+from simgrasp.detector.model import GraspNet, images_to_tensor
+from simgrasp.detector.training_data import TrainingImages
+from simgrasp.errors import UserError
+
+#: The paper's ``(learning rate, learning rate decay)`` per input mode.
+PAPER_SCHEDULE = {"rgd": (0.002, 0.0002), "rgb": (0.001, 0.0001)}
+
+
+@dataclass(frozen=True)
+class TrainConfig:
+    """Training settings; ``None`` learning rate / decay mean the paper's for the input mode."""
+
+    epochs: int = 1000
+    batch_size: int = 16
+    learning_rate: float | None = None
+    lr_decay: float | None = None
+    momentum: float = 0.9
+    weight_decay: float = 0.0
+    alpha: float = 2.0
+    negative_ratio: int = 3
+    matching: str = "angle"
+    augment: bool = True
+    seed: int = 0
+    checkpoint_every_epochs: int = 10
+    max_steps: int | None = None
+    batch_norm_momentum: float = 0.1
+
+    def __post_init__(self) -> None:
+        if self.matching not in MATCHERS:
+            raise UserError(f"unknown matching {self.matching!r}; valid: {', '.join(MATCHERS)}")
+        if self.epochs < 1 or self.batch_size < 1:
+            raise UserError("epochs and batch size must be at least 1")
+
+    def schedule(self, input_mode: str) -> tuple[float, float]:
+        """``(learning rate, inverse-time decay per step)`` for ``input_mode``."""
+        lr, decay = PAPER_SCHEDULE[input_mode]
+        return (
+            lr if self.learning_rate is None else self.learning_rate,
+            decay if self.lr_decay is None else self.lr_decay,
+        )
+
+
+#: Called after every epoch with that epoch's summary row.
+Progress = Callable[[dict], None]
+
+
+def _targets(match_gt: np.ndarray, gt_rects: np.ndarray, anchors: np.ndarray, coder) -> np.ndarray:
+    """``(B, A, 5) float32`` encoded GT offsets at the positive anchors, zeros elsewhere."""
+    targets = np.zeros(match_gt.shape + (5,), dtype=np.float32)
+    image, anchor = np.nonzero(match_gt >= 0)
+    if len(image):
+        targets[image, anchor] = coder.encode(gt_rects[match_gt[image, anchor]], anchors[anchor])
+    return targets
+
+
+def _resume(path: Path, model_config: DetectorConfig) -> Checkpoint:
+    checkpoint = load_checkpoint(path)
+    if checkpoint.config != model_config:
+        raise UserError(
+            f"cannot resume from {path}: it was trained with {checkpoint.config}, "
+            f"not {model_config}; use the same --backbone/--feature/--k/--input"
+        )
+    if checkpoint.training_state is None:
+        raise CheckpointError(f"{path} holds no optimiser state to resume from")
+    return checkpoint
+
+
+def train(
+    dataset: CornellDataset,
+    indices: Sequence[int],
+    model_config: DetectorConfig,
+    train_config: TrainConfig,
+    out: Path,
+    log_path: Path | None = None,
+    resume: Path | None = None,
+    pretrained: Path | None = None,
+    device: torch.device | str = "cpu",
+    progress: Progress | None = None,
+) -> Checkpoint:
+    """Train a detector on ``dataset[indices]``; write checkpoints to ``out``; return the last.
+
+    ``log_path`` receives one JSON line per step (loss terms, positives, learning rate,
+    matching time [ms]).
+    """
+    device = torch.device(device)
+    torch.manual_seed(train_config.seed)
+    model = GraspNet(model_config, pretrained).to(device)
+    for module in model.modules():
+        if isinstance(module, nn.modules.batchnorm._BatchNorm):
+            module.momentum = train_config.batch_norm_momentum
+    lr, decay = train_config.schedule(model_config.input_mode)
+    optimizer = torch.optim.SGD(
+        model.parameters(),
+        lr=lr,
+        momentum=train_config.momentum,
+        weight_decay=train_config.weight_decay,
+    )
+    scheduler = torch.optim.lr_scheduler.LambdaLR(
+        optimizer, lambda step: 1.0 / (1.0 + decay * step)
+    )
+    start_epoch, step = 0, 0
+    if resume is not None:
+        state = _resume(Path(resume), model_config)
+        model.load_state_dict(state.model_state)
+        optimizer.load_state_dict(state.training_state["optimizer"])
+        scheduler.load_state_dict(state.training_state["scheduler"])
+        start_epoch, step = state.training_state["epoch"], state.training_state["step"]
+
+    size = model_config.input_size_px
+    augmentation = AugmentConfig(crop_size_px=size) if train_config.augment else None
+    images = TrainingImages(dataset, indices, model_config.input_mode, size, augmentation)
+    grid = model_config.anchor_grid((size, size))
+    anchors, coder = grid.rects(), model_config.coder()
+    matcher = MATCHERS[train_config.matching]
+    steps_per_epoch = math.ceil(len(images) / train_config.batch_size)
+    log = Path(log_path).open("a") if log_path is not None else None
+
+    def checkpoint(epoch: int) -> Checkpoint:
+        result = Checkpoint(
+            model_config,
+            {k: v.detach().cpu() for k, v in model.state_dict().items()},
+            {
+                "train_config": asdict(train_config),
+                "epoch": epoch,
+                "step": step,
+                "data": str(dataset.root),
+                "num_train_images": len(images),
+            },
+            {
+                "optimizer": optimizer.state_dict(),
+                "scheduler": scheduler.state_dict(),
+                "epoch": epoch,
+                "step": step,
+            },
+        )
+        save_checkpoint(out, result)
+        return result
+
+    completed = start_epoch  # epochs fully trained
+    try:
+        for epoch in range(start_epoch, train_config.epochs):
+            model.train()
+            rng = np.random.default_rng([train_config.seed, epoch])
+            order = rng.permutation(len(images))
+            rows = []
+            for b in range(steps_per_epoch):
+                if train_config.max_steps is not None and step >= train_config.max_steps:
+                    break
+                batch, gt_rects, gt_image = images.batch(
+                    order[b * train_config.batch_size : (b + 1) * train_config.batch_size], rng
+                )
+                tic = time.perf_counter()
+                match = matcher(grid, gt_rects, gt_image, len(batch))
+                match_ms = 1e3 * (time.perf_counter() - tic)
+                targets = torch.from_numpy(_targets(match.gt_index, gt_rects, anchors, coder))
+                cls_logits, offsets = model(images_to_tensor(batch, device))
+                terms = detection_loss(
+                    cls_logits,
+                    offsets,
+                    torch.from_numpy(match.positive).to(device),
+                    targets.to(device),
+                    train_config.alpha,
+                    train_config.negative_ratio,
+                )
+                optimizer.zero_grad(set_to_none=True)
+                terms.total.backward()
+                optimizer.step()
+                rows.append(
+                    {
+                        "epoch": epoch,
+                        "step": step,
+                        "loss": float(terms.total),
+                        "cls": terms.classification,
+                        "reg": terms.regression,
+                        "positives": terms.positives,
+                        "negatives": terms.negatives,
+                        "lr": optimizer.param_groups[0]["lr"],
+                        "match_ms": match_ms,
+                    }
+                )
+                scheduler.step()
+                step += 1
+                if log is not None:
+                    log.write(json.dumps(rows[-1]) + "\n")
+            if rows and progress is not None:
+                progress(_summary(rows))
+            if len(rows) < steps_per_epoch:  # stopped by max_steps inside this epoch
+                break
+            completed = epoch + 1
+            if completed % train_config.checkpoint_every_epochs == 0:
+                checkpoint(completed)
+    finally:
+        if log is not None:
+            log.close()
+    return checkpoint(completed)
+
+
+def _summary(rows: list[dict]) -> dict:
+    """One epoch's means of the per-step log rows."""
+    means = {k: float(np.mean([r[k] for r in rows])) for k in ("loss", "cls", "reg", "positives")}
+    return {"epoch": rows[-1]["epoch"], "step": rows[-1]["step"] + 1, **means, "lr": rows[-1]["lr"]}
