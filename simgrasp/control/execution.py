@@ -57,7 +57,10 @@ class ExecutionConfig:
             gripper's maximum).
         lift_m: lift height after closing [m].
         hold_s: time the object is held up before judging [s].
-        close_s: time given to the fingers to close and squeeze [s].
+        close_speed_m_s: rate at which the commanded opening shrinks while closing [m/s]:
+            the fingers meet the object slowly, then the squeeze builds up to the
+            actuator's force limit as the command runs on to ``squeeze_target_m``.
+        close_s: time the fingers keep squeezing after the command has run down [s].
         settle_s: pause at the end of each move for the arm to catch up [s].
         move_speed_m_s: TCP speed from the ready pose to the pregrasp [m/s].
         approach_speed_m_s: TCP speed along the grasp vector [m/s].
@@ -75,11 +78,12 @@ class ExecutionConfig:
 
     standoff_m: float = 0.10
     grasp_depth_m: float = 0.02
-    fingertip_clearance_m: float = 0.006
+    fingertip_clearance_m: float = 0.002
     min_opening_m: float = 0.02
     lift_m: float = 0.15
     hold_s: float = 1.0
-    close_s: float = 0.5
+    close_speed_m_s: float = 0.1
+    close_s: float = 0.3
     settle_s: float = 0.15
     move_speed_m_s: float = 0.4
     approach_speed_m_s: float = 0.15
@@ -223,6 +227,17 @@ class _Executor:
         for _ in range(max(1, int(round(duration_s / self.dt_tick)))):
             self.tick()
 
+    def close_gripper(self, opening_m: float) -> None:
+        """Run the commanded opening down to the squeeze target, then keep squeezing."""
+        config, actuator = self.config, self.world.gripper_actuator_id
+        step_m = config.close_speed_m_s * self.dt_tick
+        target_m = opening_m
+        while target_m > config.squeeze_target_m:
+            target_m = max(config.squeeze_target_m, target_m - step_m)
+            self.world.data.ctrl[actuator] = target_m
+            self.tick()
+        self.wait(config.close_s)
+
     def move_joints(self, q_goal: np.ndarray) -> None:
         q_start = self.q_cmd.copy()
         duration_s = float(np.abs(q_goal - q_start).max()) / self.config.joint_speed_rad_s
@@ -330,8 +345,7 @@ def execute_grasp(
 
         ex.phase = "close"
         ex.watch_push = False  # closing may move the object onto the jaw centre
-        world.data.ctrl[world.gripper_actuator_id] = config.squeeze_target_m
-        ex.wait(config.close_s)
+        ex.close_gripper(opening_m)
         end_phase("close")
         if not all(world.object_touches_pads()):
             left, right = world.object_touches_pads()

@@ -101,7 +101,7 @@ def test_pushing_the_box_sideways_is_a_collision(box_world: World):
 
 
 def test_grasp_depth_keeps_the_fingertips_above_the_table(box_world: World):
-    config = ExecutionConfig(grasp_depth_m=0.02, fingertip_clearance_m=0.006)
+    config = ExecutionConfig(grasp_depth_m=0.02, fingertip_clearance_m=0.006)  # explicit
     down = np.diag([1.0, -1.0, -1.0])  # approach (z) straight down
     # high grasp point: the full configured depth
     assert usable_grasp_depth_m(box_world, _T([0.6, 0.25, 0.10], down), 0.05, config) == 0.02
