@@ -43,7 +43,7 @@
         <joint type="slide" range="0 0.055" damping="60" armature="0.01"/>
       </default>
       <default class="pad">
-        <geom type="box" size="0.004 0.012 0.02" condim="4" friction="1.5 0.02 0.0001"
+        <geom type="box" size="0.003 0.010 0.02" condim="4" friction="1.5 0.02 0.0001"
               solref="0.005 1" solimp="0.95 0.99 0.001" rgba="0.1 0.6 0.9 1" mass="0.01"/>
       </default>
     </default>
@@ -115,16 +115,16 @@
 
                         <body name="left_finger" pos="0 0 0.04" gravcomp="1">
                           <joint name="left_finger_slide" class="finger_joint" axis="1 0 0"/>
-                          <geom name="left_finger_geom" size="0.005 0.012 0.045"
-                                pos="0.013 0 0.045" mass="0.05"/>
-                          <geom name="left_pad" class="pad" pos="0.004 0 0.07"/>
+                          <geom name="left_finger_geom" size="0.003 0.010 0.045"
+                                pos="0.009 0 0.045" mass="0.05"/>
+                          <geom name="left_pad" class="pad" pos="0.003 0 0.07"/>
                         </body>
                         <body name="right_finger" pos="0 0 0.04" gravcomp="1">
                           <joint name="right_finger_slide" class="finger_joint"
                                  axis="-1 0 0"/>
-                          <geom name="right_finger_geom" size="0.005 0.012 0.045"
-                                pos="-0.013 0 0.045" mass="0.05"/>
-                          <geom name="right_pad" class="pad" pos="-0.004 0 0.07"/>
+                          <geom name="right_finger_geom" size="0.003 0.010 0.045"
+                                pos="-0.009 0 0.045" mass="0.05"/>
+                          <geom name="right_pad" class="pad" pos="-0.003 0 0.07"/>
                         </body>
                       </body>
                     </body>

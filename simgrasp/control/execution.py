@@ -39,8 +39,8 @@ Recorder = Callable[[World, str], None]
 
 #: Half extents of one finger, pad included, beside the TCP [m]: along the jaw axis beyond
 #: half the opening, and across it. Used to keep the fingertips clear of the table.
-_FINGER_OUTER_M = 0.018
-_FINGER_HALF_WIDTH_M = 0.012
+_FINGER_OUTER_M = 0.012
+_FINGER_HALF_WIDTH_M = 0.010
 
 
 @dataclass(frozen=True)

@@ -158,8 +158,8 @@ def test_tcp_between_the_pads_with_z_toward_the_fingertips():
     T = world.T_world_tcp()
     left, right = (world.data.geom_xpos[world.model.geom(g).id] for g in PAD_GEOMS)
     np.testing.assert_allclose(0.5 * (left + right), T[:3, 3], atol=1e-9)
-    # x = jaw axis: from the right pad to the left pad; the pads are 6 cm + 2 x 4 mm apart
-    np.testing.assert_allclose((left - right) @ T[:3, 0], 0.06 + 2 * 0.004, atol=1e-9)
+    # x = jaw axis: from the right pad to the left pad; their centres are 6 cm + 2 x 3 mm apart
+    np.testing.assert_allclose((left - right) @ T[:3, 0], 0.06 + 2 * 0.003, atol=1e-9)
     hand = world.data.xpos[world.model.body("left_hand").id]
     assert (T[:3, 3] - hand) @ T[:3, 2] > 0.05  # z points away from the palm
     pad_tip_m = (left - T[:3, 3]) @ T[:3, 2] + world.model.geom("left_pad").size[2]
