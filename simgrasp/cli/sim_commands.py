@@ -23,7 +23,6 @@ def _positive_int(text: str) -> int:
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:
-    from simgrasp.sim.depth_sensor import DEPTH_SENSORS
 
     run = subparsers.add_parser(
         "run",
@@ -31,35 +30,27 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         description="Run grasp trials in simulation; writes results/<run-id>/trials.jsonl, "
         "summary.json and table.md.",
     )
-    source = run.add_mutually_exclusive_group()
-    source.add_argument(
-        "--objects",
-        default="all",
-        help="'familiar', 'unseen', 'all' (default) or a comma list of names (see "
-        "'simgrasp objects')",
-    )
-    source.add_argument(
-        "--objects-dir",
-        type=Path,
-        help="a folder of your own OBJ/STL meshes in metres; a sub-folder name is the category",
-    )
-    run.add_argument("--trials", type=_positive_int, default=10, help="trials per object (10)")
+    _add_trial_arguments(run, default_trials=10)
     run.add_argument(
         "--policy",
         default=DEFAULT_POLICY,
         help=f"a registered policy (oracle, pca) or a detector checkpoint path "
         f"(default {DEFAULT_POLICY})",
     )
-    run.add_argument("--seed", type=int, default=0, help="run seed (0)")
-    run.add_argument(
-        "--depth-sensor", choices=sorted(DEPTH_SENSORS), default="ideal", help="depth model"
-    )
-    run.add_argument("--out", type=Path, help="run folder (default results/<run-id>)")
     run.add_argument(
         "--resume", action="store_true", help="keep the trials already in --out and run the rest"
     )
-    run.add_argument("--quiet", action="store_true", help="no per-trial progress lines")
     run.set_defaults(func=run_command)
+
+    compare = subparsers.add_parser(
+        "compare",
+        help="run several policies on the identical trial list and test their difference",
+        description="Each policy runs the same objects, poses and seeds; prints success rates "
+        "with Wilson 95%% intervals and an exact McNemar test for each pair.",
+    )
+    compare.add_argument("policies", nargs="+", help="two or more policies or checkpoints")
+    _add_trial_arguments(compare, default_trials=20)
+    compare.set_defaults(func=compare_command)
 
     objects = subparsers.add_parser("objects", help="list the object library")
     objects.add_argument("--objects-dir", type=Path, help="list a folder of your own meshes")
@@ -75,6 +66,47 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     )
     report.add_argument("run_dir", type=Path, help="a folder written by 'simgrasp run'")
     report.set_defaults(func=report_command)
+
+
+def _add_trial_arguments(parser: argparse.ArgumentParser, default_trials: int) -> None:
+    """The options that define a trial list and where its results go."""
+    from simgrasp.sim.depth_sensor import DEPTH_SENSORS
+
+    source = parser.add_mutually_exclusive_group()
+    source.add_argument(
+        "--objects",
+        default="all",
+        help="'familiar', 'unseen', 'all' (default), a category, or a comma list of names "
+        "(see 'simgrasp objects')",
+    )
+    source.add_argument(
+        "--objects-dir",
+        type=Path,
+        help="a folder of your own OBJ/STL meshes in metres; a sub-folder name is the category",
+    )
+    parser.add_argument(
+        "--trials",
+        type=_positive_int,
+        default=default_trials,
+        help=f"trials per object ({default_trials})",
+    )
+    parser.add_argument("--seed", type=int, default=0, help="run seed (0)")
+    parser.add_argument(
+        "--depth-sensor", choices=sorted(DEPTH_SENSORS), default="ideal", help="depth model"
+    )
+    parser.add_argument("--out", type=Path, help="output folder (default results/<run-id>)")
+    parser.add_argument("--quiet", action="store_true", help="no per-trial progress lines")
+
+
+def policy_label(spec: str) -> str:
+    """A short name for a policy spec: the registered name, or a checkpoint's file stem."""
+    from simgrasp.policies import policy_names
+
+    return spec if spec in policy_names() else Path(spec).stem
+
+
+def _default_run_dir(kind: str, seed: int) -> Path:
+    return Path("results") / f"{time.strftime('%Y%m%d-%H%M%S')}-{kind}-s{seed}"
 
 
 def _select_objects(args: argparse.Namespace) -> list:
@@ -98,11 +130,8 @@ def run_command(args: argparse.Namespace) -> int:
 
     objects = _select_objects(args)
     policy = make_policy(args.policy)
-    policy_name = Path(args.policy).name if args.policy not in {"oracle", "pca"} else args.policy
-    if args.out is not None:
-        run_dir = args.out
-    else:
-        run_dir = Path("results") / f"{time.strftime('%Y%m%d-%H%M%S')}-{policy_name}-s{args.seed}"
+    policy_name = policy_label(args.policy)
+    run_dir = args.out or _default_run_dir(policy_name, args.seed)
     if args.resume and args.out is None:
         raise UserError("--resume needs --out RUN_DIR, the run to continue")
     specs = trial_list(objects, args.trials, args.seed)
@@ -123,6 +152,43 @@ def run_command(args: argparse.Namespace) -> int:
     print(format_table(summary))
     print(format_overview(summary), end="")
     print(f"results: {run_dir}")
+    return 0
+
+
+def compare_command(args: argparse.Namespace) -> int:
+    import json
+
+    from simgrasp.benchmark import print_progress, run_benchmark, trial_list
+    from simgrasp.compare import compare_runs, format_comparison
+    from simgrasp.policies import make_policy
+    from simgrasp.report import read_trials
+    from simgrasp.sim.calibration import run_calibration
+    from simgrasp.trial import TrialConfig
+
+    if len(args.policies) < 2:
+        raise UserError("compare needs at least two policies or checkpoints")
+    labels = [policy_label(spec) for spec in args.policies]
+    if len(set(labels)) != len(labels):
+        raise UserError(f"policies must have distinct names, got {', '.join(labels)}")
+    objects = _select_objects(args)
+    policies = [make_policy(spec) for spec in args.policies]  # fail early on a bad one
+    out = args.out or _default_run_dir("compare", args.seed)
+    config = TrialConfig(depth_sensor=args.depth_sensor)
+    calibration = run_calibration(config.world)
+    specs = trial_list(objects, args.trials, args.seed)
+    runs = {}
+    for label, policy in zip(labels, policies, strict=True):
+        print(f"simgrasp compare: {label} ({len(specs)} trials) -> {out / label}", file=sys.stderr)
+        progress = None if args.quiet else print_progress()
+        run_benchmark(specs, label, policy, out / label, config, progress, calibration=calibration)
+        runs[label] = read_trials(out / label)
+    scope = args.objects_dir.name if args.objects_dir else f"{args.objects} objects"
+    comparison = compare_runs(runs, scope)
+    (out / "compare.json").write_text(json.dumps(comparison, indent=2) + "\n")
+    text = format_comparison(comparison)
+    (out / "compare.md").write_text(text)
+    print(text, end="")
+    print(f"results: {out}")
     return 0
 
 
