@@ -199,6 +199,11 @@ class _Executor:
         self.ready_qpos = ready_arm_qpos(world.config, world.table_height_m)
         self.ik.set_posture(self.ready_qpos)
         self.q_cmd = world.arm_qpos()
+        self._q_cmd_previous = self.q_cmd.copy()
+        # position actuators: force = kp (ctrl - q) - kv qdot; leading the command by
+        # (kv / kp) qdot_ref cancels the damping's lag when tracking a moving target
+        ids = world.arm_actuator_ids
+        self._lead_s = -world.model.actuator_biasprm[ids, 2] / world.model.actuator_gainprm[ids, 0]
         self.dt_tick = world.model.opt.timestep * config.ik_every_n_steps
         self.phase = "plan"
         self.object_start = world.object_pose()[0]
@@ -207,7 +212,9 @@ class _Executor:
 
     def tick(self) -> None:
         world = self.world
-        world.data.ctrl[world.arm_actuator_ids] = self.q_cmd
+        qdot_ref = (self.q_cmd - self._q_cmd_previous) / self.dt_tick
+        self._q_cmd_previous = self.q_cmd.copy()
+        world.data.ctrl[world.arm_actuator_ids] = self.q_cmd + self._lead_s * qdot_ref
         world.step(self.config.ik_every_n_steps)
         if world.has_diverged():
             raise _Abort(Failure.PHYSICS_ERROR, f"simulation diverged during {self.phase}")
