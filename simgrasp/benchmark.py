@@ -77,12 +77,14 @@ def run_benchmark(
     progress: ProgressFn | None = None,
     resume: bool = False,
     calibration: Calibration | None = None,
+    save_media: bool = False,
 ) -> dict:
     """Run ``specs`` with ``policy`` into ``run_dir``; return the summary.
 
     Trials are run object by object so each object's world is built once. An exception that
     escapes a trial is recorded as a ``physics_error`` row with its message (and the full
-    traceback in ``errors.log``), and the run goes on.
+    traceback in ``errors.log``), and the run goes on. ``save_media`` writes each trial's
+    view with its grasps and a side-camera video into ``run_dir/media/``.
     """
     run_dir = Path(run_dir)
     run_dir.mkdir(parents=True, exist_ok=True)
@@ -102,7 +104,9 @@ def run_benchmark(
             if session is None or session.asset != spec.asset:
                 if session is not None:
                     session.close()
-                session = ObjectSession(spec.asset, config)
+                session = ObjectSession(
+                    spec.asset, config, run_dir / "media" if save_media else None
+                )
             try:
                 row = run_trial(
                     session, spec.trial, spec.seed, policy_name, policy, calibration, config

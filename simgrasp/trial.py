@@ -15,8 +15,10 @@ from __future__ import annotations
 import time
 import zlib
 from dataclasses import dataclass, field
+from pathlib import Path
 from typing import Any
 
+import imageio.v2 as imageio
 import mujoco
 import numpy as np
 import trimesh
@@ -24,9 +26,10 @@ import trimesh
 from simgrasp.control.execution import ExecutionConfig, execute_grasp
 from simgrasp.grasp import Detections, GraspRectangle, rectangle_metric
 from simgrasp.grasp_point import GraspPointConfig, NoDepthError, grasp_from_rectangle
+from simgrasp.media import VideoRecorder, draw_grasps
 from simgrasp.outcome import Failure
 from simgrasp.policies.base import Policy, View
-from simgrasp.selection import select_grasp
+from simgrasp.selection import CANDIDATE_SCORE, select_grasp
 from simgrasp.sim.calibration import Calibration
 from simgrasp.sim.camera import CameraFrame, RGBDCamera, point_cloud, surface_normals
 from simgrasp.sim.depth_sensor import DepthInput, get_depth_sensor
@@ -37,7 +40,7 @@ from simgrasp.sim.grasp_labels import (
     object_grasp_candidates,
 )
 from simgrasp.sim.objects.asset import ObjectAsset
-from simgrasp.sim.world import HEAD_CAMERA, World, WorldConfig, build_world
+from simgrasp.sim.world import HEAD_CAMERA, SIDE_CAMERA, World, WorldConfig, build_world
 
 
 def trial_seed(run_seed: int, object_name: str, trial: int) -> int:
@@ -78,21 +81,36 @@ def sense(frame: CameraFrame, world: World, sensor: str, rng: np.random.Generato
 
 
 class ObjectSession:
-    """The world, camera and ground-truth candidates of one object, reused across its trials."""
+    """The world, camera and ground-truth candidates of one object, reused across its trials.
 
-    def __init__(self, asset: ObjectAsset, config: TrialConfig) -> None:
+    With ``media_dir``, each trial also saves its view with the grasps drawn
+    (``<object>_<trial>_grasps.png``) and a side-camera video (``<object>_<trial>.mp4``).
+    """
+
+    def __init__(
+        self, asset: ObjectAsset, config: TrialConfig, media_dir: Path | None = None
+    ) -> None:
         self.asset = asset
         self.world = build_world(asset, config.world)
         size = config.world.image_size_px
         self.camera = RGBDCamera(self.world.model, HEAD_CAMERA, size, size)
+        self.media_dir = media_dir
+        self.video = VideoRecorder(self.world.model, SIDE_CAMERA) if media_dir else None
         mesh = trimesh.load(str(asset.visual_mesh), force="mesh")
         label_rng = np.random.default_rng(zlib.crc32(asset.name.encode()))
         self.candidates: ObjectGraspCandidates = object_grasp_candidates(
             mesh, label_rng, config.labels
         )
 
+    def media_path(self, trial: int, suffix: str) -> Path:
+        assert self.media_dir is not None
+        self.media_dir.mkdir(parents=True, exist_ok=True)
+        return self.media_dir / f"{self.asset.name}_{trial:03d}{suffix}"
+
     def close(self) -> None:
         self.camera.close()
+        if self.video is not None:
+            self.video.close()
 
 
 def _rounded(values: np.ndarray, digits: int = 6) -> list[float]:
@@ -175,6 +193,13 @@ def run_trial(
     row["grasp"] = GraspRectangle.from_array(rect).as_dict()
     row["score"] = round(float(detections.scores[chosen]), 6)
     row["detection_ok"] = bool(rectangle_metric(rect, gt_rects)) if len(gt_rects) else None
+    if session.media_dir is not None:
+        shown = np.flatnonzero(detections.scores > CANDIDATE_SCORE)
+        shown = np.union1d(shown, [chosen])
+        drawn = draw_grasps(
+            frame.rgb, detections.rects[shown], int(np.flatnonzero(shown == chosen)[0])
+        )
+        imageio.imwrite(session.media_path(trial, "_grasps.png"), drawn)
 
     try:
         grasp_camera = grasp_from_rectangle(rect, depth_m, frame.intrinsics, config.grasp_point)
@@ -187,10 +212,12 @@ def run_trial(
     lap("grasp_point")
 
     try:
-        result = execute_grasp(world, grasp_robot, config.execution)
+        result = execute_grasp(world, grasp_robot, config.execution, recorder=session.video)
     except (mujoco.FatalError, FloatingPointError, ValueError) as error:
         row["error"] = f"{type(error).__name__}: {error}"
         return _finish(row, Failure.PHYSICS_ERROR, timings)
+    if session.video is not None:
+        session.video.save(session.media_path(trial, ".mp4"))
     execution = result.as_dict()
     row["success"] = bool(execution.pop("success"))
     execution.pop("failure")

@@ -40,6 +40,11 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     run.add_argument(
         "--resume", action="store_true", help="keep the trials already in --out and run the rest"
     )
+    run.add_argument(
+        "--save-media",
+        action="store_true",
+        help="save each trial's view with its grasps (PNG) and a side-camera video (MP4)",
+    )
     run.set_defaults(func=run_command)
 
     compare = subparsers.add_parser(
@@ -65,6 +70,9 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         "report", help="recompute summary.json and table.md of a run from its trials.jsonl"
     )
     report.add_argument("run_dir", type=Path, help="a folder written by 'simgrasp run'")
+    report.add_argument(
+        "--plot", action="store_true", help="also write rates.png, a bar chart per category"
+    )
     report.set_defaults(func=report_command)
 
 
@@ -148,6 +156,7 @@ def run_command(args: argparse.Namespace) -> int:
         TrialConfig(depth_sensor=args.depth_sensor),
         progress=None if args.quiet else print_progress(),
         resume=args.resume,
+        save_media=args.save_media,
     )
     print(format_table(summary))
     print(format_overview(summary), end="")
@@ -231,4 +240,8 @@ def report_command(args: argparse.Namespace) -> int:
     summary = write_report(args.run_dir, read_trials(args.run_dir))
     print(format_table(summary))
     print(format_overview(summary), end="")
+    if args.plot:
+        from simgrasp.plots import plot_summary
+
+        print(f"plot: {plot_summary(summary, args.run_dir / 'rates.png')}")
     return 0
