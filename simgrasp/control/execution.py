@@ -6,9 +6,11 @@ segment (:mod:`simgrasp.control.trajectory`), one IK iteration moves the command
 angles toward it, and the physics steps on. The command sent to the actuators leads the
 IK solution by ``(kv / kp) * qdot_ref`` to cancel the position actuators' damping lag, and
 the gripper closes by running its commanded opening down at ``close_speed_m_s``, so the
-pads meet the object gently before the squeeze builds up to the force limit. Reachability is decided up front: the grasp
-and pregrasp poses are solved in full (both jaw yaws; a parallel grasp is symmetric) and a
-grasp whose IK error exceeds the tolerance fails as ``unreachable`` before the arm moves.
+pads meet the object gently before the squeeze builds up to the force limit.
+
+Reachability is decided up front: the grasp and pregrasp poses are solved in full (both jaw
+yaws; a parallel grasp is symmetric) and a grasp whose IK error exceeds the tolerance fails
+as ``unreachable`` before the arm moves.
 
 Failures, in the order they are checked (:class:`simgrasp.outcome.Failure`):
 ``unreachable`` (IK error above tolerance for pregrasp or grasp), ``collision`` (the arm
