@@ -64,6 +64,9 @@ class Detector:
         pre_nms_top_n: int = PRE_NMS_TOP_N,
     ) -> None:
         self.device = torch.device(device) if device is not None else default_device()
+        # Process-wide: denormal floats (common in the outputs of untrained or lightly
+        # trained layers) slow CPU convolutions up to ~10x; flushing them to 0 costs nothing.
+        torch.set_flush_denormal(True)
         self.model = model.to(self.device).eval()
         self.config: DetectorConfig = model.config
         self.nms_iou = nms_iou

@@ -126,6 +126,7 @@ def train(
     """
     device = torch.device(device)
     torch.manual_seed(train_config.seed)
+    torch.set_flush_denormal(True)  # process-wide; see Detector
     model = GraspNet(model_config, pretrained).to(device)
     for module in model.modules():
         if isinstance(module, nn.modules.batchnorm._BatchNorm):
@@ -211,7 +212,7 @@ def train(
                     {
                         "epoch": epoch,
                         "step": step,
-                        "loss": float(terms.total),
+                        "loss": terms.total.item(),
                         "cls": terms.classification,
                         "reg": terms.regression,
                         "positives": terms.positives,

@@ -1,0 +1,274 @@
+"""The grasp detector's commands: train, eval, cv, bench matching, bench detector."""
+
+from __future__ import annotations
+
+import argparse
+import json
+import os
+import tempfile
+from dataclasses import asdict
+from pathlib import Path
+
+import numpy as np
+import torch
+
+from simgrasp.data.cornell import CornellDataset
+from simgrasp.data.splits import SPLITS
+from simgrasp.data.synthetic import write_bar_dataset
+from simgrasp.detector.backbones import BACKBONES, FEATURE_STRIDES
+from simgrasp.detector.bench_matching import format_matching_table, matching_table
+from simgrasp.detector.bench_speed import benchmark_detector
+from simgrasp.detector.config import DetectorConfig
+from simgrasp.detector.crossval import cross_validate
+from simgrasp.detector.evaluation import evaluate, format_tables, paper_tables
+from simgrasp.detector.inference import Detector
+from simgrasp.detector.input import INPUT_MODES
+from simgrasp.detector.matching import MATCHERS
+from simgrasp.detector.model import GraspNet
+from simgrasp.detector.training import TrainConfig, train
+from simgrasp.errors import UserError
+
+#: Default torch threads: the machine's cores, at most 2 (a shared 2-core CPU).
+DEFAULT_THREADS = min(2, os.cpu_count() or 1)
+
+
+def _device(name: str) -> torch.device:
+    if name == "cuda" and not torch.cuda.is_available():
+        raise UserError(
+            "--device cuda asked for, but no CUDA device is available; use --device cpu"
+        )
+    return torch.device(name)
+
+
+def _setup(args: argparse.Namespace) -> torch.device:
+    torch.set_num_threads(args.threads)
+    return _device(args.device)
+
+
+def _add_runtime(parser: argparse.ArgumentParser) -> None:
+    default = "cuda" if torch.cuda.is_available() else "cpu"
+    parser.add_argument("--device", choices=("cpu", "cuda"), default=default)
+    parser.add_argument("--threads", type=int, default=DEFAULT_THREADS, help="torch CPU threads")
+
+
+def _add_model(parser: argparse.ArgumentParser) -> None:
+    defaults = DetectorConfig()
+    # Names are checked by DetectorConfig, whose UserError lists the valid ones.
+    parser.add_argument(
+        "--backbone", default=defaults.backbone, help=f"one of {', '.join(BACKBONES)}"
+    )
+    parser.add_argument(
+        "--feature", default=defaults.feature, help=f"one of {', '.join(FEATURE_STRIDES)}"
+    )
+    parser.add_argument("--k", type=int, default=defaults.k, help="oriented anchors per cell")
+    parser.add_argument(
+        "--input", default=defaults.input_mode, help=f"one of {', '.join(INPUT_MODES)}"
+    )
+
+
+def _add_training(parser: argparse.ArgumentParser) -> None:
+    defaults = TrainConfig()
+    parser.add_argument("--data", type=Path, required=True, help="Cornell-layout dataset folder")
+    _add_model(parser)
+    parser.add_argument("--epochs", type=int, default=defaults.epochs)
+    parser.add_argument("--batch-size", type=int, default=defaults.batch_size)
+    parser.add_argument("--lr", type=float, help="default: 0.002 for rgd, 0.001 for rgb")
+    parser.add_argument(
+        "--lr-decay", type=float, help="inverse-time decay per step; default 0.0002 rgd, 0.0001 rgb"
+    )
+    parser.add_argument("--weight-decay", type=float, default=defaults.weight_decay)
+    parser.add_argument("--matching", choices=tuple(MATCHERS), default=defaults.matching)
+    parser.add_argument("--no-augment", action="store_true", help="centre crop only")
+    parser.add_argument("--seed", type=int, default=defaults.seed)
+    parser.add_argument("--checkpoint-every", type=int, default=defaults.checkpoint_every_epochs)
+    parser.add_argument("--max-steps", type=int, help="stop after this many optimiser steps")
+    parser.add_argument("--pretrained", type=Path, help="torchvision state dict of the backbone")
+    _add_runtime(parser)
+
+
+def _configs(args: argparse.Namespace) -> tuple[DetectorConfig, TrainConfig]:
+    model = DetectorConfig(
+        backbone=args.backbone, feature=args.feature, k=args.k, input_mode=args.input
+    )
+    training = TrainConfig(
+        epochs=args.epochs,
+        batch_size=args.batch_size,
+        learning_rate=args.lr,
+        lr_decay=args.lr_decay,
+        weight_decay=args.weight_decay,
+        matching=args.matching,
+        augment=not args.no_augment,
+        seed=args.seed,
+        checkpoint_every_epochs=args.checkpoint_every,
+        max_steps=args.max_steps,
+    )
+    return model, training
+
+
+def _print_progress(row: dict) -> None:
+    print(
+        f"epoch {row['epoch']:4d}  step {row['step']:6d}  loss {row['loss']:.4f}  "
+        f"cls {row['cls']:.2f}  reg {row['reg']:.2f}  pos/batch {row['positives']:.1f}  "
+        f"lr {row['lr']:.2e}",
+        flush=True,
+    )
+
+
+def _train(args: argparse.Namespace) -> int:
+    device = _setup(args)
+    model_config, train_config = _configs(args)
+    dataset = CornellDataset(args.data)
+    log = args.log or args.out.with_suffix(".log.jsonl")
+    print(
+        f"training {model_config.backbone} {model_config.feature} k={model_config.k} "
+        f"{model_config.input_mode} on {len(dataset)} images of {args.data}; log: {log}"
+    )
+    checkpoint = train(
+        dataset,
+        range(len(dataset)),
+        model_config,
+        train_config,
+        args.out,
+        log_path=log,
+        resume=args.resume,
+        pretrained=args.pretrained,
+        device=device,
+        progress=_print_progress,
+    )
+    print(f"wrote {args.out} after {checkpoint.metadata['epoch']} epochs")
+    return 0
+
+
+def _write_json(path: Path | None, payload: dict) -> None:
+    if path is not None:
+        path.parent.mkdir(parents=True, exist_ok=True)
+        path.write_text(json.dumps(payload, indent=2))
+        print(f"wrote {path}")
+
+
+def _eval(args: argparse.Namespace) -> int:
+    device = _setup(args)
+    detector = Detector.from_checkpoint(args.checkpoint, device)
+    dataset = CornellDataset(args.data)
+    rows = evaluate(detector, dataset, range(len(dataset)))
+    tables = paper_tables(rows)
+    print(f"{len(rows)} images of {args.data}, checkpoint {args.checkpoint}")
+    print(format_tables({"all": tables}))
+    if args.rows is not None:
+        args.rows.write_text("".join(json.dumps(r.to_dict()) + "\n" for r in rows))
+    _write_json(
+        args.json, {"tables": tables, "images": len(rows), "checkpoint": str(args.checkpoint)}
+    )
+    return 0
+
+
+def _cv(args: argparse.Namespace) -> int:
+    device = _setup(args)
+    model_config, train_config = _configs(args)
+    dataset = CornellDataset(args.data)
+    if args.split not in SPLITS:
+        raise UserError(f"unknown split {args.split!r}; valid splits: {', '.join(SPLITS)}")
+    result = cross_validate(
+        dataset,
+        args.split,
+        args.folds,
+        model_config,
+        train_config,
+        args.out,
+        device,
+        args.pretrained,
+        _print_progress,
+        on_fold=lambda i, t: print(format_tables({f"fold {i}": t}), flush=True),
+    )
+    result["train_config"] = asdict(train_config)
+    named = {f"fold {i}": t for i, t in enumerate(result["folds"])} | {"mean": result["mean"]}
+    print(format_tables(named))
+    _write_json(args.out / "cv.json", result)
+    return 0
+
+
+def _bench_matching(args: argparse.Namespace) -> int:
+    torch.set_num_threads(args.threads)
+    with tempfile.TemporaryDirectory() as scratch:
+        if args.data is None:
+            print(f"no --data: generating {args.generated} bar images (3 grasps each)")
+            dataset = write_bar_dataset(scratch, args.generated, np.random.default_rng(args.seed))
+        else:
+            dataset = CornellDataset(args.data)
+        table = matching_table(
+            dataset, args.k, args.features, args.batch_size, args.batches, args.seed
+        )
+    print(f"Table I on {args.batches} augmented batches of {args.batch_size} (median t_match):")
+    print(format_matching_table(table))
+    _write_json(args.json, {"rows": [asdict(s) for s in table]})
+    return 0
+
+
+def _bench_detector(args: argparse.Namespace) -> int:
+    device = _setup(args)
+    if args.checkpoint is not None:
+        detector = Detector.from_checkpoint(args.checkpoint, device)
+    else:
+        config = DetectorConfig(
+            backbone=args.backbone, feature=args.feature, k=args.k, input_mode=args.input
+        )
+        detector = Detector(GraspNet(config).eval(), device)  # random weights: speed only
+    result = benchmark_detector(detector, args.warmup, args.repeats)
+    print(
+        f"{result.backbone} {result.feature} on {result.device} ({result.threads} threads), "
+        f"batch 1, {result.image_size_px}x{result.image_size_px}: "
+        f"median {result.median_ms:.1f} ms ({result.fps:.1f} FPS), p90 {result.p90_ms:.1f} ms, "
+        f"forward alone {result.forward_median_ms:.1f} ms"
+    )
+    _write_json(args.json, asdict(result) | {"fps": result.fps})
+    return 0
+
+
+def register(subparsers: argparse._SubParsersAction) -> None:
+    """Add the detector's commands to ``simgrasp``'s sub-parsers."""
+    p = subparsers.add_parser("train", help="train the grasp detector on a Cornell-layout dataset")
+    _add_training(p)
+    p.add_argument("--out", type=Path, required=True, help="checkpoint file to write")
+    p.add_argument("--log", type=Path, help="JSON-lines log (default: OUT with .log.jsonl)")
+    p.add_argument("--resume", type=Path, help="checkpoint to continue from")
+    p.set_defaults(func=_train)
+
+    p = subparsers.add_parser(
+        "eval", help="top-1 accuracy tables (paper's III, IV) of a checkpoint"
+    )
+    p.add_argument("--data", type=Path, required=True)
+    p.add_argument("--checkpoint", type=Path, required=True)
+    p.add_argument("--json", type=Path, help="write the tables here")
+    p.add_argument("--rows", type=Path, help="write one JSON line per image here")
+    _add_runtime(p)
+    p.set_defaults(func=_eval)
+
+    p = subparsers.add_parser("cv", help="k-fold cross-validation, image- or object-wise")
+    _add_training(p)
+    p.add_argument("--split", default="image", help=f"one of {', '.join(SPLITS)}")
+    p.add_argument("--folds", type=int, default=5)
+    p.add_argument("--out", type=Path, required=True, help="folder for checkpoints, logs, cv.json")
+    p.set_defaults(func=_cv)
+
+    bench = subparsers.add_parser("bench", help="matching (Table I) and detector speed benchmarks")
+    kinds = bench.add_subparsers(dest="bench", required=True, parser_class=type(bench))
+    p = kinds.add_parser("matching", help="Angle vs Jaccard Matching, the paper's Table I")
+    p.add_argument("--data", type=Path, help="Cornell-layout dataset (default: generated bars)")
+    p.add_argument("--generated", type=int, default=64, help="bar images without --data")
+    p.add_argument("--k", type=int, nargs="+", default=[4, 6, 8])
+    p.add_argument("--features", nargs="+", choices=tuple(FEATURE_STRIDES), default=["c4", "c5"])
+    p.add_argument("--batch-size", type=int, default=16)
+    p.add_argument("--batches", type=int, default=20)
+    p.add_argument("--seed", type=int, default=0)
+    p.add_argument("--threads", type=int, default=DEFAULT_THREADS)
+    p.add_argument("--json", type=Path)
+    p.set_defaults(func=_bench_matching)
+
+    p = kinds.add_parser("detector", help="batch-1 latency and FPS, preprocessing to NMS")
+    _add_model(p)
+    p.add_argument("--checkpoint", type=Path, help="time this trained detector instead")
+    p.add_argument("--warmup", type=int, default=5)
+    p.add_argument("--repeats", type=int, default=30)
+    p.add_argument("--json", type=Path)
+    _add_runtime(p)
+    p.set_defaults(func=_bench_detector)
