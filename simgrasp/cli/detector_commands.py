@@ -213,12 +213,13 @@ def _bench_detector(args: argparse.Namespace) -> int:
             backbone=args.backbone, feature=args.feature, k=args.k, input_mode=args.input
         )
         detector = Detector(GraspNet(config).eval(), device)  # random weights: speed only
-    result = benchmark_detector(detector, args.warmup, args.repeats)
+    result = benchmark_detector(detector, args.warmup, args.repeats, args.score_threshold)
     print(
         f"{result.backbone} {result.feature} on {result.device} ({result.threads} threads), "
         f"batch 1, {result.image_size_px}x{result.image_size_px}: "
         f"median {result.median_ms:.1f} ms ({result.fps:.1f} FPS), p90 {result.p90_ms:.1f} ms, "
-        f"forward alone {result.forward_median_ms:.1f} ms"
+        f"forward alone {result.forward_median_ms:.1f} ms "
+        f"(score threshold {result.score_threshold:g})"
     )
     _write_json(args.json, asdict(result) | {"fps": result.fps})
     return 0
@@ -267,6 +268,12 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     p = kinds.add_parser("detector", help="batch-1 latency and FPS, preprocessing to NMS")
     _add_model(p)
     p.add_argument("--checkpoint", type=Path, help="time this trained detector instead")
+    p.add_argument(
+        "--score-threshold",
+        type=float,
+        default=float("inf"),
+        help="default inf: top-1 only, like the paper; e.g. 0.5 adds multi-grasp decoding + NMS",
+    )
     p.add_argument("--warmup", type=int, default=5)
     p.add_argument("--repeats", type=int, default=30)
     p.add_argument("--json", type=Path)

@@ -1,8 +1,10 @@
 """Batch-1 detector latency, as in the paper's speed column.
 
 End to end: building the detector input from RGB + depth, centre crop, forward pass,
-softmax, top-k, decoding and NMS (:meth:`Detector.detect`). Reported as the median over
-``repeats`` runs after ``warmup`` runs, with the forward pass alone beside it.
+softmax, top-k, decoding and NMS (:meth:`Detector.detect`). By default the top-1 grasp only
+(``score_threshold=inf``), the paper's prediction; a finite threshold adds multi-grasp
+decoding and NMS, whose cost grows with the number of candidates above it. Reported as the
+median over ``repeats`` runs after ``warmup`` runs, with the forward pass alone beside it.
 """
 
 from __future__ import annotations
@@ -30,6 +32,7 @@ class SpeedResult:
     p90_ms: float
     forward_median_ms: float
     threads: int
+    score_threshold: float
 
     @property
     def fps(self) -> float:
@@ -50,7 +53,11 @@ def _median_ms(run, warmup: int, repeats: int, sync) -> np.ndarray:
 
 
 def benchmark_detector(
-    detector: Detector, warmup: int = 5, repeats: int = 30, seed: int = 0
+    detector: Detector,
+    warmup: int = 5,
+    repeats: int = 30,
+    score_threshold: float = float("inf"),
+    seed: int = 0,
 ) -> SpeedResult:
     """Time ``detector`` on a generated 320x320 RGB-D scene (plus an all-forward timing)."""
     size = detector.config.input_size_px
@@ -61,7 +68,9 @@ def benchmark_detector(
         if device.type == "cuda":
             torch.cuda.synchronize(device)
 
-    end_to_end = _median_ms(lambda: detector.detect(rgb, depth), warmup, repeats, sync)
+    end_to_end = _median_ms(
+        lambda: detector.detect(rgb, depth, score_threshold), warmup, repeats, sync
+    )
     batch = images_to_tensor(rgb[None], device)
 
     def forward() -> None:

@@ -25,7 +25,7 @@ from simgrasp.detector.nms import rotated_nms
 #: Rotated IoU above which a lower-scored detection is suppressed.
 NMS_IOU = 0.5
 #: Highest-scored anchors decoded before NMS.
-PRE_NMS_TOP_N = 200
+PRE_NMS_TOP_N = 100
 
 
 @dataclass(frozen=True)
