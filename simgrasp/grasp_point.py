@@ -7,8 +7,9 @@
   depth is median-filtered (3x3) so one noisy pixel does not decide. The point is then moved
   along the jaw axis to where the rectangle centre's viewing ray meets the surface's tangent
   plane, so the object sits between the fingers.
-- Grasp vector: the mean surface normal in the window around the grasp point; the approach
-  direction is its negation (the gripper moves into the surface).
+- Grasp vector: the mean surface normal in the window around the grasp point (of the normals
+  that agree with the window's median, so a narrow top's side faces do not tilt it); the
+  approach direction is its negation (the gripper moves into the surface).
 - Jaw axis: the rectangle's jaw line (theta) lifted into 3D onto the surface's tangent plane
   (orthogonal to the approach).
 - Opening: the rectangle width converted to metres at the grasp point's depth, plus a margin.
@@ -33,12 +34,14 @@ class GraspPointConfig:
     Attributes:
         normal_window_px: half-size of the square window of normals averaged [px].
         smooth_deg: a pixel is smooth if its normal is this close to its window's mean [deg].
+        consensus_deg: normals this close to the window's median are averaged [deg].
         opening_margin_m: added to the rectangle's width in metres [m].
         min_valid_pixels: fewer valid depth pixels than this inside the rectangle means no depth.
     """
 
     normal_window_px: int = 4
     smooth_deg: float = 10.0
+    consensus_deg: float = 25.0
     opening_margin_m: float = 0.02
     min_valid_pixels: int = 5
 
@@ -100,10 +103,9 @@ def grasp_from_rectangle(
     row, col = int(rows[best]), int(cols[best])
 
     p_min = points[row, col]
-    normal = window_normals[row, col]
-    if not np.all(np.isfinite(normal)):  # no neighbourhood: approach along the viewing ray
-        normal = -p_min
-    approach = -normal / np.linalg.norm(normal)
+    approach = -consensus_normal(normals, row, col, config.normal_window_px, config.consensus_deg)
+    if not np.all(np.isfinite(approach)):  # no neighbourhood: approach along the viewing ray
+        approach = p_min / np.linalg.norm(p_min)
     # The jaw: where the plane of viewing rays through the rectangle's jaw line meets the
     # surface's tangent plane (orthogonal to the approach).
     jaw_image = jaw_axis(rect[4])
@@ -119,3 +121,24 @@ def grasp_from_rectangle(
     position = p_min + jaw * float((centre - p_min) @ jaw)
     opening = rect[2] * intrinsics.metres_per_pixel(p_min[2]) + config.opening_margin_m
     return GraspPose(position, approach, jaw, opening)
+
+
+def consensus_normal(
+    normals: np.ndarray, row: int, col: int, half: int, consensus_deg: float
+) -> np.ndarray:
+    """The mean of the window's normals that lie within ``consensus_deg`` of their median.
+
+    On a narrow feature (a 7 mm wrench handle, a rim) the window mixes the top with side
+    faces; the component-wise median follows the majority, so the side faces drop out.
+    NaN ``(3,)`` when the window holds no normal.
+    """
+    window = normals[max(row - half, 0) : row + half + 1, max(col - half, 0) : col + half + 1]
+    window = window.reshape(-1, 3)
+    window = window[np.all(np.isfinite(window), axis=1)]
+    if len(window) == 0:
+        return np.full(3, np.nan)
+    median = np.median(window, axis=0)
+    median /= np.linalg.norm(median)
+    agreeing = window[window @ median > np.cos(np.deg2rad(consensus_deg))]
+    mean = agreeing.mean(axis=0) if len(agreeing) else median
+    return mean / np.linalg.norm(mean)

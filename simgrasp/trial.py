@@ -63,7 +63,7 @@ class TrialConfig:
     """
 
     depth_sensor: str = "ideal"
-    max_approach_tilt_deg: float = 30.0
+    max_approach_tilt_deg: float = 10.0
     world: WorldConfig = field(default_factory=WorldConfig)
     labels: LabelConfig = field(default_factory=LabelConfig)
     grasp_point: GraspPointConfig = field(default_factory=GraspPointConfig)
