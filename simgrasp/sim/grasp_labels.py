@@ -5,11 +5,14 @@ Two stages:
 1. :func:`object_grasp_candidates` (once per object, object frame): antipodal contact pairs
    from :mod:`simgrasp.sim.antipodal`, each with the height of the object's top surface above
    its centre and whether the fingers, open beside the contacts, would come down on the object
-   (a vertical ray cast beside each contact, at the plate's edges).
+   (a vertical ray cast beside each contact, at the plate's edges); the top is the highest
+   surface over the footprint between the contacts.
 2. :func:`ground_truth_rectangles` (per view, world and image frames): the candidates in the
    object's pose, kept if the jaw axis is near horizontal, the pads reach the contacts from
    above without the fingertips touching the table, and the grasp's top point is visible;
    then projected into the image as rectangles ``(x, y, w, h, theta)``.
+   :func:`ground_truth_grasps` returns the same rectangles with the 3D grasp of each, for
+   checking them by simulated grasp trials (:mod:`simgrasp.data.label_verification`).
 
 These rectangles are what the oracle policy returns, what Det./Tr. is judged against, and
 (later) the detector's training labels.
@@ -41,8 +44,8 @@ class LabelConfig:
         min_centre_height_m: the contacts' centre must be this far above the table [m].
         finger_clearance_m: the fingers come down this far outside each contact [m].
         plate_m: finger plate size, drawn as the rectangle's height h [m].
-        visible_tolerance_m: the top point counts as visible if the depth there matches
-            its own z-depth within this [m].
+        visible_tolerance_m: the top point counts as visible unless the depth image shows
+            something nearer than it by more than this [m].
     """
 
     n_samples: int = 800
@@ -65,7 +68,8 @@ class ObjectGraspCandidates:
         axis: ``(K, 3)`` unit jaw axis (contact a -> contact b).
         width_m: ``(K,)`` distance between the contacts [m].
         quality: ``(K,)`` antipodal quality in ``[0, 1]`` (1 = normals along the axis).
-        top_z: ``(K,)`` height [m] of the object's top surface above the centre's xy.
+        top_z: ``(K,)`` height [m] of the object's highest surface over the footprint the
+            fingers straddle (between the contacts, one plate wide), relative to the centre.
         clear: ``(K,)`` True if the open fingers come down beside the contacts freely.
     """
 
@@ -100,14 +104,23 @@ def object_grasp_candidates(
         friction_coef=config.friction_coef,
     )
     centre, axis = grasps.centre, grasps.axis
-    top_z = _highest_surface_z(mesh, centre[:, :2])
-
-    # Beside each contact, at the plate's two edges: the finger column must stay clear of the
-    # object down to the pad centre's height (the contacts' height).
     horizontal = axis.copy()
     horizontal[:, 2] = 0.0
     horizontal /= np.maximum(np.linalg.norm(horizontal, axis=1, keepdims=True), 1e-9)
     plate = np.cross([0.0, 0.0, 1.0], horizontal)
+
+    # The top of what the fingers straddle: the highest surface over the footprint between
+    # the contacts (5 points along the jaw, 3 across the plate), e.g. a glass's rim.
+    footprint = [
+        grasps.contact_a + (grasps.contact_b - grasps.contact_a) * along + plate * across
+        for along in np.linspace(0.0, 1.0, 5)
+        for across in (-0.5 * config.plate_m, 0.0, 0.5 * config.plate_m)
+    ]
+    footprint_xy = np.concatenate([p[:, :2] for p in footprint])
+    top_z = _highest_surface_z(mesh, footprint_xy).reshape(len(footprint), -1).max(axis=0)
+
+    # Beside each contact, at the plate's two edges: the finger column must stay clear of the
+    # object down to the pad centre's height (the contacts' height).
     probes = []
     for contact, sign in ((grasps.contact_a, -1.0), (grasps.contact_b, 1.0)):
         outside = contact + sign * horizontal * config.finger_clearance_m
@@ -119,6 +132,36 @@ def object_grasp_candidates(
     return ObjectGraspCandidates(
         centre, axis, grasps.width_m, grasps.quality, top_z - centre[:, 2], clear
     )
+
+
+@dataclass(frozen=True)
+class ViewGrasps:
+    """The ground-truth grasps of one view, in the image and in the world.
+
+    Row ``i`` of every array describes the same grasp: the rectangle is the grasp seen from
+    the camera, the world quantities are what a top-down grasp of it executes.
+
+    Attributes:
+        rects: ``(M, 5)`` rectangles ``(x, y, w, h, theta)`` [px, deg].
+        scores: ``(M,)`` in ``(0.5, 1]``.
+        top_m: ``(M, 3)`` the object's top surface above the contacts' centre (the
+            rectangle's centre point), world frame [m].
+        jaw_axis: ``(M, 3)`` unit horizontal jaw axis, world frame.
+        width_m: ``(M,)`` distance between the two contacts [m].
+    """
+
+    rects: np.ndarray
+    scores: np.ndarray
+    top_m: np.ndarray
+    jaw_axis: np.ndarray
+    width_m: np.ndarray
+
+    @classmethod
+    def empty(cls) -> ViewGrasps:
+        return cls(np.zeros((0, 5)), np.zeros(0), np.zeros((0, 3)), np.zeros((0, 3)), np.zeros(0))
+
+    def __len__(self) -> int:
+        return len(self.rects)
 
 
 def ground_truth_rectangles(
@@ -133,6 +176,19 @@ def ground_truth_rectangles(
     Uses the *true* camera pose of ``frame`` and its (exact) depth for visibility. The score
     grows with antipodal quality and with closeness to the object's centre.
     """
+    grasps = ground_truth_grasps(candidates, T_world_object, table_z_m, frame, config)
+    return grasps.rects, grasps.scores
+
+
+def ground_truth_grasps(
+    candidates: ObjectGraspCandidates,
+    T_world_object: np.ndarray,
+    table_z_m: float,
+    frame: CameraFrame,
+    config: LabelConfig = LabelConfig(),
+) -> ViewGrasps:
+    """The grasps behind :func:`ground_truth_rectangles`: its rectangles and scores with
+    the 3D grasp of each (top point, jaw axis, width in the world frame)."""
     R, t = T_world_object[:3, :3], T_world_object[:3, 3]
     centre = candidates.centre @ R.T + t
     axis = candidates.axis @ R.T
@@ -144,7 +200,7 @@ def ground_truth_rectangles(
         & (top[:, 2] - centre[:, 2] < config.finger_reach_m)
     )
     if not keep.any():
-        return np.zeros((0, 5)), np.zeros(0)
+        return ViewGrasps.empty()
     centre, axis, top = centre[keep], axis[keep], top[keep]
     width = candidates.width_m[keep]
     quality = candidates.quality[keep]
@@ -158,9 +214,10 @@ def ground_truth_rectangles(
     inside = (cols >= 0) & (cols < width_px) & (rows >= 0) & (rows < height)
     seen = np.full(len(top), np.nan)
     seen[inside] = frame.depth_m[rows[inside], cols[inside]]
-    visible = np.abs(seen - top_camera[:, 2]) < config.visible_tolerance_m
+    # Nothing hides the top point (on a hollow object it may lie in the air over the cavity).
+    visible = seen > top_camera[:, 2] - config.visible_tolerance_m
     if not visible.any():
-        return np.zeros((0, 5)), np.zeros(0)
+        return ViewGrasps.empty()
 
     top, axis, width, quality = top[visible], axis[visible], width[visible], quality[visible]
     jaw = axis.copy()
@@ -184,4 +241,4 @@ def ground_truth_rectangles(
     spread = np.linalg.norm(top[:, :2] - object_xy, axis=1)
     centrality = 1.0 / (1.0 + spread / 0.02)
     scores = 0.5 + 0.5 * (0.5 * np.clip(quality, 0.0, 1.0) + 0.5 * centrality)
-    return rects, scores
+    return ViewGrasps(rects, scores, top, jaw, width)
