@@ -180,10 +180,9 @@ def _cv(args: argparse.Namespace) -> int:
         _print_progress,
         on_fold=lambda i, t: print(format_tables({f"fold {i}": t}), flush=True),
     )
-    result["train_config"] = asdict(train_config)
     named = {f"fold {i}": t for i, t in enumerate(result["folds"])} | {"mean": result["mean"]}
     print(format_tables(named))
-    _write_json(args.out / "cv.json", result)
+    print(f"wrote {args.out / 'cv.json'}")
     return 0
 
 
@@ -221,7 +220,9 @@ def _bench_detector(args: argparse.Namespace) -> int:
         f"forward alone {result.forward_median_ms:.1f} ms "
         f"(score threshold {result.score_threshold:g})"
     )
-    _write_json(args.json, asdict(result) | {"fps": result.fps})
+    top1_only = np.isinf(result.score_threshold)  # JSON has no infinity
+    threshold = None if top1_only else result.score_threshold
+    _write_json(args.json, asdict(result) | {"fps": result.fps, "score_threshold": threshold})
     return 0
 
 

@@ -80,12 +80,13 @@ def benchmark_detector(
     forward_ms = _median_ms(forward, warmup, repeats, sync)
     c = detector.config
     return SpeedResult(
-        c.backbone,
-        c.feature,
-        str(device),
-        size,
-        float(np.median(end_to_end)),
-        float(np.percentile(end_to_end, 90)),
-        float(np.median(forward_ms)),
-        torch.get_num_threads(),
+        backbone=c.backbone,
+        feature=c.feature,
+        device=str(device),
+        image_size_px=size,
+        median_ms=float(np.median(end_to_end)),
+        p90_ms=float(np.percentile(end_to_end, 90)),
+        forward_median_ms=float(np.median(forward_ms)),
+        threads=torch.get_num_threads(),
+        score_threshold=score_threshold,
     )

@@ -8,6 +8,7 @@ from __future__ import annotations
 
 import json
 from collections.abc import Callable
+from dataclasses import asdict
 from pathlib import Path
 
 import numpy as np
@@ -67,6 +68,7 @@ def cross_validate(
         "mean": mean_tables(fold_tables),
         "test_images": [len(f.test) for f in folds],
         "model_config": model_config.to_dict(),
+        "train_config": asdict(train_config),
         "data": str(dataset.root),
     }
     (out_dir / "cv.json").write_text(json.dumps(result, indent=2))

@@ -1,0 +1,142 @@
+"""The detector's commands: a small end-to-end run, and bad input as one-line errors (exit 2)."""
+
+import json
+import re
+
+import numpy as np
+import pytest
+import torch
+
+from simgrasp.cli.main import main
+from simgrasp.data import write_bar_dataset
+
+
+@pytest.fixture(scope="module")
+def bars(tmp_path_factory):
+    root = tmp_path_factory.mktemp("bars")
+    write_bar_dataset(root, 6, np.random.default_rng(0), num_objects=3)
+    return root
+
+
+def _run(capsys, *argv):
+    code = main([str(a) for a in argv])
+    out, err = capsys.readouterr()
+    return code, out, err
+
+
+def test_train_eval_resume_and_benches(bars, tmp_path, capsys):
+    ckpt = tmp_path / "m.pt"
+    common = ("--data", bars, "--batch-size", "3", "--threads", "1", "--device", "cpu")
+    code, out, _ = _run(capsys, "train", *common, "--epochs", "1", "--out", ckpt)
+    assert code == 0 and "epoch    0" in out and ckpt.is_file()
+    log = [json.loads(line) for line in ckpt.with_suffix(".log.jsonl").read_text().splitlines()]
+    assert len(log) == 2 and {"loss", "cls", "reg", "positives", "lr", "match_ms"} <= set(log[0])
+    code, out, _ = _run(capsys, "train", *common, "--epochs", "2", "--out", ckpt, "--resume", ckpt)
+    assert code == 0 and "epoch    1" in out and "epoch    0" not in out
+
+    code, out, _ = _run(
+        capsys,
+        "eval",
+        "--data",
+        bars,
+        "--checkpoint",
+        ckpt,
+        "--json",
+        tmp_path / "e.json",
+        "--device",
+        "cpu",
+    )
+    assert code == 0 and "Table III" in out and "Table IV" in out
+    tables = json.loads((tmp_path / "e.json").read_text())["tables"]
+    assert set(tables) == {"jaccard", "angle"}
+
+    code, out, _ = _run(
+        capsys,
+        "bench",
+        "matching",
+        "--generated",
+        "8",
+        "--batches",
+        "2",
+        "--k",
+        "4",
+        "--features",
+        "c4",
+    )
+    assert code == 0 and "k=4" in out and "JM/AM" in out
+    code, out, _ = _run(
+        capsys, "bench", "detector", "--repeats", "2", "--warmup", "1", "--device", "cpu"
+    )
+    assert code == 0 and "FPS" in out
+
+
+def test_cross_validation_writes_per_fold_and_mean(bars, tmp_path, capsys):
+    out_dir = tmp_path / "cv"
+    code, out, _ = _run(
+        capsys,
+        "cv",
+        "--data",
+        bars,
+        "--split",
+        "object",
+        "--folds",
+        "3",
+        "--max-steps",
+        "1",
+        "--batch-size",
+        "4",
+        "--out",
+        out_dir,
+        "--device",
+        "cpu",
+        "--threads",
+        "1",
+    )
+    assert code == 0 and "mean" in out
+    result = json.loads((out_dir / "cv.json").read_text())
+    assert len(result["folds"]) == 3 and sum(result["test_images"]) == 6
+    assert (out_dir / "fold2.rows.jsonl").is_file()
+
+
+@pytest.mark.parametrize(
+    "argv, message",
+    [
+        (
+            ["train", "--data", "{tmp}/missing", "--out", "{tmp}/m.pt"],
+            "dataset folder .* does not exist",
+        ),
+        (["train", "--data", "{tmp}", "--out", "{tmp}/m.pt"], "no Cornell images"),
+        (
+            ["train", "--data", "{bars}", "--backbone", "alexnet", "--out", "{tmp}/m.pt"],
+            "unknown backbone 'alexnet'; valid backbones: resnet18, resnet50, resnet101, vgg16",
+        ),
+        (
+            ["train", "--data", "{bars}", "--input", "depth", "--out", "{tmp}/m.pt"],
+            "valid modes: rgb, rgd",
+        ),
+        (["eval", "--data", "{bars}", "--checkpoint", "{tmp}/missing.pt"], "no checkpoint file at"),
+        (["eval", "--data", "{bars}", "--checkpoint", "{tmp}/bad.pt"], "corrupted or truncated"),
+        (
+            ["cv", "--data", "{bars}", "--split", "scene", "--out", "{tmp}/cv"],
+            "valid splits: image, object",
+        ),
+        (
+            ["cv", "--data", "{bars}", "--split", "object", "--folds", "9", "--out", "{tmp}/cv"],
+            "cannot split 3 objects into 9 folds",
+        ),
+        (["bench", "detector", "--backbone", "resnet9"], "valid backbones"),
+    ],
+)
+def test_bad_input_is_a_one_line_error(bars, tmp_path, capsys, argv, message):
+    (tmp_path / "bad.pt").write_bytes(b"PK\x03\x04 not really a zip")
+    argv = [a.format(tmp=tmp_path, bars=bars) for a in argv]
+    code, _, err = _run(capsys, *argv)
+    assert code == 2
+    assert len(err.strip().splitlines()) == 1 and "Traceback" not in err
+    assert re.search(message, err), err
+
+
+@pytest.mark.skipif(torch.cuda.is_available(), reason="checks the no-CUDA message")
+def test_cuda_without_a_gpu_is_a_user_error(capsys):
+    code, _, err = _run(capsys, "bench", "detector", "--device", "cuda")
+    assert code == 2 and "no CUDA device is available; use --device cpu" in err
