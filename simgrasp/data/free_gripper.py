@@ -1,0 +1,330 @@
+"""A free-floating copy of the robot's gripper, for labelling grasps by simulated trials.
+
+The scene (``mujoco.MjSpec``): ``scenes/table_workspace.xml``, the object (as
+:func:`simgrasp.sim.world.build_world` adds it) and the ``left_hand`` subtree of
+``scenes/baxter_left_arm.xml`` (palm, fingers, pads, the ``gripper`` actuator, the opening
+tendon and the finger coupling) on a free joint, welded to a mocap body that is moved along
+the grasp's path. No arm: a trial costs a few hundred physics steps of a small model.
+
+A trial (:func:`try_grasp`): the hand appears ``standoff_m`` behind the grasp pose, open to
+the grasp's opening; it moves along the approach to the grasp pose (the TCP goes
+``grasp_depth_m`` beyond the grasp point, less if the fingertips would come within
+``fingertip_clearance_m`` of the table, as in :func:`simgrasp.control.execution.execute_grasp`),
+closes by ramping the commanded opening down and squeezing, lifts ``lift_m`` and holds.
+Judged with the benchmark's own :func:`~simgrasp.control.execution.grasp_succeeded`: the object
+must end ``success_lift_m`` above its rest height touching both pads. Before the fingers close,
+touching the table or pushing the object more than ``push_tolerance_m`` fails the trial, as in
+a benchmark trial.
+
+Frames and units: the world frame of :mod:`simgrasp.sim.world`; metres, seconds.
+"""
+
+from __future__ import annotations
+
+import functools
+import warnings
+from dataclasses import dataclass, field
+
+import mujoco
+import numpy as np
+
+from simgrasp.control.execution import ExecutionConfig, grasp_succeeded, usable_grasp_depth_m
+from simgrasp.grasp_pose import GraspPose
+from simgrasp.outcome import Failure
+from simgrasp.sim.objects.asset import ObjectAsset
+from simgrasp.sim.world import (
+    ARM_XML,
+    GRIPPER_ACTUATOR,
+    GRIPPER_MAX_OPENING_M,
+    OBJECT_BODY,
+    PAD_GEOMS,
+    TABLE_GEOMS,
+    TABLE_XML,
+    TCP_SITE,
+    WorldConfig,
+    _add_object,
+)
+
+#: The gripper's root body in ``baxter_left_arm.xml``.
+HAND_BODY = "left_hand"
+MOCAP_BODY = "hand_target"
+FINGER_JOINTS = ("left_finger_slide", "right_finger_slide")
+
+
+@dataclass(frozen=True)
+class FreeGraspConfig:
+    """How the free gripper tries a grasp.
+
+    Attributes:
+        standoff_m: start this far behind the grasp pose, along -approach [m].
+        approach_speed_m_s: TCP speed along the approach [m/s].
+        close_speed_m_s: rate at which the commanded opening shrinks to zero [m/s]; then
+            the command jumps to ``execution.squeeze_target_m`` (full force).
+        squeeze_s: time the fingers squeeze before the lift [s].
+        lift_m: lift height [m].
+        lift_speed_m_s: lift speed [m/s].
+        hold_s: time held up before the judgement [s].
+        success_lift_m: the object must end at least this far above its rest height [m].
+        control_every_n_steps: physics steps between target updates and checks.
+        weld_solref: MuJoCo ``solref`` (time constant [s], damping ratio) of the weld that
+            pulls the hand to its target.
+        execution: the benchmark execution's grasp depth, fingertip clearance, minimum
+            opening, push tolerance and squeeze target, shared with it.
+    """
+
+    standoff_m: float = 0.05
+    approach_speed_m_s: float = 0.25
+    close_speed_m_s: float = 0.3
+    squeeze_s: float = 0.1
+    lift_m: float = 0.10
+    lift_speed_m_s: float = 0.4
+    hold_s: float = 0.5
+    success_lift_m: float = 0.08
+    control_every_n_steps: int = 5
+    weld_solref: tuple[float, float] = (0.01, 1.0)
+    execution: ExecutionConfig = field(default_factory=ExecutionConfig)
+
+
+@dataclass(frozen=True)
+class FreeGraspResult:
+    """The outcome of one free-gripper trial: ``success``, the ``failure`` reason (None on
+    success), the object's final height above its rest height ``lift_m`` [m] and the
+    simulated time ``sim_time_s`` [s]."""
+
+    success: bool
+    failure: Failure | None
+    lift_m: float
+    sim_time_s: float
+
+
+@functools.lru_cache(maxsize=4)
+def _gripper_on_table_spec(weld_solref: tuple[float, float]) -> mujoco.MjSpec:
+    """The table with the hand welded to a mocap body; parsed once, copied per object."""
+    spec = mujoco.MjSpec.from_file(str(TABLE_XML))
+    arm = mujoco.MjSpec.from_file(str(ARM_XML))
+    spec.worldbody.add_body(name=MOCAP_BODY, mocap=True)
+    frame = spec.worldbody.add_frame()
+    # An empty prefix keeps the gripper's names; MuJoCo warns that such a spec may not save
+    # back to XML. It is never saved, so the warning is silenced (as in world.py).
+    previous_handler = mujoco.get_mju_user_warning()
+    mujoco.set_mju_user_warning(lambda message: None)
+    try:
+        with warnings.catch_warnings():
+            warnings.simplefilter("ignore", UserWarning)
+            frame.attach_body(arm.body(HAND_BODY), "", "")
+            hand = spec.body(HAND_BODY)
+            hand.pos = [0.0, 0.0, 0.0]
+            hand.add_freejoint(name=f"{HAND_BODY}_free")
+            weld = spec.add_equality(
+                type=mujoco.mjtEq.mjEQ_WELD,
+                name1=MOCAP_BODY,
+                name2=HAND_BODY,
+                objtype=mujoco.mjtObj.mjOBJ_BODY,
+                solref=list(weld_solref),
+            )
+            # anchor (3) at the hand's origin, relative pose (3 + 4) identity, torque scale:
+            # the spec's default data puts the anchor 1 m off the hand, which turns small
+            # rotation errors into centimetres of sag.
+            weld.data[:11] = [0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0]
+            spec.compile()  # resolve the attachment once, so copies compile quickly
+    finally:
+        mujoco.set_mju_user_warning(previous_handler)
+    return spec
+
+
+def _compile(asset: ObjectAsset, config: WorldConfig, weld_solref: tuple[float, float]):
+    spec = _gripper_on_table_spec(tuple(weld_solref)).copy()
+    spec.option.timestep = config.timestep_s
+    _add_object(spec, asset)
+    return spec.compile()
+
+
+class FreeGripperWorld:
+    """The table, one object and a free gripper; reused for every trial on that object.
+
+    Attributes:
+        model, data: the MuJoCo model and its state.
+        table_height_m: height of the table top [m].
+    """
+
+    def __init__(
+        self,
+        asset: ObjectAsset,
+        config: WorldConfig = WorldConfig(),
+        grasp_config: FreeGraspConfig = FreeGraspConfig(),
+    ) -> None:
+        self.asset = asset
+        self.grasp_config = grasp_config
+        self.model = _compile(asset, config, grasp_config.weld_solref)
+        self.data = mujoco.MjData(self.model)
+        model = self.model
+        table_top = model.geom("table_top")
+        self.table_height_m = float(table_top.pos[2] + table_top.size[2])
+        object_joint = model.joint(f"{OBJECT_BODY}_free")
+        hand_joint = model.joint(f"{HAND_BODY}_free")
+        self._object_qpos = slice(object_joint.qposadr[0], object_joint.qposadr[0] + 7)
+        self._hand_qpos = slice(hand_joint.qposadr[0], hand_joint.qposadr[0] + 7)
+        self._finger_qpos = np.array([model.joint(j).qposadr[0] for j in FINGER_JOINTS])
+        self._gripper = model.actuator(GRIPPER_ACTUATOR).id
+        self._mocap = int(model.body(MOCAP_BODY).mocapid[0])
+        tcp = model.site(TCP_SITE)
+        self._T_hand_tcp = _transform(tcp.pos, tcp.quat)
+        hand_id = model.body(HAND_BODY).id
+        hand_bodies = {b for b in range(model.nbody) if _in_subtree(model, b, hand_id)}
+        object_id = model.body(OBJECT_BODY).id
+        self._hand_geoms = frozenset(
+            g for g in range(model.ngeom) if int(model.geom_bodyid[g]) in hand_bodies
+        )
+        self._object_geoms = frozenset(
+            g for g in range(model.ngeom) if int(model.geom_bodyid[g]) == object_id
+        )
+        self._pad_geoms = tuple(model.geom(g).id for g in PAD_GEOMS)
+        self._table_geoms = frozenset(model.geom(g).id for g in TABLE_GEOMS)
+
+    # --- the queries grasp_succeeded asks of a world --------------------------------------
+
+    def object_pose(self) -> tuple[np.ndarray, np.ndarray]:
+        """The object frame's position ``(3,)`` [m] and quaternion ``(4,)`` (w, x, y, z)."""
+        qpos = self.data.qpos[self._object_qpos]
+        return qpos[:3].copy(), qpos[3:].copy()
+
+    def object_touches_pads(self) -> tuple[bool, bool]:
+        """Whether the object touches the (left, right) finger pad."""
+        pairs = self._contacts()
+        return tuple(
+            any((pad in pair) and bool(self._object_geoms & set(pair)) for pair in pairs)
+            for pad in self._pad_geoms
+        )
+
+    def hand_touches_table(self) -> bool:
+        return any(
+            (a in self._hand_geoms and b in self._table_geoms)
+            or (b in self._hand_geoms and a in self._table_geoms)
+            for a, b in self._contacts()
+        )
+
+    def _contacts(self) -> list[tuple[int, int]]:
+        return [(int(a), int(b)) for a, b in self.data.contact.geom[: self.data.ncon]]
+
+    # --- one trial -------------------------------------------------------------------------
+
+    def _place_hand(self, T_world_tcp: np.ndarray, teleport: bool = False) -> None:
+        T_world_hand = T_world_tcp @ np.linalg.inv(self._T_hand_tcp)
+        quat = np.zeros(4)
+        mujoco.mju_mat2Quat(quat, np.ascontiguousarray(T_world_hand[:3, :3]).reshape(9))
+        self.data.mocap_pos[self._mocap] = T_world_hand[:3, 3]
+        self.data.mocap_quat[self._mocap] = quat
+        if teleport:
+            self.data.qpos[self._hand_qpos] = np.concatenate([T_world_hand[:3, 3], quat])
+
+    def _tick(self) -> None:
+        mujoco.mj_step(self.model, self.data, nstep=self.grasp_config.control_every_n_steps)
+        if not (np.all(np.isfinite(self.data.qpos)) and np.all(np.isfinite(self.data.qvel))):
+            raise FloatingPointError("the simulation diverged")
+
+    def _ticks(self, duration_s: float) -> int:
+        dt = self.model.opt.timestep * self.grasp_config.control_every_n_steps
+        return max(1, int(np.ceil(duration_s / dt)))
+
+    def _move(self, T_start: np.ndarray, offset_m: np.ndarray, speed_m_s: float, check) -> None:
+        n = self._ticks(float(np.linalg.norm(offset_m)) / speed_m_s)
+        for k in range(1, n + 1):
+            T = T_start.copy()
+            T[:3, 3] += offset_m * k / n
+            self._place_hand(T)
+            self._tick()
+            check()
+
+    def try_grasp(
+        self, object_position_m: np.ndarray, object_quat_wxyz: np.ndarray, grasp: GraspPose
+    ) -> FreeGraspResult:
+        """Put the object at rest in the given pose, try ``grasp`` (world frame) and judge.
+
+        The state is reset completely first, so the outcome depends only on the arguments.
+        """
+        config, model, data = self.grasp_config, self.model, self.data
+        mujoco.mj_resetData(model, data)
+        data.qpos[self._object_qpos] = np.concatenate([object_position_m, object_quat_wxyz])
+        rest = np.asarray(object_position_m, dtype=np.float64).copy()
+        opening_m = float(
+            np.clip(grasp.opening_m, config.execution.min_opening_m, GRIPPER_MAX_OPENING_M)
+        )
+        T_world_grasp = np.eye(4)
+        T_world_grasp[:3, :3] = grasp.rotation()
+        T_world_grasp[:3, 3] = grasp.position_m
+        depth_m = usable_grasp_depth_m(self, T_world_grasp, opening_m, config.execution)
+        T_world_grasp[:3, 3] += depth_m * grasp.approach
+        T_world_pregrasp = T_world_grasp.copy()
+        T_world_pregrasp[:3, 3] -= config.standoff_m * grasp.approach
+        self._place_hand(T_world_pregrasp, teleport=True)
+        data.qpos[self._finger_qpos] = opening_m / 2.0
+        data.ctrl[self._gripper] = opening_m
+        mujoco.mj_forward(model, data)
+
+        def before_closing() -> None:
+            if self.hand_touches_table():
+                raise _Failed(Failure.COLLISION)
+            if np.linalg.norm(self.object_pose()[0] - rest) > config.execution.push_tolerance_m:
+                raise _Failed(Failure.COLLISION)
+
+        def no_check() -> None:
+            pass
+
+        try:
+            before_closing()  # the pregrasp itself may be in the table
+            self._move(
+                T_world_pregrasp,
+                config.standoff_m * grasp.approach,
+                config.approach_speed_m_s,
+                before_closing,
+            )
+            step_m = config.close_speed_m_s * model.opt.timestep * config.control_every_n_steps
+            target_m = opening_m
+            while target_m > 0.0:
+                target_m = max(0.0, target_m - step_m)
+                data.ctrl[self._gripper] = target_m
+                self._tick()
+            data.ctrl[self._gripper] = config.execution.squeeze_target_m
+            for _ in range(self._ticks(config.squeeze_s)):
+                self._tick()
+            if not all(self.object_touches_pads()):
+                raise _Failed(Failure.EMPTY_GRASP)
+            self._move(
+                T_world_grasp, np.array([0.0, 0.0, config.lift_m]), config.lift_speed_m_s, no_check
+            )
+            for _ in range(self._ticks(config.hold_s)):
+                self._tick()
+            failure = (
+                None
+                if grasp_succeeded(self, float(rest[2]), config.success_lift_m)
+                else Failure.SLIPPED
+            )
+        except _Failed as failed:
+            failure = failed.failure
+        except (mujoco.FatalError, FloatingPointError):
+            failure = Failure.PHYSICS_ERROR
+        lift_m = float(self.object_pose()[0][2] - rest[2])
+        return FreeGraspResult(failure is None, failure, lift_m, float(data.time))
+
+
+class _Failed(Exception):
+    def __init__(self, failure: Failure) -> None:
+        super().__init__(failure.value)
+        self.failure = failure
+
+
+def _transform(position: np.ndarray, quat_wxyz: np.ndarray) -> np.ndarray:
+    R = np.zeros(9)
+    mujoco.mju_quat2Mat(R, np.asarray(quat_wxyz, dtype=np.float64))
+    T = np.eye(4)
+    T[:3, :3] = R.reshape(3, 3)
+    T[:3, 3] = position
+    return T
+
+
+def _in_subtree(model: mujoco.MjModel, body: int, root: int) -> bool:
+    while body > 0:
+        if body == root:
+            return True
+        body = int(model.body_parentid[body])
+    return False

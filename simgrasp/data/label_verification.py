@@ -1,0 +1,100 @@
+"""Physics-verified grasp labels (as the Jacquard dataset was labelled by simulated trials).
+
+The candidates are a view's geometric ground truth (:func:`~simgrasp.sim.grasp_labels.
+ground_truth_grasps`): antipodal pairs with finger clearance, seen from the camera. Up to
+``max_candidates`` of them, drawn at random, are each tried by the free gripper
+(:class:`~simgrasp.data.free_gripper.FreeGripperWorld`) from straight above, at the
+rectangle's centre point, the jaw along its axis, opened to its width plus the trial's
+``opening_margin_m``. A candidate that lifts and holds the object is a positive (Cornell's
+``cpos``), any other a negative (``cneg``). Candidates not tried are not written.
+"""
+
+from __future__ import annotations
+
+from collections import Counter
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from simgrasp.data.free_gripper import FreeGraspConfig, FreeGripperWorld
+from simgrasp.grasp_point import GraspPointConfig
+from simgrasp.grasp_pose import GraspPose
+from simgrasp.sim.grasp_labels import ViewGrasps
+
+#: Every verified grasp comes from straight above (the candidates are top-down grasps).
+DOWN = (0.0, 0.0, -1.0)
+
+
+@dataclass(frozen=True)
+class VerificationConfig:
+    """How many candidates are tried per view and how.
+
+    Attributes:
+        max_candidates: most candidates tried per view.
+        opening_margin_m: added to the contact distance to pre-shape the gripper, as a
+            trial adds it to the rectangle's width [m].
+        grasp: the free gripper's motion and judgement.
+    """
+
+    max_candidates: int = 20
+    opening_margin_m: float = GraspPointConfig().opening_margin_m
+    grasp: FreeGraspConfig = field(default_factory=FreeGraspConfig)
+
+
+@dataclass(frozen=True)
+class VerifiedLabels:
+    """The labels of one view.
+
+    Attributes:
+        positives: ``(P, 5)`` rectangles whose grasp held the object.
+        negatives: ``(N, 5)`` rectangles whose grasp failed.
+        n_candidates: geometric candidates the view had (tried or not).
+        failures: failure reason -> count over the negatives.
+        sim_time_s: simulated time of all trials [s].
+    """
+
+    positives: np.ndarray
+    negatives: np.ndarray
+    n_candidates: int
+    failures: dict[str, int]
+    sim_time_s: float
+
+    @property
+    def n_tried(self) -> int:
+        return len(self.positives) + len(self.negatives)
+
+
+def candidate_grasp(grasps: ViewGrasps, index: int, opening_margin_m: float) -> GraspPose:
+    """The top-down grasp (world frame) that candidate ``index`` of a view stands for."""
+    return GraspPose(
+        grasps.top_m[index],
+        DOWN,
+        grasps.jaw_axis[index],
+        float(grasps.width_m[index]) + opening_margin_m,
+    )
+
+
+def verify_grasps(
+    gripper: FreeGripperWorld,
+    object_position_m: np.ndarray,
+    object_quat_wxyz: np.ndarray,
+    grasps: ViewGrasps,
+    rng: np.random.Generator,
+    config: VerificationConfig = VerificationConfig(),
+) -> VerifiedLabels:
+    """Try up to ``config.max_candidates`` of ``grasps`` (drawn with ``rng``) on the object
+    at rest in the given pose, each from the same start, and split them by outcome."""
+    n_tried = min(len(grasps), config.max_candidates)
+    chosen = np.sort(rng.choice(len(grasps), size=n_tried, replace=False)) if n_tried else []
+    held = np.zeros(n_tried, dtype=bool)
+    failures: Counter[str] = Counter()
+    sim_time_s = 0.0
+    for k, index in enumerate(chosen):
+        grasp = candidate_grasp(grasps, int(index), config.opening_margin_m)
+        result = gripper.try_grasp(object_position_m, object_quat_wxyz, grasp)
+        held[k] = result.success
+        sim_time_s += result.sim_time_s
+        if result.failure is not None:
+            failures[result.failure.value] += 1
+    rects = grasps.rects[np.asarray(chosen, dtype=int)].reshape(-1, 5)
+    return VerifiedLabels(rects[held], rects[~held], len(grasps), dict(failures), sim_time_s)
