@@ -1,0 +1,432 @@
+"""The simulated grasp dataset: the simulation's answer to Cornell (``simgrasp dataset``).
+
+Image ``i`` of a dataset seeded ``S`` depends only on ``(S, i)`` (:func:`image_rngs`): its
+training object (drawn from the library of :mod:`simgrasp.data.training_objects`), the
+object's pose (a seeded spawn that settles), its appearance (:mod:`simgrasp.data.
+scene_variation`: object and table colours, lights, a small head-camera jitter, the depth
+sensor ``kinect`` or ``ideal``), and which candidates are tried. The head camera renders RGB
+and depth (320 x 320, as in a benchmark trial, the arm out of view); the view's geometric
+grasp rectangles are verified by the free gripper (:mod:`simgrasp.data.label_verification`);
+held grasps are written as ``cpos``, failed ones as ``cneg``.
+
+Layout of ``DIR``:
+
+- ``images/``: the Cornell layout of :mod:`simgrasp.data.cornell` (``pcdXXXXr.png``,
+  ``pcdXXXXd.tiff``, ``pcdXXXXcpos.txt``, ``pcdXXXXcneg.txt``, ``z.txt`` with the object
+  instance and its family), plus ``pcdXXXXinfo.json`` per image (object, pose, appearance,
+  candidates tried and kept, failure reasons, seconds), written last: an image whose five
+  files exist is finished, and a re-run skips it.
+- ``objects/``: the training library (meshes, convex parts, grasp candidates,
+  ``training_manifest.json``).
+- ``images.jsonl``: every image's info, one line each, by image number.
+- ``generation.json``: settings, software versions, totals, throughput, the image -> object
+  mapping and the held-out splits (:func:`held_out_splits`).
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import json
+import multiprocessing
+import platform
+import time
+from collections import Counter, defaultdict
+from collections.abc import Callable, Iterable
+from dataclasses import dataclass, field
+from pathlib import Path
+
+import cv2
+import mujoco
+import numpy as np
+import trimesh
+
+from simgrasp import __version__
+from simgrasp.data.cornell import sample_stem, write_sample
+from simgrasp.data.free_gripper import FreeGripperWorld
+from simgrasp.data.label_verification import VerificationConfig, verify_grasps
+from simgrasp.data.scene_variation import ModelAppearance, VariationRanges, draw_variation
+from simgrasp.data.training_objects import (
+    TrainingLibrary,
+    build_training_library,
+    plan_library,
+)
+from simgrasp.errors import UserError
+from simgrasp.sim.camera import RGBDCamera
+from simgrasp.sim.grasp_labels import LabelConfig, ground_truth_grasps
+from simgrasp.sim.world import HEAD_CAMERA, WorldConfig, build_world
+from simgrasp.trial import sense
+
+IMAGES_DIR = "images"
+OBJECTS_DIR = "objects"
+GENERATION_FILE = "generation.json"
+IMAGE_LOG = "images.jsonl"
+#: The files of one finished image, after its ``pcdXXXX`` stem; ``info.json`` comes last.
+IMAGE_FILES = ("r.png", "d.tiff", "cpos.txt", "cneg.txt", "info.json")
+#: Most images of one object a worker renders in one go (progress granularity).
+IMAGES_PER_TASK = 8
+
+
+@dataclass(frozen=True)
+class DatasetConfig:
+    """Everything that defines a dataset's images besides its seed and size.
+
+    Attributes:
+        n_objects: training instances in the library (dealt over the families).
+        world: the simulated world (camera, image size, timestep, spawn).
+        labels: the geometric candidates' acceptance rules.
+        variation: the appearance ranges.
+        verification: how many candidates are tried, and how.
+    """
+
+    n_objects: int = 300
+    world: WorldConfig = field(default_factory=WorldConfig)
+    labels: LabelConfig = field(default_factory=LabelConfig)
+    variation: VariationRanges = field(default_factory=VariationRanges)
+    verification: VerificationConfig = field(default_factory=VerificationConfig)
+
+
+@dataclass(frozen=True)
+class SplitConfig:
+    """Held-out test splits (they do not change any image; recomputed on every run).
+
+    Attributes:
+        seed: seed of the split draws.
+        object_test_fraction: share of each family's instances held out: all their images
+            form the object-wise test set.
+        image_test_fraction: share of the other images held out as the image-wise test set.
+    """
+
+    seed: int = 0
+    object_test_fraction: float = 0.1
+    image_test_fraction: float = 0.1
+
+
+@dataclass(frozen=True)
+class ImageRngs:
+    """The independent random streams of one image."""
+
+    object: np.random.Generator
+    pose: np.random.Generator
+    appearance: np.random.Generator
+    sensor: np.random.Generator
+    candidates: np.random.Generator
+
+
+def image_rngs(seed: int, image_id: int) -> ImageRngs:
+    """The streams of image ``image_id`` of a dataset seeded ``seed``: they depend on
+    ``(seed, image_id)`` only."""
+    children = np.random.SeedSequence([int(seed), int(image_id)]).spawn(5)
+    return ImageRngs(*(np.random.default_rng(c) for c in children))
+
+
+def image_object(seed: int, image_id: int, object_names: list[str]) -> str:
+    """The training object image ``image_id`` shows."""
+    return object_names[int(image_rngs(seed, image_id).object.integers(len(object_names)))]
+
+
+def image_done(images_dir: Path, image_id: int) -> bool:
+    """Whether every file of image ``image_id`` exists."""
+    stem = sample_stem(image_id)
+    return all((images_dir / f"{stem}{suffix}").is_file() for suffix in IMAGE_FILES)
+
+
+class ObjectScene:
+    """One training object's render world, camera, free gripper and grasp candidates,
+    reused for all its images."""
+
+    def __init__(self, library: TrainingLibrary, name: str, config: DatasetConfig) -> None:
+        self.name = name
+        self.record = library.record(name)
+        self.asset = library.asset(name)
+        self.candidates = library.candidates(name)
+        self.world = build_world(self.asset, config.world)
+        size = config.world.image_size_px
+        self.camera = RGBDCamera(self.world.model, HEAD_CAMERA, size, size)
+        self.appearance = ModelAppearance(self.world.model, HEAD_CAMERA)
+        self.gripper = FreeGripperWorld(self.asset, config.world, config.verification.grasp)
+
+    def close(self) -> None:
+        self.camera.close()
+
+
+def _rounded(values: Iterable[float]) -> list[float]:
+    return [round(float(v), 6) for v in values]
+
+
+def generate_image(
+    scene: ObjectScene, seed: int, image_id: int, config: DatasetConfig, images_dir: Path
+) -> dict:
+    """Render, label and write image ``image_id``; returns its info record."""
+    clock = time.perf_counter()
+    rngs = image_rngs(seed, image_id)
+    world = scene.world
+    variation = draw_variation(rngs.appearance, tuple(scene.asset.rgba), config.variation)
+    scene.appearance.apply(variation)
+    world.reset()
+    position, quat = world.spawn_object(rngs.pose)
+    mujoco.mj_forward(world.model, world.data)
+    frame = scene.camera.capture(world.data)
+    depth_m = sense(frame, world, variation.depth_sensor, rngs.sensor)
+    grasps = ground_truth_grasps(
+        scene.candidates, world.T_world_object(), world.table_height_m, frame, config.labels
+    )
+    render_s = time.perf_counter() - clock
+    labels = verify_grasps(
+        scene.gripper, position, quat, grasps, rngs.candidates, config.verification
+    )
+    write_sample(
+        images_dir,
+        image_id,
+        frame.rgb,
+        depth_m,
+        labels.positives,
+        labels.negatives,
+        object_id=scene.name,
+        description=scene.record["family"],
+    )
+    info = {
+        "image_id": image_id,
+        "object": scene.name,
+        "family": scene.record["family"],
+        "category": scene.record["category"],
+        "object_pose": {"position_m": _rounded(position), "quat_wxyz": _rounded(quat)},
+        "variation": variation.as_dict(),
+        "n_candidates": labels.n_candidates,
+        "n_tried": labels.n_tried,
+        "n_positive": int(len(labels.positives)),
+        "n_negative": int(len(labels.negatives)),
+        "failures": labels.failures,
+        "sim_time_s": round(labels.sim_time_s, 3),
+        "render_s": round(render_s, 4),
+        "wall_s": round(time.perf_counter() - clock, 4),
+    }
+    path = images_dir / f"{sample_stem(image_id)}info.json"
+    partial = path.with_suffix(".partial")
+    partial.write_text(json.dumps(info) + "\n")
+    partial.replace(path)  # written last and whole: its presence marks the image finished
+    return info
+
+
+# --- workers ----------------------------------------------------------------------------------
+
+#: What a worker process needs: (out dir, seed, config, library), set by :func:`_init_worker`.
+_JOB: dict = {}
+
+
+def _init_worker(out_dir: Path, seed: int, config: DatasetConfig, library: TrainingLibrary):
+    _JOB.update(out_dir=out_dir, seed=seed, config=config, library=library, scene=None)
+    cv2.setNumThreads(1)
+
+
+def _run_task(task: tuple[str, list[int]]) -> list[dict]:
+    """Generate images ``task[1]`` of object ``task[0]`` in this process."""
+    name, image_ids = task
+    scene = _JOB["scene"]
+    if scene is None or scene.name != name:
+        if scene is not None:
+            scene.close()
+        scene = _JOB["scene"] = ObjectScene(_JOB["library"], name, _JOB["config"])
+    images_dir = _JOB["out_dir"] / IMAGES_DIR
+    return [generate_image(scene, _JOB["seed"], i, _JOB["config"], images_dir) for i in image_ids]
+
+
+def _tasks(todo: dict[str, list[int]]) -> list[tuple[str, list[int]]]:
+    tasks = [
+        (name, ids[k : k + IMAGES_PER_TASK])
+        for name, ids in todo.items()
+        for k in range(0, len(ids), IMAGES_PER_TASK)
+    ]
+    return sorted(tasks, key=lambda t: t[1][0])
+
+
+# --- the dataset -------------------------------------------------------------------------------
+
+
+def settings_record(seed: int, config: DatasetConfig) -> dict:
+    """The settings that define the images (a re-run must match them)."""
+    return {"seed": int(seed), "config": json.loads(json.dumps(dataclasses.asdict(config)))}
+
+
+def software_versions() -> dict[str, str]:
+    return {
+        "simgrasp": __version__,
+        "python": platform.python_version(),
+        "mujoco": mujoco.__version__,
+        "numpy": np.__version__,
+        "trimesh": trimesh.__version__,
+        "opencv": cv2.__version__,
+    }
+
+
+def held_out_splits(
+    library: TrainingLibrary, image_objects: dict[int, str], splits: SplitConfig
+) -> dict:
+    """Object-wise and image-wise test splits.
+
+    ``object_test_objects``: ``round(fraction x n)`` instances of each family (at least one
+    where the family has two or more), drawn with ``splits.seed``; all their images are the
+    object-wise test set ``object_test_images``. Of the remaining images,
+    ``image_test_fraction`` are the image-wise test set ``image_test_images`` (their objects
+    also appear in training); the rest are ``train_images``.
+    """
+    rng = np.random.default_rng(splits.seed)
+    by_family: dict[str, list[str]] = defaultdict(list)
+    for record in library.records:
+        by_family[record["family"]].append(record["name"])
+    held_out: list[str] = []
+    for family in sorted(by_family):
+        names = by_family[family]
+        n = round(splits.object_test_fraction * len(names))
+        n = max(n, 1) if len(names) >= 2 and splits.object_test_fraction > 0 else n
+        held_out += [str(x) for x in rng.choice(names, size=n, replace=False)]
+    held = set(held_out)
+    ids = sorted(image_objects)
+    object_test = [i for i in ids if image_objects[i] in held]
+    rest = np.array([i for i in ids if image_objects[i] not in held], dtype=int)
+    n_image_test = round(splits.image_test_fraction * len(rest))
+    image_test = sorted(int(i) for i in rng.choice(rest, size=n_image_test, replace=False))
+    image_test_set = set(image_test)
+    return {
+        "seed": splits.seed,
+        "object_test_fraction": splits.object_test_fraction,
+        "image_test_fraction": splits.image_test_fraction,
+        "object_test_objects": sorted(held_out),
+        "object_test_images": object_test,
+        "image_test_images": image_test,
+        "train_images": [int(i) for i in rest if int(i) not in image_test_set],
+    }
+
+
+def _check_settings(path: Path, settings: dict) -> None:
+    if not path.is_file():
+        return
+    previous = json.loads(path.read_text()).get("settings")
+    if previous != settings:
+        raise UserError(
+            f"{path.parent} holds a dataset generated with other settings (seed "
+            f"{previous.get('seed') if previous else '?'}, see {path.name}); re-run with the "
+            "same --seed, --objects and --candidates to resume it, or choose a new --out"
+        )
+
+
+def generate_dataset(
+    out_dir: Path,
+    n_images: int,
+    seed: int,
+    workers: int = 1,
+    config: DatasetConfig = DatasetConfig(),
+    splits: SplitConfig = SplitConfig(),
+    log: Callable[[str], None] = print,
+) -> dict:
+    """Write (or complete) a dataset of images ``0 .. n_images - 1`` under ``out_dir``;
+    returns the ``generation.json`` record.
+
+    Resumable: finished images (:func:`image_done`) and built objects are kept. ``workers``
+    processes share the work, each with its own renderer; the images do not depend on it.
+    """
+    if n_images < 1 or workers < 1:
+        raise UserError(f"need --images >= 1 and --workers >= 1, got {n_images} and {workers}")
+    out_dir = Path(out_dir)
+    images_dir = out_dir / IMAGES_DIR
+    images_dir.mkdir(parents=True, exist_ok=True)
+    settings = settings_record(seed, config)
+    generation_path = out_dir / GENERATION_FILE
+    _check_settings(generation_path, settings)
+    generation_path.write_text(json.dumps({"settings": settings}, indent=2) + "\n")
+
+    start = time.perf_counter()
+    context = multiprocessing.get_context("spawn")
+    pool = context.Pool(workers) if workers > 1 else None
+    try:
+        instances = plan_library(seed, config.n_objects)
+
+        def library_progress(done: int, total: int) -> None:
+            if done == total or done % 20 == 0:
+                log(f"dataset: built {done}/{total} training objects")
+
+        library = build_training_library(
+            out_dir / OBJECTS_DIR, instances, pool.imap if pool else map, library_progress
+        )
+        names = library.names()
+        image_objects = {i: image_object(seed, i, names) for i in range(n_images)}
+        todo: dict[str, list[int]] = defaultdict(list)
+        for i, name in image_objects.items():
+            if not image_done(images_dir, i):
+                todo[name].append(i)
+        n_todo = sum(len(v) for v in todo.values())
+        log(f"dataset: {n_images - n_todo} of {n_images} images already done, {n_todo} to go")
+
+        if pool is not None:
+            pool.close()
+            pool = context.Pool(
+                workers, initializer=_init_worker, initargs=(out_dir, seed, config, library)
+            )
+            results = pool.imap_unordered(_run_task, _tasks(todo))
+        else:
+            _init_worker(out_dir, seed, config, library)
+            results = map(_run_task, _tasks(todo))
+        _report_progress(results, n_todo, log)
+    finally:
+        if pool is not None:
+            pool.close()
+            pool.join()
+        if _JOB.get("scene") is not None:
+            _JOB["scene"].close()
+            _JOB["scene"] = None
+
+    infos = [
+        json.loads((images_dir / f"{sample_stem(i)}info.json").read_text()) for i in range(n_images)
+    ]
+    (out_dir / IMAGE_LOG).write_text("".join(json.dumps(info) + "\n" for info in infos))
+    record = {
+        "settings": settings,
+        "n_images": n_images,
+        "software": software_versions(),
+        "totals": _totals(infos),
+        "throughput": {
+            "workers": workers,
+            "images_this_run": n_todo,
+            "wall_s_this_run": round(time.perf_counter() - start, 1),
+        },
+        "image_objects": {str(i): image_objects[i] for i in range(n_images)},
+        "splits": held_out_splits(library, image_objects, splits),
+    }
+    generation_path.write_text(json.dumps(record, indent=2) + "\n")
+    return record
+
+
+def _totals(infos: list[dict]) -> dict:
+    failures: Counter[str] = Counter()
+    for info in infos:
+        failures.update(info["failures"])
+    n = max(len(infos), 1)
+    return {
+        "images": len(infos),
+        "objects": len({info["object"] for info in infos}),
+        "candidates_tried": sum(info["n_tried"] for info in infos),
+        "positives": sum(info["n_positive"] for info in infos),
+        "negatives": sum(info["n_negative"] for info in infos),
+        "images_without_positives": sum(info["n_positive"] == 0 for info in infos),
+        "mean_tried_per_image": round(sum(info["n_tried"] for info in infos) / n, 2),
+        "mean_positives_per_image": round(sum(info["n_positive"] for info in infos) / n, 2),
+        "failures": dict(sorted(failures.items())),
+    }
+
+
+def _report_progress(results: Iterable[list[dict]], n_todo: int, log: Callable[[str], None]):
+    start = last = time.perf_counter()
+    done = tried = kept = 0
+    for batch in results:
+        done += len(batch)
+        tried += sum(info["n_tried"] for info in batch)
+        kept += sum(info["n_positive"] for info in batch)
+        now = time.perf_counter()
+        if now - last >= 10.0 or done == n_todo:
+            last = now
+            rate = done / max(now - start, 1e-9) * 60.0
+            eta_min = (n_todo - done) / max(rate, 1e-9)
+            log(
+                f"dataset: {done}/{n_todo} images, {rate:.1f} images/min, "
+                f"{tried / done:.1f} candidates tried / {kept / done:.1f} kept per image, "
+                f"eta {eta_min:.0f} min"
+            )
