@@ -16,7 +16,11 @@ from collections.abc import Sequence
 from simgrasp.errors import UserError
 
 #: Modules that register commands, in the order ``simgrasp --help`` lists them.
-COMMAND_MODULES: tuple[str, ...] = ("simgrasp.cli.sim_commands", "simgrasp.cli.detector_commands")
+COMMAND_MODULES: tuple[str, ...] = (
+    "simgrasp.cli.sim_commands",
+    "simgrasp.cli.detector_commands",
+    "simgrasp.cli.dataset_commands",
+)
 
 
 class _Parser(argparse.ArgumentParser):

@@ -1,0 +1,114 @@
+"""The ``dataset`` command: render a physics-labelled simulated grasp dataset (Cornell layout)."""
+
+from __future__ import annotations
+
+import argparse
+import dataclasses
+from pathlib import Path
+
+from simgrasp.errors import UserError
+
+
+def _count(minimum: int):
+    def parse(text: str) -> int:
+        try:
+            value = int(text)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"expected a whole number, got {text!r}") from None
+        if value < minimum:
+            raise argparse.ArgumentTypeError(f"must be at least {minimum}, got {value}")
+        return value
+
+    return parse
+
+
+def _fraction(text: str) -> float:
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a number in [0, 1), got {text!r}") from None
+    if not 0.0 <= value < 1.0:
+        raise argparse.ArgumentTypeError(f"must be in [0, 1), got {value}")
+    return value
+
+
+def register(subparsers: argparse._SubParsersAction) -> None:
+    from simgrasp.data.sim_dataset import DatasetConfig, SplitConfig
+
+    defaults, split_defaults = DatasetConfig(), SplitConfig()
+    parser = subparsers.add_parser(
+        "dataset",
+        help="render a simulated grasp dataset with physics-verified labels (Cornell layout)",
+        description="Render single-object scenes of procedurally varied training objects "
+        "(never the benchmark's instances, never an unseen category) from the head camera; "
+        "label the geometric grasp candidates by free-gripper trials; write DIR/images in "
+        "the Cornell layout, DIR/objects, DIR/images.jsonl and DIR/generation.json. "
+        "Re-running with the same settings skips finished images.",
+    )
+    parser.add_argument("--out", type=Path, required=True, help="output folder DIR")
+    parser.add_argument("--images", type=_count(1), required=True, help="number of images")
+    parser.add_argument("--seed", type=int, default=0, help="dataset seed (default 0)")
+    parser.add_argument("--workers", type=_count(1), default=1, help="worker processes (default 1)")
+    parser.add_argument(
+        "--objects",
+        type=_count(1),
+        default=defaults.n_objects,
+        help=f"training object instances (default {defaults.n_objects})",
+    )
+    parser.add_argument(
+        "--candidates",
+        type=_count(1),
+        default=defaults.verification.max_candidates,
+        help="most grasp candidates verified per image "
+        f"(default {defaults.verification.max_candidates})",
+    )
+    parser.add_argument(
+        "--split-seed",
+        type=int,
+        default=split_defaults.seed,
+        help=f"seed of the held-out splits in generation.json (default {split_defaults.seed})",
+    )
+    parser.add_argument(
+        "--object-test-fraction",
+        type=_fraction,
+        default=split_defaults.object_test_fraction,
+        help="share of each family's objects held out for the object-wise test split "
+        f"(default {split_defaults.object_test_fraction})",
+    )
+    parser.add_argument(
+        "--image-test-fraction",
+        type=_fraction,
+        default=split_defaults.image_test_fraction,
+        help="share of the other images held out for the image-wise test split "
+        f"(default {split_defaults.image_test_fraction})",
+    )
+    parser.set_defaults(func=dataset_command)
+
+
+def dataset_command(args: argparse.Namespace) -> int:
+    from simgrasp.data.sim_dataset import DatasetConfig, SplitConfig, generate_dataset
+
+    if args.out.exists() and not args.out.is_dir():
+        raise UserError(f"--out {args.out} is a file; give a folder (new or a dataset to resume)")
+    defaults = DatasetConfig()
+    config = dataclasses.replace(
+        defaults,
+        n_objects=args.objects,
+        verification=dataclasses.replace(defaults.verification, max_candidates=args.candidates),
+    )
+    splits = SplitConfig(args.split_seed, args.object_test_fraction, args.image_test_fraction)
+    record = generate_dataset(
+        args.out, args.images, args.seed, args.workers, config, splits, log=_print
+    )
+    totals = record["totals"]
+    print(
+        f"dataset: {totals['images']} images of {totals['objects']} objects in "
+        f"{args.out / 'images'}; {totals['mean_tried_per_image']} candidates tried and "
+        f"{totals['mean_positives_per_image']} kept per image; "
+        f"settings and splits in {args.out / 'generation.json'}"
+    )
+    return 0
+
+
+def _print(line: str) -> None:
+    print(line, flush=True)
