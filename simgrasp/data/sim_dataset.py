@@ -29,6 +29,7 @@ import dataclasses
 import json
 import multiprocessing
 import platform
+import subprocess
 import time
 from collections import Counter, defaultdict
 from collections.abc import Callable, Iterable
@@ -247,9 +248,26 @@ def settings_record(seed: int, config: DatasetConfig) -> dict:
     return {"seed": int(seed), "config": json.loads(json.dumps(dataclasses.asdict(config)))}
 
 
+def _git_revision() -> str:
+    """``git describe --always --dirty`` of the checkout this package runs from, or
+    ``"unknown"`` (an installed package without git)."""
+    try:
+        result = subprocess.run(
+            ["git", "describe", "--always", "--dirty"],
+            cwd=Path(__file__).resolve().parent,
+            capture_output=True,
+            text=True,
+            timeout=10,
+        )
+    except (OSError, subprocess.SubprocessError):
+        return "unknown"
+    return result.stdout.strip() or "unknown"
+
+
 def software_versions() -> dict[str, str]:
     return {
         "simgrasp": __version__,
+        "git": _git_revision(),
         "python": platform.python_version(),
         "mujoco": mujoco.__version__,
         "numpy": np.__version__,

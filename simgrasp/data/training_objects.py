@@ -394,7 +394,10 @@ def build_instance(
         if sha in forbidden_sha256:
             raise RuntimeError(f"{instance.name}: its mesh is a benchmark object's (sha {sha})")
         label_rng = np.random.default_rng([instance.seed, attempt, 1])
-        candidates = object_grasp_candidates(solid.visual, label_rng, labels)
+        try:
+            candidates = object_grasp_candidates(solid.visual, label_rng, labels)
+        except IndexError:  # no antipodal pair at all: the ray helper fails on zero rays
+            continue
         if _acceptable(solid, candidates):
             break
     else:
