@@ -43,7 +43,7 @@
         <joint type="slide" range="0 0.055" damping="60" armature="0.01"/>
       </default>
       <default class="pad">
-        <geom type="box" size="0.003 0.010 0.02" condim="4" friction="1.5 0.02 0.0001"
+        <geom type="box" size="0.003 0.010 0.02" condim="4" friction="1.5 0.05 0.0001"
               solref="0.005 1" solimp="0.95 0.99 0.001" rgba="0.1 0.6 0.9 1" mass="0.01"/>
       </default>
     </default>

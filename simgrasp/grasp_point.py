@@ -10,9 +10,9 @@
 - Grasp vector: the mean surface normal in the window around the grasp point (of the normals
   that agree with the window's median, so a narrow top's side faces do not tilt it); the
   approach direction is its negation (the gripper moves into the surface).
-- Jaw axis: the rectangle's jaw line (theta) lifted into 3D onto the surface's tangent plane
-  (orthogonal to the approach).
-- Opening: the rectangle width converted to metres at the grasp point's depth, plus a margin.
+- Jaw axis and opening: the rectangle's jaw ends lifted into 3D onto the level plane through
+  the grasp point (or, without a known "up", the surface's tangent plane); the jaw axis is
+  made orthogonal to the approach; the opening is the ends' distance plus a margin.
 """
 
 from __future__ import annotations
@@ -75,10 +75,15 @@ def grasp_from_rectangle(
     depth_m: np.ndarray,
     intrinsics: CameraIntrinsics,
     config: GraspPointConfig = GraspPointConfig(),
+    up_camera: np.ndarray | None = None,
 ) -> GraspPose:
     """The camera-frame :class:`GraspPose` of image rectangle ``rect (5,)`` on ``depth_m (H, W)``.
 
-    Raises :class:`NoDepthError` if the rectangle holds too few valid depth pixels.
+    ``up_camera``: the table's upward normal in the camera frame, when known (from the
+    calibration). The rectangle is then read on the level plane through the grasp point
+    (a grasp rectangle is drawn as a level jaw), which a noisy normal on a narrow rim
+    cannot tilt; without it, on the surface's tangent plane. Raises :class:`NoDepthError`
+    if the rectangle holds too few valid depth pixels.
     """
     rect = np.asarray(rect, dtype=np.float64).reshape(5)
     depth = depth_m.astype(np.float32)
@@ -106,21 +111,36 @@ def grasp_from_rectangle(
     approach = -consensus_normal(normals, row, col, config.normal_window_px, config.consensus_deg)
     if not np.all(np.isfinite(approach)):  # no neighbourhood: approach along the viewing ray
         approach = p_min / np.linalg.norm(p_min)
-    # The jaw: where the plane of viewing rays through the rectangle's jaw line meets the
-    # surface's tangent plane (orthogonal to the approach).
+    # The rectangle is read on a plane through p_min: its centre fixes the grasp point along
+    # the jaw, its jaw ends the jaw axis and the opening (measured in 3D, so a jaw pointing
+    # away from the camera is not foreshortened).
+    plane_normal = -approach if up_camera is None else np.asarray(up_camera, dtype=np.float64)
     jaw_image = jaw_axis(rect[4])
-    rays = intrinsics.deproject(np.stack([rect[:2] - jaw_image, rect[:2] + jaw_image]), np.ones(2))
-    jaw = np.cross(np.cross(rays[0], rays[1]), approach)
-    if float(jaw @ (rays[1] - rays[0])) < 0:
-        jaw = -jaw
+    half_jaw = jaw_image * rect[2] / 2.0
+    centre, end_a, end_b = on_plane(
+        np.stack([rect[:2], rect[:2] - half_jaw, rect[:2] + half_jaw]),
+        p_min,
+        plane_normal,
+        intrinsics,
+    )
+    jaw = end_b - end_a
+    jaw -= approach * float(jaw @ approach)
     jaw /= np.linalg.norm(jaw)
-    # Where the rectangle centre's viewing ray meets the surface's tangent plane at p_min.
-    ray = intrinsics.deproject(rect[None, :2], np.ones(1))[0]
-    along = float(ray @ approach)
-    centre = ray * float(p_min @ approach) / along if abs(along) > 1e-6 else p_min
     position = p_min + jaw * float((centre - p_min) @ jaw)
-    opening = rect[2] * intrinsics.metres_per_pixel(p_min[2]) + config.opening_margin_m
+    opening = float(np.linalg.norm(end_b - end_a)) + config.opening_margin_m
     return GraspPose(position, approach, jaw, opening)
+
+
+def on_plane(
+    pixels: np.ndarray, point: np.ndarray, normal: np.ndarray, intrinsics: CameraIntrinsics
+) -> np.ndarray:
+    """Camera-frame points ``(N, 3)`` where the viewing rays of ``pixels (N, 2)`` meet the
+    plane through ``point`` orthogonal to ``normal``; ``point`` where a ray is parallel."""
+    rays = intrinsics.deproject(pixels, np.ones(len(pixels)))
+    along = rays @ normal
+    parallel = np.abs(along) < 1e-6
+    scale = float(point @ normal) / np.where(parallel, 1.0, along)
+    return np.where(parallel[:, None], point, rays * scale[:, None])
 
 
 def consensus_normal(

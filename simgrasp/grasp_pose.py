@@ -48,6 +48,23 @@ class GraspPose:
         """The same grasp with the jaw axis reversed (the TCP yawed by 180 degrees)."""
         return GraspPose(self.position_m, self.approach, -self.jaw_axis, self.opening_m)
 
+    def with_level_jaw(self, down: np.ndarray) -> GraspPose:
+        """This grasp with its jaw axis made horizontal (orthogonal to ``down``) and the
+        approach turned into the plane orthogonal to that jaw axis.
+
+        Both fingertips then reach the same height, so a tilted approach does not dip one
+        finger toward the table; the approach keeps its tilt along the finger plates.
+        """
+        down = _unit(down)
+        jaw = self.jaw_axis - down * float(self.jaw_axis @ down)
+        if np.linalg.norm(jaw) < 1e-9:  # jaw along the vertical: nothing sensible to level
+            return self
+        jaw = _unit(jaw)
+        approach = self.approach - jaw * float(self.approach @ jaw)
+        if np.linalg.norm(approach) < 1e-9:
+            approach = down
+        return GraspPose(self.position_m, approach, jaw, self.opening_m)
+
     def with_tilt_limit(self, down: np.ndarray, max_tilt_rad: float) -> GraspPose:
         """This grasp with its approach turned toward ``down`` until it is at most
         ``max_tilt_rad`` from it (unchanged if already within); the jaw axis follows."""

@@ -57,13 +57,14 @@ DOWN = np.array([0.0, 0.0, -1.0])
 class TrialConfig:
     """Everything a trial needs besides the object, the policy and the seed.
 
-    ``max_approach_tilt_deg``: the grasp vector (the mean surface normal) is turned toward
-    straight down until it is at most this far from it, as a robot's planner would clip it to
-    the arm's dexterous cone (FINDINGS: IK converges for tilts up to 30 degrees).
+    The grasp vector (the mean surface normal) is first turned so that the jaw axis is level
+    (both fingertips at one height: a thin object on the table is reached by both), then
+    toward straight down until it is at most ``max_approach_tilt_deg`` from it, as a
+    robot's planner clips it to a cone it executes reliably.
     """
 
     depth_sensor: str = "ideal"
-    max_approach_tilt_deg: float = 10.0
+    max_approach_tilt_deg: float = 15.0
     world: WorldConfig = field(default_factory=WorldConfig)
     labels: LabelConfig = field(default_factory=LabelConfig)
     grasp_point: GraspPointConfig = field(default_factory=GraspPointConfig)
@@ -202,11 +203,16 @@ def run_trial(
         imageio.imwrite(session.media_path(trial, "_grasps.png"), drawn)
 
     try:
-        grasp_camera = grasp_from_rectangle(rect, depth_m, frame.intrinsics, config.grasp_point)
+        up_camera = -calibration.T_robot_camera[:3, :3].T @ DOWN
+        grasp_camera = grasp_from_rectangle(
+            rect, depth_m, frame.intrinsics, config.grasp_point, up_camera
+        )
     except NoDepthError:
         return _finish(row, Failure.NO_DEPTH, timings)
-    grasp_robot = grasp_camera.transformed(calibration.T_robot_camera).with_tilt_limit(
-        DOWN, np.deg2rad(config.max_approach_tilt_deg)
+    grasp_robot = (
+        grasp_camera.transformed(calibration.T_robot_camera)
+        .with_level_jaw(DOWN)
+        .with_tilt_limit(DOWN, np.deg2rad(config.max_approach_tilt_deg))
     )
     row["grasp_pose_robot"] = grasp_robot.as_dict()
     lap("grasp_point")

@@ -42,7 +42,8 @@ class LabelConfig:
         max_jaw_tilt_deg: jaw axis may tilt this far from horizontal [deg].
         finger_reach_m: the pad centre may go this far below the grasp's top surface [m].
         min_centre_height_m: the contacts' centre must be this far above the table [m].
-        finger_clearance_m: the fingers come down this far outside each contact [m].
+        finger_clearance_m: how far beyond each contact the open finger reaches as it comes
+            down [m]: half the opening margin (1 cm) plus the finger's thickness (12 mm).
         plate_m: finger plate size, drawn as the rectangle's height h [m].
         visible_tolerance_m: the top point counts as visible unless the depth image shows
             something nearer than it by more than this [m].
@@ -54,7 +55,7 @@ class LabelConfig:
     max_jaw_tilt_deg: float = 20.0
     finger_reach_m: float = 0.04
     min_centre_height_m: float = 0.004
-    finger_clearance_m: float = 0.012
+    finger_clearance_m: float = 0.022
     plate_m: float = 0.02
     visible_tolerance_m: float = 0.01
 
@@ -119,13 +120,14 @@ def object_grasp_candidates(
     footprint_xy = np.concatenate([p[:, :2] for p in footprint])
     top_z = _highest_surface_z(mesh, footprint_xy).reshape(len(footprint), -1).max(axis=0)
 
-    # Beside each contact, at the plate's two edges: the finger column must stay clear of the
-    # object down to the pad centre's height (the contacts' height).
+    # Beside each contact, over the whole footprint of the open finger (from the contact out to
+    # ``finger_clearance_m``, one plate wide): the finger's column must stay clear of the
+    # object down to the contacts' height.
     probes = []
     for contact, sign in ((grasps.contact_a, -1.0), (grasps.contact_b, 1.0)):
-        outside = contact + sign * horizontal * config.finger_clearance_m
-        for offset in (-0.5, 0.5):
-            probes.append(outside + plate * offset * config.plate_m)
+        for out in np.linspace(0.002, config.finger_clearance_m, 6):
+            for across in np.linspace(-0.5, 0.5, 5) * config.plate_m:
+                probes.append(contact + sign * horizontal * out + plate * across)
     probe_xy = np.concatenate([p[:, :2] for p in probes])
     probe_top = _highest_surface_z(mesh, probe_xy).reshape(len(probes), -1)
     clear = np.all(probe_top < centre[None, :, 2], axis=0)
