@@ -104,16 +104,25 @@ def sample_antipodal_grasps(
     """Antipodal grasps of a watertight ``mesh`` found from ``n_samples`` surface samples.
 
     Each sample ``a`` (uniform over the surface area, drawn with ``rng``) casts a ray along
-    its inward normal; the ray's first exit from the solid is ``b``. The pair is kept when
+    its inward normal; the ray's first exit from the solid is ``b`` (one wall or body), and
+    where the ray crosses more of the object, its last exit gives a second pair spanning it
+    whole (a cup across its diameter, both handles of pliers). The pair is kept when
     ``b``'s normal lies within the friction cone of half-angle ``atan(friction_coef)`` about
     the axis ``a -> b`` (the cone condition at ``a`` holds by construction) and
-    ``min_width_m <= |b - a| <= max_width_m``. At most ``n_samples`` grasps are returned, in
-    sample order; the same ``rng`` state gives the same grasps.
+    ``min_width_m <= |b - a| <= max_width_m``. At most ``2 n_samples`` grasps are returned,
+    first-exit pairs in sample order, then spanning pairs; the same ``rng`` state gives the
+    same grasps.
     """
     points, faces = sample_surface(mesh, rng, n_samples)
     normal_a = np.asarray(mesh.face_normals)[faces]  # (n, 3)
     origins = points - _RAY_OFFSET_M * normal_a
-    hit_points, ray_index, hit_faces = _first_hits(mesh, origins, -normal_a)
+    first, last = _extreme_hits(mesh, origins, -normal_a)
+    # The first exit spans one wall or body; the last exit, where the ray leaves the object
+    # for good, spans it whole (across a cup, or both handles of pliers) when they differ.
+    far = np.linalg.norm(last[0] - first[0][np.searchsorted(first[1], last[1])], axis=1) > 1e-3
+    hit_points = np.concatenate([first[0], last[0][far]])
+    ray_index = np.concatenate([first[1], last[1][far]])
+    hit_faces = np.concatenate([first[2], last[2][far]])
     a = points[ray_index]
     n_a = normal_a[ray_index]
     n_b = np.asarray(mesh.face_normals)[hit_faces]
@@ -139,16 +148,17 @@ def sample_antipodal_grasps(
     )
 
 
-def _first_hits(
+def _extreme_hits(
     mesh: trimesh.Trimesh, origins: np.ndarray, directions: np.ndarray
-) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
-    """For each ray that hits, the nearest hit: points (H, 3), ray indices (H,) ascending,
-    face indices (H,)."""
+) -> tuple[tuple[np.ndarray, np.ndarray, np.ndarray], tuple[np.ndarray, np.ndarray, np.ndarray]]:
+    """For each ray that hits, its nearest and its farthest hit, each as points (H, 3), ray
+    indices (H,) ascending, face indices (H,)."""
     locations, rays, tris = RayMeshIntersector(mesh).intersects_location(
         origins, directions, multiple_hits=True
     )
     if len(rays) == 0:
-        return np.zeros((0, 3)), np.zeros(0, dtype=int), np.zeros(0, dtype=int)
+        empty = np.zeros((0, 3)), np.zeros(0, dtype=int), np.zeros(0, dtype=int)
+        return empty, empty
     distance = np.einsum("ij,ij->i", locations - origins[rays], directions[rays])
     ahead = distance > 0.0
     locations, rays, tris, distance = locations[ahead], rays[ahead], tris[ahead], distance[ahead]
@@ -156,5 +166,7 @@ def _first_hits(
     rays_sorted = rays[order]
     first = np.ones(len(order), dtype=bool)
     first[1:] = rays_sorted[1:] != rays_sorted[:-1]
-    pick = order[first]
-    return locations[pick], rays[pick], tris[pick]
+    last = np.ones(len(order), dtype=bool)
+    last[:-1] = rays_sorted[1:] != rays_sorted[:-1]
+    near, far = order[first], order[last]
+    return (locations[near], rays[near], tris[near]), (locations[far], rays[far], tris[far])
