@@ -6,3 +6,15 @@ class UserError(Exception):
 
     The message must say what was wrong, what is valid, and what to do.
     """
+
+
+def opengl_backend_error(detail: object) -> UserError:
+    """The error for a rendering backend that does not work, naming the ones to try."""
+    import os
+
+    backend = os.environ.get("MUJOCO_GL", "")
+    return UserError(
+        f"no working OpenGL backend (MUJOCO_GL={backend!r}: {detail}); try MUJOCO_GL=egl "
+        "(headless, Mesa or NVIDIA), MUJOCO_GL=osmesa (software) or MUJOCO_GL=glfw (with a "
+        "display)"
+    )

@@ -37,6 +37,8 @@ class GraspPointConfig:
         consensus_deg: normals this close to the window's median are averaged [deg].
         opening_margin_m: added to the rectangle's width in metres [m].
         min_valid_pixels: fewer valid depth pixels than this inside the rectangle means no depth.
+        min_valid_fraction: so does a smaller fraction of the rectangle's pixels (a grasp on a
+            transparent glass must not be planned on the table seen around it).
     """
 
     normal_window_px: int = 4
@@ -44,6 +46,7 @@ class GraspPointConfig:
     consensus_deg: float = 25.0
     opening_margin_m: float = 0.02
     min_valid_pixels: int = 5
+    min_valid_fraction: float = 0.3
 
 
 class NoDepthError(RuntimeError):
@@ -90,9 +93,13 @@ def grasp_from_rectangle(
     valid = np.isfinite(depth)
     filled = np.where(valid, depth, np.float32(1e3))
     smoothed = cv2.medianBlur(filled, 3)
-    inside = rectangle_mask(rect, depth.shape) & valid & (smoothed < 1e2)
-    if inside.sum() < config.min_valid_pixels:
-        raise NoDepthError(f"only {int(inside.sum())} valid depth pixels inside the rectangle")
+    in_rectangle = rectangle_mask(rect, depth.shape)
+    inside = in_rectangle & valid & (smoothed < 1e2)
+    fraction = inside.sum() / max(int(in_rectangle.sum()), 1)
+    if inside.sum() < config.min_valid_pixels or fraction < config.min_valid_fraction:
+        raise NoDepthError(
+            f"{int(inside.sum())} of {int(in_rectangle.sum())} pixels in the rectangle have depth"
+        )
 
     points = point_cloud(depth, intrinsics)
     normals = surface_normals(points)

@@ -73,3 +73,24 @@ def test_run_on_user_meshes_writes_the_run_folder(capsys, tmp_path):
     # ``report`` recomputes the same summary from trials.jsonl.
     assert main(["report", str(out)]) == 0
     assert json.loads((out / "summary.json").read_text()) == summary
+
+
+@pytest.mark.parametrize("backend", ["bogus", "osmesa"])
+def test_broken_opengl_backend_is_one_line(backend):
+    import os
+    import subprocess
+    import sys
+
+    env = {**os.environ, "MUJOCO_GL": backend, "PYOPENGL_PLATFORM": backend}
+    done = subprocess.run(
+        [sys.executable, "-m", "simgrasp.cli.main", "calibrate"],
+        env=env,
+        capture_output=True,
+        text=True,
+        timeout=120,
+    )
+    if done.returncode == 0:  # pragma: no cover - this machine has that backend
+        pytest.skip(f"MUJOCO_GL={backend} works here")
+    assert done.returncode == 2
+    lines = done.stderr.strip().splitlines()
+    assert len(lines) == 1 and "MUJOCO_GL=egl" in lines[0]

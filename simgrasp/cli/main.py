@@ -13,7 +13,8 @@ import importlib
 import sys
 from collections.abc import Sequence
 
-from simgrasp.errors import UserError
+import simgrasp  # noqa: F401 - sets the MUJOCO_GL default before MuJoCo is imported
+from simgrasp.errors import UserError, opengl_backend_error
 
 #: Modules that register commands, in the order ``simgrasp --help`` lists them.
 COMMAND_MODULES: tuple[str, ...] = (
@@ -42,7 +43,20 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
+def _load_mujoco() -> None:
+    """Import MuJoCo, which loads the OpenGL backend that ``MUJOCO_GL`` names."""
+    try:
+        import mujoco  # noqa: F401
+    except Exception as error:  # noqa: BLE001 - an invalid or broken backend, said in one line
+        raise opengl_backend_error(error) from None
+
+
 def main(argv: Sequence[str] | None = None) -> int:
+    try:
+        _load_mujoco()
+    except UserError as error:
+        print(f"simgrasp: error: {error}", file=sys.stderr)
+        return 2
     args = build_parser().parse_args(argv)
     try:
         return int(args.func(args) or 0)

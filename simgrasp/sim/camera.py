@@ -15,7 +15,7 @@ from dataclasses import dataclass
 import mujoco
 import numpy as np
 
-from simgrasp.errors import UserError
+from simgrasp.errors import opengl_backend_error
 
 #: Rotation from the optical camera frame to MuJoCo's camera frame (and back: it is its own
 #: inverse): x stays, y and z flip.
@@ -163,14 +163,7 @@ def open_renderer(model: mujoco.MjModel, height: int, width: int) -> mujoco.Rend
     try:
         return mujoco.Renderer(model, height=height, width=width)
     except Exception as error:  # noqa: BLE001 - any GL failure means the same to the user
-        import os
-
-        backend = os.environ.get("MUJOCO_GL", "")
-        raise UserError(
-            f"no working OpenGL backend (MUJOCO_GL={backend!r}: {error}); "
-            "try MUJOCO_GL=egl (headless, Mesa or NVIDIA), MUJOCO_GL=osmesa (software) "
-            "or MUJOCO_GL=glfw (with a display)"
-        ) from error
+        raise opengl_backend_error(error) from error
 
 
 def point_cloud(depth_m: np.ndarray, intrinsics: CameraIntrinsics) -> np.ndarray:

@@ -1,0 +1,55 @@
+"""Depth-sensor models: exact depth, and a Kinect-like one that fails where the paper's did."""
+
+from __future__ import annotations
+
+import numpy as np
+import pytest
+
+from simgrasp.errors import UserError
+from simgrasp.policies import make_policy
+from simgrasp.sim.calibration import run_calibration
+from simgrasp.sim.depth_sensor import DepthInput, get_depth_sensor
+from simgrasp.sim.objects import load_library
+from simgrasp.trial import ObjectSession, TrialConfig, run_trial, trial_seed
+
+
+def _plane(depth_m: float, normal=(0.0, 0.0, -1.0), shape=(60, 60)) -> DepthInput:
+    depth = np.full(shape, depth_m, dtype=np.float32)
+    points = np.zeros(shape + (3,))
+    points[..., 2] = depth_m
+    normals = np.broadcast_to(np.asarray(normal, dtype=np.float64), shape + (3,)).copy()
+    return DepthInput(depth, normals, points, np.zeros(shape, dtype=bool))
+
+
+def test_ideal_is_exact():
+    frame = _plane(0.9)
+    out = get_depth_sensor("ideal")(frame, np.random.default_rng(0))
+    np.testing.assert_array_equal(out, frame.depth_m)
+
+
+def test_kinect_noise_grows_with_distance_and_fails_at_grazing_angles():
+    kinect = get_depth_sensor("kinect")
+    near = kinect(_plane(0.6), np.random.default_rng(0))
+    far = kinect(_plane(1.4), np.random.default_rng(0))
+    assert np.nanstd(far) > 2 * np.nanstd(near) > 0
+    grazing = np.array([np.sin(np.deg2rad(85.0)), 0.0, -np.cos(np.deg2rad(85.0))])
+    assert np.all(np.isnan(kinect(_plane(1.0, grazing), np.random.default_rng(0))))
+
+
+def test_unknown_sensor_lists_the_valid_ones():
+    with pytest.raises(UserError, match="ideal.*kinect"):
+        get_depth_sensor("lidar")
+
+
+def test_glass_has_no_kinect_depth_and_the_trial_fails_cleanly():
+    config = TrialConfig(depth_sensor="kinect")
+    session = ObjectSession(load_library().get("glass"), config)
+    calibration = run_calibration(config.world)
+    policy = make_policy("oracle")
+    rows = [
+        run_trial(session, i, trial_seed(0, "glass", i), "oracle", policy, calibration, config)
+        for i in range(3)
+    ]
+    session.close()
+    assert [row["failure"] for row in rows] == ["no_depth"] * 3
+    assert all(row["n_ground_truth"] > 0 for row in rows)  # the oracle did propose grasps
