@@ -21,14 +21,17 @@ from simgrasp.grasp import rectangle_corners, wrap_angle_deg
 
 @dataclass(frozen=True)
 class BarScene:
-    """Ranges of the generated scenes (pixels, metres)."""
+    """Ranges of the generated scenes (pixels, metres).
+
+    The grasps (opening 44..60 px, plate 24 px) are about the size of Cornell's at 640x480.
+    """
 
     image_hw: tuple[int, int] = (320, 320)
     length_px: tuple[float, float] = (90.0, 150.0)
-    thickness_px: tuple[float, float] = (16.0, 26.0)
+    thickness_px: tuple[float, float] = (20.0, 36.0)
     centre_jitter_px: float = 60.0
-    margin_px: float = 10.0
-    plate_px: float = 18.0
+    margin_px: float = 12.0
+    plate_px: float = 24.0
     table_depth_m: float = 0.70
     bar_height_m: float = 0.03
 

@@ -17,8 +17,9 @@ the lowest index.
 Jaccard Matching (the classic alternative, for the paper's Table I): an anchor is positive
 when its rotated IoU with some ground truth is >= 0.5 and takes the GT of highest IoU (ties:
 lowest index). Pairs that cannot reach the threshold are discarded before the exact IoU:
-centres farther apart than the sum of the circumradii, or areas whose ratio is below the
-threshold (IoU <= min area / max area).
+first cells farther from the GT than the two circumradii, then pairs whose axis-aligned
+bounding boxes overlap less than ``t (area_gt + area_a) / (1 + t)``, the least intersection
+IoU >= t needs, or whose areas differ by more than a factor 1/t (IoU <= min/max area).
 """
 
 from __future__ import annotations
@@ -94,20 +95,36 @@ def jaccard_matching(
     gt_rects = np.asarray(gt_rects, dtype=np.float64).reshape(-1, 5)
     gt_image = np.asarray(gt_image, dtype=np.int64).reshape(-1)
     anchors = grid.rects()  # (A, 5)
-    radius_gt = 0.5 * np.hypot(gt_rects[:, 2], gt_rects[:, 3])  # (G,)
-    radius_a = 0.5 * np.hypot(anchors[:, 2], anchors[:, 3])  # (A,)
-    distance = np.linalg.norm(gt_rects[:, None, :2] - anchors[None, :, :2], axis=-1)  # (G, A)
-    area_gt = gt_rects[:, 2] * gt_rects[:, 3]
-    area_a = anchors[:, 2] * anchors[:, 3]
-    area_ratio = np.minimum(area_gt[:, None], area_a[None]) / np.maximum(
-        area_gt[:, None], area_a[None]
+    # Cells whose anchors' circumcircle meets the GT's: the only ones with any overlap.
+    reach = 0.5 * np.hypot(gt_rects[:, 2], gt_rects[:, 3]) + grid.size_px / np.sqrt(2.0)  # (G,)
+    offset = gt_rects[:, None, :2] - grid.cell_centres()[None]  # (G, C, 2)
+    gt, cell = np.nonzero(np.einsum("gcx,gcx->gc", offset, offset) < (reach**2)[:, None])
+    gt = np.repeat(gt, grid.k)
+    anchor = (cell[:, None] * grid.k + np.arange(grid.k)).ravel()
+    # IoU >= t needs intersection >= t (area_gt + area_a) / (1 + t); the intersection lies
+    # inside the intersection of the axis-aligned bounding boxes, whose area bounds it.
+    a, b = gt_rects[gt], anchors[anchor]  # (P, 5) pairs
+    half_a, half_b = _half_extents(a), _half_extents(b)
+    overlap = np.clip(half_a + half_b - np.abs(a[:, :2] - b[:, :2]), 0.0, None)
+    overlap = np.minimum(overlap, 2 * np.minimum(half_a, half_b))
+    area_a, area_b = a[:, 2] * a[:, 3], b[:, 2] * b[:, 3]
+    needed = threshold * (area_a + area_b) / (1.0 + threshold)
+    candidate = (overlap[:, 0] * overlap[:, 1] >= needed) & (  # and IoU <= min/max area
+        np.minimum(area_a, area_b) >= threshold * np.maximum(area_a, area_b)
     )
-    candidate = (distance < radius_gt[:, None] + radius_a[None]) & (area_ratio >= threshold)
-    gt, anchor = np.nonzero(candidate)
-    iou = rotated_iou_pairs(gt_rects[gt], anchors[anchor])
+    gt, anchor = gt[candidate], anchor[candidate]
+    iou = rotated_iou_pairs(a[candidate], b[candidate])
     ok = iou >= threshold
     gt, anchor, iou = gt[ok], anchor[ok], iou[ok]
     return _assign(num_images, grid.num_anchors, gt_image[gt], anchor, gt, (-iou,))
+
+
+def _half_extents(rects: np.ndarray) -> np.ndarray:
+    """Half sizes ``(N, 2)`` (x, y) of the axis-aligned bounding boxes of ``rects (N, 5)``."""
+    c, s = np.abs(np.cos(np.deg2rad(rects[:, 4]))), np.abs(np.sin(np.deg2rad(rects[:, 4])))
+    return 0.5 * np.column_stack(
+        [rects[:, 2] * c + rects[:, 3] * s, rects[:, 2] * s + rects[:, 3] * c]
+    )
 
 
 #: A matcher: ``(grid, gt_rects (G, 5), gt_image (G,), num_images) -> Match``.
