@@ -96,7 +96,9 @@ def read_pcd_depth(path: Path, image_hw: tuple[int, int], unit_m: float) -> np.n
     fields = header.get("FIELDS", [])
     if header["DATA"] != ["ascii"] or not {"x", "y", "z", "index"} <= set(fields):
         raise UserError(f"{path}: need an ascii PCD with fields x y z index")
-    values = np.array(" ".join(lines[data_line + 1 :]).split(), dtype=np.float64)
+    values = np.fromstring("\n".join(lines[data_line + 1 :]), sep=" ")  # C parser: fast
+    if values.size % len(fields):
+        raise UserError(f"{path}: PCD rows do not all have the {len(fields)} fields {fields}")
     points = values.reshape(-1, len(fields))
     xyz = points[:, [fields.index("x"), fields.index("y"), fields.index("z")]]
     index = points[:, fields.index("index")].astype(np.int64)
