@@ -31,15 +31,17 @@ from torch import nn
 
 from simgrasp.data.augment import AugmentConfig
 from simgrasp.data.cornell import CornellDataset
+from simgrasp.detector.anchors import AnchorGrid
 from simgrasp.detector.checkpoint import (
     Checkpoint,
     CheckpointError,
     load_checkpoint,
     save_checkpoint,
 )
+from simgrasp.detector.coding import OffsetCoder
 from simgrasp.detector.config import DetectorConfig
 from simgrasp.detector.loss import detection_loss
-from simgrasp.detector.matching import MATCHERS
+from simgrasp.detector.matching import MATCHERS, Matcher
 from simgrasp.detector.model import GraspNet, images_to_tensor
 from simgrasp.detector.training_data import TrainingImages
 from simgrasp.errors import UserError
@@ -86,13 +88,55 @@ class TrainConfig:
 Progress = Callable[[dict], None]
 
 
-def _targets(match_gt: np.ndarray, gt_rects: np.ndarray, anchors: np.ndarray, coder) -> np.ndarray:
+def _targets(
+    match_gt: np.ndarray, gt_rects: np.ndarray, anchors: np.ndarray, coder: OffsetCoder
+) -> np.ndarray:
     """``(B, A, 5) float32`` encoded GT offsets at the positive anchors, zeros elsewhere."""
     targets = np.zeros(match_gt.shape + (5,), dtype=np.float32)
     image, anchor = np.nonzero(match_gt >= 0)
     if len(image):
         targets[image, anchor] = coder.encode(gt_rects[match_gt[image, anchor]], anchors[anchor])
     return targets
+
+
+def _train_step(
+    model: GraspNet,
+    optimizer: torch.optim.Optimizer,
+    images: np.ndarray,
+    gt_rects: np.ndarray,
+    gt_image: np.ndarray,
+    matcher: Matcher,
+    grid: AnchorGrid,
+    coder: OffsetCoder,
+    config: TrainConfig,
+) -> dict:
+    """One SGD step on a batch ``images (B, S, S, 3) uint8``; returns the step's log entries."""
+    device = next(model.parameters()).device
+    tic = time.perf_counter()
+    match = matcher(grid, gt_rects, gt_image, len(images))
+    match_ms = 1e3 * (time.perf_counter() - tic)
+    targets = _targets(match.gt_index, gt_rects, grid.rects(), coder)
+    cls_logits, offsets = model(images_to_tensor(images, device))
+    terms = detection_loss(
+        cls_logits,
+        offsets,
+        torch.from_numpy(match.positive).to(device),
+        torch.from_numpy(targets).to(device),
+        config.alpha,
+        config.negative_ratio,
+    )
+    optimizer.zero_grad(set_to_none=True)
+    terms.total.backward()
+    optimizer.step()
+    return {
+        "loss": terms.total.item(),
+        "cls": terms.classification,
+        "reg": terms.regression,
+        "positives": terms.positives,
+        "negatives": terms.negatives,
+        "lr": optimizer.param_groups[0]["lr"],
+        "match_ms": match_ms,
+    }
 
 
 def _resume(path: Path, model_config: DetectorConfig) -> Checkpoint:
@@ -153,7 +197,7 @@ def train(
     augmentation = AugmentConfig(crop_size_px=size) if train_config.augment else None
     images = TrainingImages(dataset, indices, model_config.input_mode, size, augmentation)
     grid = model_config.anchor_grid((size, size))
-    anchors, coder = grid.rects(), model_config.coder()
+    coder = model_config.coder()
     matcher = MATCHERS[train_config.matching]
     steps_per_epoch = math.ceil(len(images) / train_config.batch_size)
     log = Path(log_path).open("a") if log_path is not None else None
@@ -192,35 +236,10 @@ def train(
                 batch, gt_rects, gt_image = images.batch(
                     order[b * train_config.batch_size : (b + 1) * train_config.batch_size], rng
                 )
-                tic = time.perf_counter()
-                match = matcher(grid, gt_rects, gt_image, len(batch))
-                match_ms = 1e3 * (time.perf_counter() - tic)
-                targets = torch.from_numpy(_targets(match.gt_index, gt_rects, anchors, coder))
-                cls_logits, offsets = model(images_to_tensor(batch, device))
-                terms = detection_loss(
-                    cls_logits,
-                    offsets,
-                    torch.from_numpy(match.positive).to(device),
-                    targets.to(device),
-                    train_config.alpha,
-                    train_config.negative_ratio,
+                row = _train_step(
+                    model, optimizer, batch, gt_rects, gt_image, matcher, grid, coder, train_config
                 )
-                optimizer.zero_grad(set_to_none=True)
-                terms.total.backward()
-                optimizer.step()
-                rows.append(
-                    {
-                        "epoch": epoch,
-                        "step": step,
-                        "loss": terms.total.item(),
-                        "cls": terms.classification,
-                        "reg": terms.regression,
-                        "positives": terms.positives,
-                        "negatives": terms.negatives,
-                        "lr": optimizer.param_groups[0]["lr"],
-                        "match_ms": match_ms,
-                    }
-                )
+                rows.append({"epoch": epoch, "step": step, **row})
                 scheduler.step()
                 step += 1
                 if log is not None:

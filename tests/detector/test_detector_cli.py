@@ -65,7 +65,17 @@ def test_train_eval_resume_and_benches(bars, tmp_path, capsys):
     )
     assert code == 0 and "k=4" in out and "JM/AM" in out
     code, out, _ = _run(
-        capsys, "bench", "detector", "--repeats", "2", "--warmup", "1", "--device", "cpu"
+        capsys,
+        "bench",
+        "detector",
+        "--repeats",
+        "2",
+        "--warmup",
+        "1",
+        "--device",
+        "cpu",
+        "--threads",
+        "1",
     )
     assert code == 0 and "FPS" in out
 
