@@ -78,7 +78,9 @@ def evaluate(
             [s.rgb for s in samples], [s.depth_m for s in samples], score_threshold=np.inf
         )
         for sample, found in zip(samples, detections, strict=True):
-            rows.append(evaluation_row(sample.image_id, found.top1, found.scores[0], sample.grasps))
+            rows.append(
+                evaluation_row(sample.image_id, found.rects[0], found.scores[0], sample.grasps)
+            )
     return rows
 
 

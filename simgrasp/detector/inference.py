@@ -4,12 +4,14 @@ Images of any size are centre-cropped (zero-padded where smaller) to the network
 ``input_size_px`` at their native pixel scale, as the paper tests on Cornell; the detected
 rectangles are shifted back into the input image's pixel coordinates. Grasps outside the
 central crop are therefore never found: frame the workspace in the middle of the image.
+
+Results are :class:`simgrasp.grasp.Detections` (``rects (N, 5)``, ``scores (N,)`` graspable
+probability, descending, N >= 1: the top-1 is always there).
 """
 
 from __future__ import annotations
 
 from collections.abc import Sequence
-from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
@@ -21,32 +23,12 @@ from simgrasp.detector.input import centre_crop, make_detector_input
 from simgrasp.detector.loss import GRASPABLE
 from simgrasp.detector.model import GraspNet, images_to_tensor
 from simgrasp.detector.nms import rotated_nms
+from simgrasp.grasp import Detections
 
 #: Rotated IoU above which a lower-scored detection is suppressed.
 NMS_IOU = 0.5
 #: Highest-scored anchors decoded before NMS.
 PRE_NMS_TOP_N = 100
-
-
-@dataclass(frozen=True)
-class Detections:
-    """Grasps detected in one image, in that image's pixels.
-
-    Attributes:
-        rects: ``(N, 5) float64`` ``(x, y, w, h, theta_deg)``, N >= 1.
-        scores: ``(N,) float64`` graspable probability, descending.
-    """
-
-    rects: np.ndarray
-    scores: np.ndarray
-
-    @property
-    def top1(self) -> np.ndarray:
-        """``(5,)`` the highest-scored grasp (the paper's top-1 prediction)."""
-        return self.rects[0]
-
-    def __len__(self) -> int:
-        return len(self.rects)
 
 
 def default_device() -> torch.device:

@@ -44,7 +44,7 @@ def test_detections_sorted_with_top1_even_below_threshold():
     assert len(only) == 1 and only.rects.shape == (1, 5)
     many = detector.detect(rgb, depth, score_threshold=0.0)
     assert len(many) > 1 and np.all(np.diff(many.scores) <= 0)
-    np.testing.assert_array_equal(many.top1, only.top1)
+    np.testing.assert_array_equal(many.rects[0], only.rects[0])
     assert many.rects.dtype == np.float64 and many.scores.dtype == np.float64
     batch = detector.detect_batch([rgb, rgb], [depth, depth], score_threshold=0.0)
     np.testing.assert_allclose(batch[1].rects, many.rects, atol=1e-4)
