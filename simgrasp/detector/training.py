@@ -3,8 +3,9 @@
 Learning-rate decay: the paper gives "a learning rate of 0.002 for RGD input and 0.001 for
 RGB input with a learning rate decay of 0.0002 and 0.0001". We read the decay as
 Keras-style inverse-time decay per optimiser step, ``lr(step) = lr0 / (1 + decay * step)``
-(with ~44 steps per epoch on Cornell, 1000 epochs end near lr0 / 10). Both numbers are
-options (``learning_rate``, ``lr_decay``); weight decay is a separate option, default 0.
+(1000 epochs of ~45 steps on a Cornell fold end at lr0 / 10 for RGD, lr0 / 5.5 for RGB).
+Both numbers are options (``learning_rate``, ``lr_decay``); weight decay is a separate
+option, default 0.
 
 Batch norm: running statistics are updated with momentum ``batch_norm_momentum`` (0.1,
 PyTorch's default; torchvision's MobileNetV3 ships 0.01, whose running statistics lag far
