@@ -42,7 +42,7 @@ from simgrasp.sim.world import (
     TABLE_XML,
     TCP_SITE,
     WorldConfig,
-    _add_object,
+    add_object,
 )
 
 #: The gripper's root body in ``baxter_left_arm.xml``.
@@ -135,7 +135,7 @@ def _gripper_on_table_spec(weld_solref: tuple[float, float]) -> mujoco.MjSpec:
 def _compile(asset: ObjectAsset, config: WorldConfig, weld_solref: tuple[float, float]):
     spec = _gripper_on_table_spec(tuple(weld_solref)).copy()
     spec.option.timestep = config.timestep_s
-    _add_object(spec, asset)
+    add_object(spec, asset)
     return spec.compile()
 
 

@@ -394,10 +394,7 @@ def build_instance(
         if sha in forbidden_sha256:
             raise RuntimeError(f"{instance.name}: its mesh is a benchmark object's (sha {sha})")
         label_rng = np.random.default_rng([instance.seed, attempt, 1])
-        try:
-            candidates = object_grasp_candidates(solid.visual, label_rng, labels)
-        except IndexError:  # no antipodal pair at all: the ray helper fails on zero rays
-            continue
+        candidates = object_grasp_candidates(solid.visual, label_rng, labels)
         if _acceptable(solid, candidates):
             break
     else:

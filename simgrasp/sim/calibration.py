@@ -17,8 +17,7 @@ import mujoco
 import numpy as np
 
 from simgrasp.sim.camera import CameraFrame, RGBDCamera
-from simgrasp.sim.world import HEAD_CAMERA, TABLE_XML, WorldConfig
-from simgrasp.sim.world import _add_cameras as add_cameras
+from simgrasp.sim.world import HEAD_CAMERA, TABLE_XML, WorldConfig, add_cameras
 
 #: Edge length L [m] of the calibration pattern (the paper used about 15 cm).
 CALIBRATION_EDGE_M = 0.15

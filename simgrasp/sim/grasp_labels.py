@@ -84,11 +84,13 @@ class ObjectGraspCandidates:
 
 def _highest_surface_z(mesh: trimesh.Trimesh, xy: np.ndarray) -> np.ndarray:
     """``(N,)`` z [m] of the highest mesh surface above each ``xy (N, 2)``; -inf where none."""
+    top = np.full(len(xy), -np.inf)
+    if len(xy) == 0:
+        return top
     start_z = float(mesh.bounds[1, 2]) + 0.05
     origins = np.column_stack([xy, np.full(len(xy), start_z)])
     directions = np.tile([0.0, 0.0, -1.0], (len(xy), 1))
     locations, ray_ids, _ = mesh.ray.intersects_location(origins, directions, multiple_hits=False)
-    top = np.full(len(xy), -np.inf)
     np.maximum.at(top, ray_ids, locations[:, 2])
     return top
 

@@ -168,7 +168,7 @@ def _convex_volume_m3(path: Path) -> float:
     return float(mesh.convex_hull.volume)
 
 
-def _add_cameras(spec: mujoco.MjSpec, config: WorldConfig) -> None:
+def add_cameras(spec: mujoco.MjSpec, config: WorldConfig) -> None:
     T_world_head = config.T_world_head_camera()
     spec.worldbody.add_camera(
         name=HEAD_CAMERA,
@@ -187,7 +187,7 @@ def _add_cameras(spec: mujoco.MjSpec, config: WorldConfig) -> None:
     )
 
 
-def _add_object(spec: mujoco.MjSpec, obj: ObjectAsset) -> None:
+def add_object(spec: mujoco.MjSpec, obj: ObjectAsset) -> None:
     """A free body with one visual mesh and one collision geom per convex part.
 
     The asset's mass is split over the parts in proportion to their convex volumes.
@@ -231,9 +231,9 @@ def build_world(obj: ObjectAsset | None, config: WorldConfig = WorldConfig()) ->
     """
     spec = _robot_on_table_spec().copy()
     spec.option.timestep = config.timestep_s
-    _add_cameras(spec, config)
+    add_cameras(spec, config)
     if obj is not None:
-        _add_object(spec, obj)
+        add_object(spec, obj)
     model = spec.compile()
     world = World(model, mujoco.MjData(model), config, obj)
     world.reset()

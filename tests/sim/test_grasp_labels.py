@@ -1,0 +1,46 @@
+"""Ground-truth grasps of a view, against the known geometry of a box."""
+
+from __future__ import annotations
+
+import numpy as np
+import trimesh
+
+from simgrasp.sim.camera import RGBDCamera
+from simgrasp.sim.grasp_labels import ground_truth_grasps, object_grasp_candidates
+from simgrasp.sim.world import HEAD_CAMERA, build_world
+from tests.conftest import box_asset
+
+
+def test_box_grasps_span_its_sides_along_its_axes(tmp_path):
+    asset = box_asset(tmp_path, size_m=(0.05, 0.07, 0.04))
+    world = build_world(asset)
+    yaw = np.deg2rad(30.0)
+    world.set_object_pose(
+        np.array([0.6, 0.25, 0.0]), np.array([np.cos(yaw / 2), 0, 0, np.sin(yaw / 2)])
+    )
+    with RGBDCamera(world.model, HEAD_CAMERA, 320, 320) as camera:
+        frame = camera.capture(world.data)
+    mesh = trimesh.load(asset.visual_mesh, force="mesh")
+    candidates = object_grasp_candidates(mesh, np.random.default_rng(0))
+    grasps = ground_truth_grasps(candidates, world.T_world_object(), 0.0, frame)
+    assert len(grasps) > 20
+    # Widths are the box's sides; jaws lie along its (yawed) x or y axis.
+    assert np.all(
+        np.isclose(grasps.width_m, 0.05, atol=1e-6) | np.isclose(grasps.width_m, 0.07, atol=1e-6)
+    )
+    box_x = np.array([np.cos(yaw), np.sin(yaw), 0.0])
+    along_x = np.abs(grasps.jaw_axis @ box_x)
+    assert np.all((along_x > np.cos(np.deg2rad(1.0))) | (along_x < np.sin(np.deg2rad(1.0))))
+    # The top point is the box's top face; the rectangles lie on the box in the image.
+    np.testing.assert_allclose(grasps.top_m[:, 2], 0.04, atol=1e-6)
+    on_box = np.isin(frame.geom_ids, list(world.object_geom_ids))
+    centres = np.round(grasps.rects[:, :2]).astype(int)
+    assert on_box[centres[:, 1], centres[:, 0]].all()
+
+
+def test_object_without_any_antipodal_pair_has_no_labels_not_an_error():
+    """Regression: the ray helper raised IndexError when no pair existed (too wide a box)."""
+    mesh = trimesh.creation.box(extents=(0.2, 0.2, 0.2))
+    mesh.apply_translation([0.0, 0.0, 0.1])
+    candidates = object_grasp_candidates(mesh, np.random.default_rng(0))
+    assert len(candidates.width_m) == 0 and candidates.clear.shape == (0,)
