@@ -57,6 +57,18 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     _add_trial_arguments(compare, default_trials=20)
     compare.set_defaults(func=compare_command)
 
+    regress = subparsers.add_parser(
+        "regress",
+        help="the regression benchmark: a small fixed run checked against a committed baseline",
+        description="Runs the baseline's trial list (default: every object x 2 trials, seed 0) "
+        "and fails (exit 1) if the success count drops below the baseline's binomial "
+        "tolerance. --update records a new baseline instead.",
+    )
+    regress.add_argument("--policy", default=DEFAULT_POLICY, help="policy or checkpoint")
+    regress.add_argument("--update", action="store_true", help="write the baseline from this run")
+    regress.add_argument("--out", type=Path, help="run folder (default results/<run-id>)")
+    regress.set_defaults(func=regress_command)
+
     objects = subparsers.add_parser("objects", help="list the object library")
     objects.add_argument("--objects-dir", type=Path, help="list a folder of your own meshes")
     objects.set_defaults(func=objects_command)
@@ -199,6 +211,40 @@ def compare_command(args: argparse.Namespace) -> int:
     print(text, end="")
     print(f"results: {out}")
     return 0
+
+
+def regress_command(args: argparse.Namespace) -> int:
+    from simgrasp.benchmark import run_benchmark, trial_list
+    from simgrasp.policies import make_policy
+    from simgrasp.regression import (
+        RegressionSpec,
+        baseline_path,
+        judge,
+        read_baseline,
+        write_baseline,
+    )
+    from simgrasp.sim.objects import load_library
+    from simgrasp.trial import TrialConfig
+
+    label = policy_label(args.policy)
+    path = baseline_path(label)
+    spec = RegressionSpec(policy=label)
+    if not args.update:
+        spec, baseline_successes, baseline_trials = read_baseline(path)
+    policy = make_policy(args.policy)
+    specs = trial_list(load_library().select(spec.objects), spec.trials, spec.seed)
+    run_dir = args.out or _default_run_dir(f"regress-{label}", spec.seed)
+    summary = run_benchmark(
+        specs, label, policy, run_dir, TrialConfig(depth_sensor=spec.depth_sensor)
+    )
+    successes, trials = summary["overall"]["successes"], summary["overall"]["trials"]
+    if args.update:
+        write_baseline(path, spec, successes, trials)
+        print(f"baseline {path}: {successes} / {trials} successes")
+        return 0
+    verdict = judge(successes, trials, baseline_successes, baseline_trials)
+    print(verdict.line())
+    return 0 if verdict.passed else 1
 
 
 def objects_command(args: argparse.Namespace) -> int:

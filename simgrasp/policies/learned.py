@@ -28,5 +28,4 @@ class LearnedPolicy:
 
     def __call__(self, view: View, rng: np.random.Generator) -> Detections:
         del rng
-        found = self.detector.detect(view.rgb, view.depth_m)
-        return Detections(found.rects, found.scores)
+        return self.detector.detect(view.rgb, view.depth_m)
