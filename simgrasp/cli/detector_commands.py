@@ -66,9 +66,38 @@ def _add_model(parser: argparse.ArgumentParser) -> None:
     )
 
 
+_IMAGES_HELP = (
+    "only these images: a JSON file holding a list of image ids, or FILE:KEY for a list "
+    "inside it (dots descend, e.g. DIR/generation.json:splits.train_images)"
+)
+
+
+def selected_indices(dataset: CornellDataset, spec: str | None) -> list[int]:
+    """Dataset indices of the image ids that ``spec`` (``FILE`` or ``FILE:KEY``) lists."""
+    if spec is None:
+        return list(range(len(dataset)))
+    path, _, key = spec.partition(":")
+    try:
+        chosen = json.loads(Path(path).read_text())
+    except (OSError, json.JSONDecodeError) as error:
+        raise UserError(f"--images: cannot read {path}: {error}") from None
+    for part in key.split(".") if key else ():
+        if not isinstance(chosen, dict) or part not in chosen:
+            raise UserError(f"--images: {path} has no key {key!r}")
+        chosen = chosen[part]
+    index_of = {image_id: i for i, image_id in enumerate(dataset.image_ids)}
+    missing = [i for i in chosen if int(i) not in index_of]
+    if missing:
+        raise UserError(
+            f"--images: {len(missing)} listed ids are not in the dataset, e.g. {missing[0]}"
+        )
+    return [index_of[int(i)] for i in chosen]
+
+
 def _add_training(parser: argparse.ArgumentParser) -> None:
     defaults = TrainConfig()
     parser.add_argument("--data", type=Path, required=True, help="Cornell-layout dataset folder")
+    parser.add_argument("--images", help=_IMAGES_HELP)
     _add_model(parser)
     parser.add_argument("--epochs", type=int, default=defaults.epochs)
     parser.add_argument("--batch-size", type=int, default=defaults.batch_size)
@@ -119,13 +148,14 @@ def _train(args: argparse.Namespace) -> int:
     model_config, train_config = _configs(args)
     dataset = CornellDataset(args.data)
     log = args.log or args.out.with_suffix(".log.jsonl")
+    indices = selected_indices(dataset, args.images)
     print(
         f"training {model_config.backbone} {model_config.feature} k={model_config.k} "
-        f"{model_config.input_mode} on {len(dataset)} images of {args.data}; log: {log}"
+        f"{model_config.input_mode} on {len(indices)} images of {args.data}; log: {log}"
     )
     checkpoint = train(
         dataset,
-        range(len(dataset)),
+        indices,
         model_config,
         train_config,
         args.out,
@@ -150,7 +180,7 @@ def _eval(args: argparse.Namespace) -> int:
     device = _setup(args)
     detector = Detector.from_checkpoint(args.checkpoint, device)
     dataset = CornellDataset(args.data)
-    rows = evaluate(detector, dataset, range(len(dataset)))
+    rows = evaluate(detector, dataset, selected_indices(dataset, args.images))
     tables = paper_tables(rows)
     print(f"{len(rows)} images of {args.data}, checkpoint {args.checkpoint}")
     print(format_tables({"all": tables}))
@@ -240,6 +270,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     )
     p.add_argument("--data", type=Path, required=True)
     p.add_argument("--checkpoint", type=Path, required=True)
+    p.add_argument("--images", help=_IMAGES_HELP)
     p.add_argument("--json", type=Path, help="write the tables here")
     p.add_argument("--rows", type=Path, help="write one JSON line per image here")
     _add_runtime(p)

@@ -150,3 +150,30 @@ def test_bad_input_is_a_one_line_error(bars, tmp_path, capsys, argv, message):
 def test_cuda_without_a_gpu_is_a_user_error(capsys):
     code, _, err = _run(capsys, "bench", "detector", "--device", "cuda")
     assert code == 2 and "no CUDA device is available; use --device cpu" in err
+
+
+def test_images_option_selects_listed_ids(bars, tmp_path, capsys):
+    from simgrasp.cli.detector_commands import selected_indices
+    from simgrasp.data.cornell import CornellDataset
+    from simgrasp.errors import UserError
+
+    dataset = CornellDataset(bars)
+    chosen = list(dataset.image_ids[1:4])
+    listing = tmp_path / "gen.json"
+    listing.write_text(json.dumps({"splits": {"train_images": chosen}}))
+    indices = selected_indices(dataset, f"{listing}:splits.train_images")
+    assert [dataset.image_ids[i] for i in indices] == chosen
+    with pytest.raises(UserError, match="no key"):
+        selected_indices(dataset, f"{listing}:splits.nothing")
+    listing.write_text(json.dumps([99999]))
+    with pytest.raises(UserError, match="not in the dataset"):
+        selected_indices(dataset, str(listing))
+    # eval on the subset reports that many images
+    ckpt = tmp_path / "m.pt"
+    common = ("--data", bars, "--threads", "1", "--device", "cpu")
+    assert (
+        _run(capsys, "train", *common, "--epochs", "1", "--batch-size", "3", "--out", ckpt)[0] == 0
+    )
+    listing.write_text(json.dumps(chosen))
+    code, out, _ = _run(capsys, "eval", *common, "--checkpoint", ckpt, "--images", listing)
+    assert code == 0 and "3 images of" in out
