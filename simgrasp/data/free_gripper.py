@@ -22,7 +22,6 @@ Frames and units: the world frame of :mod:`simgrasp.sim.world`; metres, seconds.
 from __future__ import annotations
 
 import functools
-import warnings
 from dataclasses import dataclass, field
 
 import mujoco
@@ -33,7 +32,6 @@ from simgrasp.grasp_pose import GraspPose
 from simgrasp.outcome import Failure
 from simgrasp.sim.objects.asset import ObjectAsset
 from simgrasp.sim.world import (
-    ARM_XML,
     GRIPPER_ACTUATOR,
     GRIPPER_MAX_OPENING_M,
     OBJECT_BODY,
@@ -43,6 +41,8 @@ from simgrasp.sim.world import (
     TCP_SITE,
     WorldConfig,
     add_object,
+    attach_arm_body,
+    attachment_warnings_silenced,
 )
 
 #: The gripper's root body in ``baxter_left_arm.xml``.
@@ -101,34 +101,24 @@ class FreeGraspResult:
 def _gripper_on_table_spec(weld_solref: tuple[float, float]) -> mujoco.MjSpec:
     """The table with the hand welded to a mocap body; parsed once, copied per object."""
     spec = mujoco.MjSpec.from_file(str(TABLE_XML))
-    arm = mujoco.MjSpec.from_file(str(ARM_XML))
     spec.worldbody.add_body(name=MOCAP_BODY, mocap=True)
-    frame = spec.worldbody.add_frame()
-    # An empty prefix keeps the gripper's names; MuJoCo warns that such a spec may not save
-    # back to XML. It is never saved, so the warning is silenced (as in world.py).
-    previous_handler = mujoco.get_mju_user_warning()
-    mujoco.set_mju_user_warning(lambda message: None)
-    try:
-        with warnings.catch_warnings():
-            warnings.simplefilter("ignore", UserWarning)
-            frame.attach_body(arm.body(HAND_BODY), "", "")
-            hand = spec.body(HAND_BODY)
-            hand.pos = [0.0, 0.0, 0.0]
-            hand.add_freejoint(name=f"{HAND_BODY}_free")
-            weld = spec.add_equality(
-                type=mujoco.mjtEq.mjEQ_WELD,
-                name1=MOCAP_BODY,
-                name2=HAND_BODY,
-                objtype=mujoco.mjtObj.mjOBJ_BODY,
-                solref=list(weld_solref),
-            )
-            # anchor (3) at the hand's origin, relative pose (3 + 4) identity, torque scale:
-            # the spec's default data puts the anchor 1 m off the hand, which turns small
-            # rotation errors into centimetres of sag.
-            weld.data[:11] = [0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0]
-            spec.compile()  # resolve the attachment once, so copies compile quickly
-    finally:
-        mujoco.set_mju_user_warning(previous_handler)
+    with attachment_warnings_silenced():
+        attach_arm_body(spec.worldbody.add_frame(), HAND_BODY)
+        hand = spec.body(HAND_BODY)
+        hand.pos = [0.0, 0.0, 0.0]
+        hand.add_freejoint(name=f"{HAND_BODY}_free")
+        weld = spec.add_equality(
+            type=mujoco.mjtEq.mjEQ_WELD,
+            name1=MOCAP_BODY,
+            name2=HAND_BODY,
+            objtype=mujoco.mjtObj.mjOBJ_BODY,
+            solref=list(weld_solref),
+        )
+        # anchor (3) at the hand's origin, relative pose (3 + 4) identity, torque scale:
+        # the spec's default data puts the anchor 1 m off the hand, which turns small
+        # rotation errors into centimetres of sag.
+        weld.data[:11] = [0.0, 0.0, 0.0, 0.0, 0.0, 0.0, 1.0, 0.0, 0.0, 0.0, 1.0]
+        spec.compile()  # resolve the attachment once, so copies compile quickly
     return spec
 
 

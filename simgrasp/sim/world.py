@@ -16,8 +16,10 @@ camera looks along its -z axis, image right is +x and image up is +y.
 
 from __future__ import annotations
 
+import contextlib
 import functools
 import warnings
+from collections.abc import Iterator
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -145,20 +147,32 @@ def _quat_from_matrix(R: np.ndarray) -> np.ndarray:
 def _robot_on_table_spec() -> mujoco.MjSpec:
     """The table scene with the arm attached at the origin; parsed once, copied per world."""
     table = mujoco.MjSpec.from_file(str(TABLE_XML))
-    arm = mujoco.MjSpec.from_file(str(ARM_XML))
-    frame = table.worldbody.add_frame()
-    # An empty prefix keeps the arm's names (``tcp``, ``left_pad``...). MuJoCo warns that
-    # such a spec may not save back to XML; we never save it, so the warning is silenced.
+    with attachment_warnings_silenced():
+        attach_arm_body(table.worldbody.add_frame(), ROBOT_ROOT_BODY)
+        table.compile()  # resolve the attachment once, so copies compile quickly
+    return table
+
+
+@contextlib.contextmanager
+def attachment_warnings_silenced() -> Iterator[None]:
+    """Silence MuJoCo's warning that a spec attached with an empty prefix may not save back
+    to XML: our composed specs are compiled, never saved."""
     previous_handler = mujoco.get_mju_user_warning()
     mujoco.set_mju_user_warning(lambda message: None)
     try:
         with warnings.catch_warnings():
             warnings.simplefilter("ignore", UserWarning)
-            frame.attach_body(arm.body(ROBOT_ROOT_BODY), "", "")
-            table.compile()  # resolve the attachment once, so copies compile quickly
+            yield
     finally:
         mujoco.set_mju_user_warning(previous_handler)
-    return table
+
+
+def attach_arm_body(frame: mujoco.MjsFrame, body: str) -> None:
+    """Attach ``body`` of ``scenes/baxter_left_arm.xml`` (and its subtree) to ``frame``,
+    keeping its names (``tcp``, ``left_pad``...): an empty prefix. Call it inside
+    :func:`attachment_warnings_silenced`."""
+    arm = mujoco.MjSpec.from_file(str(ARM_XML))
+    frame.attach_body(arm.body(body), "", "")
 
 
 @functools.lru_cache(maxsize=256)
