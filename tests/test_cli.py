@@ -58,7 +58,17 @@ def test_run_on_user_meshes_writes_the_run_folder(capsys, tmp_path):
     trimesh.creation.box(extents=(0.4, 0.4, 0.05)).export(meshes / "slab.stl")  # too big
     out = tmp_path / "run"
     code = main(
-        ["run", "--objects-dir", str(tmp_path / "meshes"), "--trials", "2", "--out", str(out)]
+        [
+            "run",
+            "--objects-dir",
+            str(tmp_path / "meshes"),
+            "--trials",
+            "2",
+            "--out",
+            str(out),
+            "--policy",
+            "oracle",
+        ]
     )
     assert code == 0
     captured = capsys.readouterr()

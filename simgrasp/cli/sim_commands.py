@@ -8,8 +8,10 @@ import time
 from pathlib import Path
 
 from simgrasp.errors import UserError
+from simgrasp.policies.registry import DEFAULT_CHECKPOINT
 
-DEFAULT_POLICY = "oracle"
+#: ``--policy`` when none is given: the shipped detector checkpoint (``policies/default.pt``).
+DEFAULT_POLICY = str(DEFAULT_CHECKPOINT)
 
 
 def _positive_int(text: str) -> int:
@@ -34,8 +36,8 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     run.add_argument(
         "--policy",
         default=DEFAULT_POLICY,
-        help=f"a registered policy (oracle, pca) or a detector checkpoint path "
-        f"(default {DEFAULT_POLICY})",
+        help="a registered policy (oracle, pca) or a detector checkpoint path "
+        "(default: the shipped checkpoint policies/default.pt)",
     )
     run.add_argument(
         "--resume", action="store_true", help="keep the trials already in --out and run the rest"

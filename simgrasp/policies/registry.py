@@ -12,6 +12,9 @@ from pathlib import Path
 from simgrasp.errors import UserError
 from simgrasp.policies.base import Policy
 
+#: The detector checkpoint simgrasp ships and runs when no ``--policy`` is given.
+DEFAULT_CHECKPOINT = Path(__file__).resolve().parents[2] / "policies" / "default.pt"
+
 PolicyFactory = Callable[[], Policy]
 _FACTORIES: dict[str, PolicyFactory] = {}
 
