@@ -14,7 +14,7 @@ from simgrasp.policies import make_policy
 def test_edges_are_drawn_in_their_colours():
     image = np.zeros((100, 100, 3), dtype=np.uint8)
     drawn = draw_grasps(image, np.array([[50.0, 50.0, 40.0, 20.0, 0.0]]), chosen=0)
-    # theta = 0: the opening (w) edges are horizontal at y = 40 and 60, plates vertical at x = 30, 70.
+    # theta = 0: opening (w) edges horizontal at y = 40, 60; plates vertical at x = 30, 70.
     assert tuple(drawn[40, 50]) == OPENING_RGB and tuple(drawn[60, 50]) == OPENING_RGB
     assert tuple(drawn[50, 30]) == PLATE_RGB and tuple(drawn[50, 70]) == PLATE_RGB
     assert not drawn[50, 50].any()  # inside stays untouched

@@ -2,29 +2,16 @@
 
 from __future__ import annotations
 
-from pathlib import Path
-
 import numpy as np
 import pytest
-import trimesh
 
 from simgrasp.grasp_pose import GraspPose
 from simgrasp.sim.objects.asset import ObjectAsset
 from simgrasp.sim.world import World, build_world
+from tests.conftest import box_asset as write_box_asset
 
 BOX_SIZE_M = (0.05, 0.05, 0.05)
 BOX_MASS_KG = 0.2
-
-
-def write_box_asset(folder: Path, size_m=BOX_SIZE_M, mass_kg=BOX_MASS_KG) -> ObjectAsset:
-    """A box ObjectAsset (object frame: footprint centre at the origin, bottom at z = 0)."""
-    mesh = trimesh.creation.box(extents=size_m)
-    mesh.apply_translation([0.0, 0.0, size_m[2] / 2.0])
-    path = folder / "box.obj"
-    mesh.export(path)
-    return ObjectAsset(
-        "box", "test", "custom", mass_kg, 0.8, path, (path,), tuple(size_m), (0.8, 0.3, 0.2, 1.0)
-    )
 
 
 def top_down_box_grasp(world: World, opening_m: float = 0.08) -> GraspPose:
@@ -39,7 +26,7 @@ def top_down_box_grasp(world: World, opening_m: float = 0.08) -> GraspPose:
 @pytest.fixture(scope="module")
 def box_asset(tmp_path_factory) -> ObjectAsset:
     """A 5 cm, 200 g box."""
-    return write_box_asset(tmp_path_factory.mktemp("box"))
+    return write_box_asset(tmp_path_factory.mktemp("box"), BOX_SIZE_M, BOX_MASS_KG)
 
 
 @pytest.fixture(scope="module")

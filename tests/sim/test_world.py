@@ -7,9 +7,7 @@ from pathlib import Path
 import mujoco
 import numpy as np
 import pytest
-import trimesh
 
-from simgrasp.sim.objects.asset import ObjectAsset
 from simgrasp.sim.world import (
     ARM_JOINTS,
     FINGERTIP_BEYOND_TCP_M,
@@ -24,6 +22,7 @@ from simgrasp.sim.world import (
     build_world,
     look_at,
 )
+from tests.conftest import box_asset as write_box_asset
 
 # --- an independent URDF chain (Rethink's baxter_description, left arm) -----------------
 
@@ -87,17 +86,6 @@ BODIES = [
     "left_wrist",
     "left_hand",
 ]
-
-
-def write_box_asset(folder: Path, size_m=(0.05, 0.05, 0.05), mass_kg=0.2) -> ObjectAsset:
-    """A box ObjectAsset (object frame: footprint centre at the origin, bottom at z = 0)."""
-    mesh = trimesh.creation.box(extents=size_m)
-    mesh.apply_translation([0.0, 0.0, size_m[2] / 2.0])
-    path = folder / "box.obj"
-    mesh.export(path)
-    return ObjectAsset(
-        "box", "test", "custom", mass_kg, 0.8, path, (path,), tuple(size_m), (0.8, 0.3, 0.2, 1.0)
-    )
 
 
 @pytest.fixture(scope="module")
