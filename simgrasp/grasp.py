@@ -95,6 +95,31 @@ def rectangle_corners(rects: np.ndarray) -> np.ndarray:
     return centre + signs_u * u + signs_v * v
 
 
+def grasp_corners_3d(
+    centre: np.ndarray, jaw: np.ndarray, plate: np.ndarray, width_m: np.ndarray, plate_m: float
+) -> np.ndarray:
+    """Corners ``(N, 4, 3)`` [m] of 3D grasp rectangles, ordered like p0..p3: ``centre``,
+    unit ``jaw`` and ``plate`` axes ``(N, 3)``, jaw opening ``width_m (N,)``, plate size.
+
+    Projected into an image and passed to :func:`rectangles_from_corners`, they give the
+    grasp's image rectangle (w along the jaw, h along the plate).
+    """
+    centre, jaw, plate = (
+        np.asarray(a, dtype=np.float64).reshape(-1, 3) for a in (centre, jaw, plate)
+    )
+    half_w = np.asarray(width_m, dtype=np.float64).reshape(-1, 1) / 2.0
+    half_h = plate_m / 2.0
+    return np.stack(
+        [
+            centre - jaw * half_w - plate * half_h,
+            centre + jaw * half_w - plate * half_h,
+            centre + jaw * half_w + plate * half_h,
+            centre - jaw * half_w + plate * half_h,
+        ],
+        axis=1,
+    )
+
+
 def rectangles_from_corners(corners: np.ndarray) -> np.ndarray:
     """Rectangles ``(N, 5)`` from corners ``(N, 4, 2)`` ordered like Cornell's p0..p3.
 

@@ -12,10 +12,10 @@ from dataclasses import dataclass
 import cv2
 import numpy as np
 
-from simgrasp.grasp import Detections, rectangles_from_corners
+from simgrasp.grasp import Detections, grasp_corners_3d, rectangles_from_corners
 from simgrasp.policies.base import Policy, View
 from simgrasp.policies.registry import register_policy
-from simgrasp.sim.camera import CameraIntrinsics, point_cloud
+from simgrasp.sim.camera import point_cloud
 
 
 @dataclass(frozen=True)
@@ -62,26 +62,6 @@ def fit_table_plane(
     return normal, float(normal @ centroid)
 
 
-def _project_rectangle(
-    centre: np.ndarray,
-    jaw: np.ndarray,
-    plate: np.ndarray,
-    width_m: float,
-    plate_m: float,
-    intrinsics: CameraIntrinsics,
-) -> np.ndarray:
-    """Image rectangle ``(5,)`` of a camera-frame grasp: corners projected, then measured."""
-    corners = np.stack(
-        [
-            centre - jaw * width_m / 2 - plate * plate_m / 2,
-            centre + jaw * width_m / 2 - plate * plate_m / 2,
-            centre + jaw * width_m / 2 + plate * plate_m / 2,
-            centre - jaw * width_m / 2 + plate * plate_m / 2,
-        ]
-    )
-    return rectangles_from_corners(intrinsics.project(corners)[None])[0]
-
-
 def pca_grasp(view: View, rng: np.random.Generator, config: PcaConfig = PcaConfig()) -> Detections:
     """One rectangle across the object's minor axis; none if no object is segmented."""
     points = point_cloud(view.depth_m, view.intrinsics)
@@ -118,7 +98,8 @@ def pca_grasp(view: View, rng: np.random.Generator, config: PcaConfig = PcaConfi
     )
     jaw = minor[0] * e1 + minor[1] * e2
     plate = major[0] * e1 + major[1] * e2
-    rect = _project_rectangle(centre, jaw, plate, width, config.plate_m, view.intrinsics)
+    corners = grasp_corners_3d(centre, jaw, plate, width, config.plate_m)[0]
+    rect = rectangles_from_corners(view.intrinsics.project(corners)[None])[0]
     return Detections(rect[None], np.ones(1))
 
 

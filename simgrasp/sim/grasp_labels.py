@@ -25,7 +25,7 @@ from dataclasses import dataclass
 import numpy as np
 import trimesh
 
-from simgrasp.grasp import rectangles_from_corners
+from simgrasp.grasp import grasp_corners_3d, rectangles_from_corners
 from simgrasp.sim.antipodal import sample_antipodal_grasps
 from simgrasp.sim.camera import CameraFrame
 
@@ -228,16 +228,7 @@ def ground_truth_grasps(
     jaw[:, 2] = 0.0
     jaw /= np.linalg.norm(jaw, axis=1, keepdims=True)
     plate = np.cross([0.0, 0.0, 1.0], jaw)
-    half_w, half_h = (width / 2)[:, None], config.plate_m / 2
-    corners = np.stack(
-        [
-            top - jaw * half_w - plate * half_h,
-            top + jaw * half_w - plate * half_h,
-            top + jaw * half_w + plate * half_h,
-            top - jaw * half_w + plate * half_h,
-        ],
-        axis=1,
-    )  # (M, 4, 3)
+    corners = grasp_corners_3d(top, jaw, plate, width, config.plate_m)  # (M, 4, 3)
     corner_px = frame.intrinsics.project(to_camera(corners.reshape(-1, 3))).reshape(-1, 4, 2)
     rects = rectangles_from_corners(corner_px)
 
