@@ -1,10 +1,16 @@
-"""Per-image appearance variation of a compiled world: colours, lights, camera pose, sensor.
+"""Per-image appearance variation of a compiled world: colours, textures, lights, camera
+pose, sensor.
 
 A :class:`SceneVariation` is drawn from :class:`VariationRanges` with the image's RNG and
-applied to the MuJoCo model *after* compilation (``geom_rgba``, ``mat_rgba``,
-``light_pos``/``light_diffuse``, ``vis.headlight``, ``cam_pos``/``cam_quat``). Values are
-set relative to the model's values when :class:`ModelAppearance` first saw it, so applying
-one variation after another never accumulates, and the physics is untouched.
+applied to the MuJoCo model *after* compilation (``geom_rgba``, ``geom_matid``,
+``mat_rgba``, ``light_pos``/``light_diffuse``, ``vis.headlight``, ``cam_pos``/``cam_quat``).
+Values are set relative to the model's values when :class:`ModelAppearance` first saw it,
+so applying one variation after another never accumulates, and the physics is untouched.
+
+Textures: :func:`add_texture_bank` adds, before compilation, one material per pattern of
+:data:`TABLE_PATTERNS` (2D, tiled over the table top) and :data:`OBJECT_PATTERNS` (cube
+maps, which MuJoCo projects onto a mesh without texture coordinates). The patterns are
+grey levels; an image picks one (or none) per surface and tints it with its drawn colour.
 """
 
 from __future__ import annotations
@@ -18,7 +24,85 @@ import numpy as np
 #: The lights of ``scenes/table_workspace.xml`` that are varied.
 LIGHTS = ("key", "fill")
 TABLE_MATERIAL = "table_top"
+TABLE_GEOM = "table_top"
 OBJECT_VISUAL_GEOM = "object_visual"
+
+
+@dataclass(frozen=True)
+class TexturePattern:
+    """A MuJoCo builtin texture in grey levels (tinted per image by the material colour).
+
+    Attributes:
+        name: the material and texture name.
+        builtin: ``"checker"``, ``"gradient"`` or ``"speckle"`` (flat with random marks).
+        contrast: the second grey level is ``1 - contrast`` (the first is white).
+        texels: texture width and height [texels].
+        repeat: tiles across the surface (2D textures only).
+        speckle_fraction: share of texels marked dark (``"speckle"`` only).
+    """
+
+    name: str
+    builtin: str
+    contrast: float
+    texels: int = 64
+    repeat: float = 1.0
+    speckle_fraction: float = 0.0
+
+
+#: Table-top patterns (the top is 0.72 m x 1.15 m; ``repeat`` tiles span it).
+TABLE_PATTERNS = (
+    TexturePattern("table_checker_coarse", "checker", 0.25, texels=64, repeat=6.0),
+    TexturePattern("table_checker_fine", "checker", 0.15, texels=64, repeat=24.0),
+    TexturePattern("table_gradient", "gradient", 0.45, texels=128, repeat=1.0),
+    TexturePattern("table_speckle_sparse", "speckle", 0.6, 256, 3.0, speckle_fraction=0.03),
+    TexturePattern("table_speckle_dense", "speckle", 0.3, 256, 3.0, speckle_fraction=0.3),
+)
+#: Object patterns, cube-mapped over the object's bounding box.
+OBJECT_PATTERNS = (
+    TexturePattern("object_checker", "checker", 0.35, texels=32),
+    TexturePattern("object_gradient", "gradient", 0.5, texels=64),
+    TexturePattern("object_speckle", "speckle", 0.5, 64, speckle_fraction=0.15),
+)
+
+_BUILTINS = {
+    "checker": mujoco.mjtBuiltin.mjBUILTIN_CHECKER,
+    "gradient": mujoco.mjtBuiltin.mjBUILTIN_GRADIENT,
+    "speckle": mujoco.mjtBuiltin.mjBUILTIN_FLAT,
+}
+
+
+def _add_pattern(spec: mujoco.MjSpec, pattern: TexturePattern, texture_type) -> None:
+    dark = [1.0 - pattern.contrast] * 3
+    speckled = pattern.speckle_fraction > 0.0
+    spec.add_texture(
+        name=pattern.name,
+        type=texture_type,
+        builtin=_BUILTINS[pattern.builtin],
+        width=pattern.texels,
+        height=pattern.texels,
+        rgb1=[1.0, 1.0, 1.0],
+        rgb2=dark,
+        mark=mujoco.mjtMark.mjMARK_RANDOM if speckled else mujoco.mjtMark.mjMARK_NONE,
+        random=pattern.speckle_fraction,
+        markrgb=dark,
+    )
+    textures = [""] * int(mujoco.mjtTextureRole.mjNTEXROLE)
+    textures[int(mujoco.mjtTextureRole.mjTEXROLE_RGB)] = pattern.name
+    spec.add_material(
+        name=pattern.name,
+        textures=textures,
+        texrepeat=[pattern.repeat, pattern.repeat],
+        specular=0.1,
+    )
+
+
+def add_texture_bank(spec: mujoco.MjSpec) -> None:
+    """Add the materials of :data:`TABLE_PATTERNS` and :data:`OBJECT_PATTERNS` to ``spec``
+    (before compiling); nothing uses them until :meth:`ModelAppearance.apply` does."""
+    for pattern in TABLE_PATTERNS:
+        _add_pattern(spec, pattern, mujoco.mjtTexture.mjTEXTURE_2D)
+    for pattern in OBJECT_PATTERNS:
+        _add_pattern(spec, pattern, mujoco.mjtTexture.mjTEXTURE_CUBE)
 
 
 @dataclass(frozen=True)
@@ -37,6 +121,9 @@ class VariationRanges:
         camera_tilt_deg: the head camera turns up to this far about a random axis [deg].
         kinect_probability: the depth comes from the ``kinect`` model with this probability,
             else from ``ideal``.
+        table_texture_probability: the table top gets one of :data:`TABLE_PATTERNS`
+            (uniformly) with this probability, else it is plain.
+        object_texture_probability: the same for the object and :data:`OBJECT_PATTERNS`.
     """
 
     own_colour_probability: float = 0.4
@@ -50,11 +137,14 @@ class VariationRanges:
     camera_shift_m: float = 0.003
     camera_tilt_deg: float = 0.8
     kinect_probability: float = 0.7
+    table_texture_probability: float = 0.5
+    object_texture_probability: float = 0.35
 
 
 @dataclass(frozen=True)
 class SceneVariation:
-    """The appearance of one image (colours as RGBA in [0, 1], offsets [m], angles [rad])."""
+    """The appearance of one image (colours as RGBA in [0, 1], offsets [m], angles [rad];
+    the texture patterns by name, None for a plain surface)."""
 
     object_rgba: tuple[float, float, float, float]
     table_rgba: tuple[float, float, float, float]
@@ -64,6 +154,8 @@ class SceneVariation:
     camera_shift_m: tuple[float, float, float]
     camera_rotation_vector_rad: tuple[float, float, float]
     depth_sensor: str
+    table_pattern: str | None = None
+    object_pattern: str | None = None
 
     def as_dict(self) -> dict:
         """JSON-ready form, numbers rounded to 6 decimals."""
@@ -77,11 +169,21 @@ class SceneVariation:
             "camera_shift_m": rounded(self.camera_shift_m),
             "camera_rotation_vector_rad": rounded(self.camera_rotation_vector_rad),
             "depth_sensor": self.depth_sensor,
+            "table_pattern": self.table_pattern,
+            "object_pattern": self.object_pattern,
         }
 
 
 def _hsv_rgba(h: float, s: float, v: float) -> tuple[float, float, float, float]:
     return (*(float(c) for c in colorsys.hsv_to_rgb(h, s, v)), 1.0)
+
+
+def _draw_pattern(
+    rng: np.random.Generator, patterns: tuple[TexturePattern, ...], probability: float
+) -> str | None:
+    if rng.random() >= probability:
+        return None
+    return patterns[int(rng.integers(len(patterns)))].name
 
 
 def draw_variation(
@@ -120,6 +222,8 @@ def draw_variation(
         camera_shift_m=tuple(float(x) for x in rng.uniform(-1, 1, 3) * ranges.camera_shift_m),
         camera_rotation_vector_rad=tuple(float(x) for x in axis * tilt_rad),
         depth_sensor="kinect" if rng.random() < ranges.kinect_probability else "ideal",
+        table_pattern=_draw_pattern(rng, TABLE_PATTERNS, ranges.table_texture_probability),
+        object_pattern=_draw_pattern(rng, OBJECT_PATTERNS, ranges.object_texture_probability),
     )
 
 
@@ -127,11 +231,17 @@ class ModelAppearance:
     """The varied fields of one model as compiled, and :meth:`apply` to set a variation."""
 
     def __init__(self, model: mujoco.MjModel, camera: str) -> None:
+        """``model`` must hold the :func:`add_texture_bank` materials."""
         self.model = model
         self._lights = [model.light(name).id for name in LIGHTS]
         self._camera = model.camera(camera).id
         self._material = model.material(TABLE_MATERIAL).id
+        self._table_geom = model.geom(TABLE_GEOM).id
         self._object_geom = model.geom(OBJECT_VISUAL_GEOM).id
+        self._object_material = int(model.geom_matid[self._object_geom])
+        self._patterns = {
+            p.name: model.material(p.name).id for p in TABLE_PATTERNS + OBJECT_PATTERNS
+        }
         self._light_pos = model.light_pos[self._lights].copy()
         self._light_diffuse = model.light_diffuse[self._lights].copy()
         self._cam_pos = model.cam_pos[self._camera].copy()
@@ -142,7 +252,18 @@ class ModelAppearance:
         ``mj_forward`` before rendering, so the camera's pose is recomputed)."""
         model = self.model
         model.geom_rgba[self._object_geom] = variation.object_rgba
-        model.mat_rgba[self._material] = variation.table_rgba
+        model.geom_matid[self._object_geom] = (
+            self._patterns[variation.object_pattern]
+            if variation.object_pattern is not None
+            else self._object_material
+        )
+        table_material = (
+            self._patterns[variation.table_pattern]
+            if variation.table_pattern is not None
+            else self._material
+        )
+        model.geom_matid[self._table_geom] = table_material
+        model.mat_rgba[table_material] = variation.table_rgba
         key, fill = self._lights
         model.light_pos[key] = self._light_pos[0] + [*variation.key_light_shift_m, 0.0]
         model.light_diffuse[key] = self._light_diffuse[0] * variation.light_scale[0]

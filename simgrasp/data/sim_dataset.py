@@ -3,11 +3,12 @@
 Image ``i`` of a dataset seeded ``S`` depends only on ``(S, i)`` (:func:`image_rngs`): its
 training object (drawn from the library of :mod:`simgrasp.data.training_objects`), the
 object's pose (a seeded spawn that settles), its appearance (:mod:`simgrasp.data.
-scene_variation`: object and table colours, lights, a small head-camera jitter, the depth
-sensor ``kinect`` or ``ideal``), and which candidates are tried. The head camera renders RGB
-and depth (320 x 320, as in a benchmark trial, the arm out of view); the view's geometric
-grasp rectangles are verified by the free gripper (:mod:`simgrasp.data.label_verification`);
-held grasps are written as ``cpos``, failed ones as ``cneg``.
+scene_variation`: object and table colours and textures, lights, a small head-camera jitter,
+the depth sensor ``kinect`` or ``ideal``), and which candidates are tried. The head camera
+renders RGB and depth (320 x 320, as in a benchmark trial, the arm out of view); the view's
+geometric grasp rectangles are verified by the free gripper
+(:mod:`simgrasp.data.label_verification`); held grasps are written as ``cpos``, failed
+ones as ``cneg``.
 
 Layout of ``DIR``:
 
@@ -45,7 +46,12 @@ from simgrasp import __version__
 from simgrasp.data.cornell import sample_stem, write_sample
 from simgrasp.data.free_gripper import FreeGripperWorld
 from simgrasp.data.label_verification import VerificationConfig, verify_grasps
-from simgrasp.data.scene_variation import ModelAppearance, VariationRanges, draw_variation
+from simgrasp.data.scene_variation import (
+    ModelAppearance,
+    VariationRanges,
+    add_texture_bank,
+    draw_variation,
+)
 from simgrasp.data.training_objects import (
     TrainingLibrary,
     build_training_library,
@@ -140,7 +146,7 @@ class ObjectScene:
         self.record = library.record(name)
         self.asset = library.asset(name)
         self.candidates = library.candidates(name)
-        self.world = build_world(self.asset, config.world)
+        self.world = build_world(self.asset, config.world, add_texture_bank)
         size = config.world.image_size_px
         self.camera = RGBDCamera(self.world.model, HEAD_CAMERA, size, size)
         self.appearance = ModelAppearance(self.world.model, HEAD_CAMERA)

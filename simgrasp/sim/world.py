@@ -19,7 +19,7 @@ from __future__ import annotations
 import contextlib
 import functools
 import warnings
-from collections.abc import Iterator
+from collections.abc import Callable, Iterator
 from dataclasses import dataclass
 from pathlib import Path
 
@@ -237,17 +237,24 @@ def add_object(spec: mujoco.MjSpec, obj: ObjectAsset) -> None:
         )
 
 
-def build_world(obj: ObjectAsset | None, config: WorldConfig = WorldConfig()) -> World:
+def build_world(
+    obj: ObjectAsset | None,
+    config: WorldConfig = WorldConfig(),
+    before_compile: Callable[[mujoco.MjSpec], None] | None = None,
+) -> World:
     """Compile the table, the arm (in its camera-clear pose) and, if given, the object.
 
     The object starts out of the way (0.5 m above the origin); place it with
-    :meth:`World.spawn_object` or :meth:`World.set_object_pose`.
+    :meth:`World.spawn_object` or :meth:`World.set_object_pose`. ``before_compile`` may add
+    to the spec last (the dataset's texture materials).
     """
     spec = _robot_on_table_spec().copy()
     spec.option.timestep = config.timestep_s
     add_cameras(spec, config)
     if obj is not None:
         add_object(spec, obj)
+    if before_compile is not None:
+        before_compile(spec)
     model = spec.compile()
     world = World(model, mujoco.MjData(model), config, obj)
     world.reset()
