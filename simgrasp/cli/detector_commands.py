@@ -164,6 +164,7 @@ def _train(args: argparse.Namespace) -> int:
         pretrained=args.pretrained,
         device=device,
         progress=_print_progress,
+        init=args.init,
     )
     print(f"wrote {args.out} after {checkpoint.metadata['epoch']} epochs")
     return 0
@@ -263,6 +264,9 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     p.add_argument("--out", type=Path, required=True, help="checkpoint file to write")
     p.add_argument("--log", type=Path, help="JSON-lines log (default: OUT with .log.jsonl)")
     p.add_argument("--resume", type=Path, help="checkpoint to continue from")
+    p.add_argument(
+        "--init", type=Path, help="start a new run from this detector checkpoint's weights"
+    )
     p.set_defaults(func=_train)
 
     p = subparsers.add_parser(

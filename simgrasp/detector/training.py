@@ -14,7 +14,9 @@ behind a short training run and wreck eval-mode outputs).
 Determinism: epoch ``e`` shuffles and augments with ``numpy.random.default_rng([seed, e])``,
 so a run resumed from an epoch-end checkpoint draws what the uninterrupted run would have.
 Checkpoints are written every ``checkpoint_every_epochs`` epochs and at the end; ``--resume``
-continues after the last completed epoch.
+continues after the last completed epoch. ``--init`` instead starts a new run (epoch 0, fresh
+optimiser and learning-rate schedule) from another detector's weights, e.g. to fine-tune a
+shipped checkpoint on a new dataset.
 """
 
 from __future__ import annotations
@@ -140,13 +142,18 @@ def _train_step(
     }
 
 
-def _resume(path: Path, model_config: DetectorConfig) -> Checkpoint:
+def _matching_checkpoint(path: Path, model_config: DetectorConfig, use: str) -> Checkpoint:
     checkpoint = load_checkpoint(path)
     if checkpoint.config != model_config:
         raise UserError(
-            f"cannot resume from {path}: it was trained with {checkpoint.config}, "
+            f"cannot {use} {path}: it was trained with {checkpoint.config}, "
             f"not {model_config}; use the same --backbone/--feature/--k/--input"
         )
+    return checkpoint
+
+
+def _resume(path: Path, model_config: DetectorConfig) -> Checkpoint:
+    checkpoint = _matching_checkpoint(path, model_config, "resume from")
     if checkpoint.training_state is None:
         raise CheckpointError(f"{path} holds no optimiser state to resume from")
     return checkpoint
@@ -163,12 +170,16 @@ def train(
     pretrained: Path | None = None,
     device: torch.device | str = "cpu",
     progress: Progress | None = None,
+    init: Path | None = None,
 ) -> Checkpoint:
     """Train a detector on ``dataset[indices]``; write checkpoints to ``out``; return the last.
 
     ``log_path`` receives one JSON line per step (loss terms, positives, learning rate,
-    matching time [ms]).
+    matching time [ms]). ``resume`` continues a run; ``init`` starts one from a detector
+    checkpoint's weights (the two exclude each other; the metadata records ``init``).
     """
+    if resume is not None and init is not None:
+        raise UserError("give --resume (continue a run) or --init (start from weights), not both")
     device = torch.device(device)
     torch.manual_seed(train_config.seed)
     torch.set_flush_denormal(True)  # process-wide; see Detector
@@ -193,6 +204,10 @@ def train(
         optimizer.load_state_dict(state.training_state["optimizer"])
         scheduler.load_state_dict(state.training_state["scheduler"])
         start_epoch, step = state.training_state["epoch"], state.training_state["step"]
+    if init is not None:
+        model.load_state_dict(
+            _matching_checkpoint(Path(init), model_config, "start from").model_state
+        )
 
     size = model_config.input_size_px
     augmentation = AugmentConfig(crop_size_px=size) if train_config.augment else None
@@ -213,6 +228,7 @@ def train(
                 "step": step,
                 "data": str(dataset.root),
                 "num_train_images": len(images),
+                "init": str(init) if init is not None else None,
             },
             {
                 "optimizer": optimizer.state_dict(),

@@ -177,3 +177,32 @@ def test_images_option_selects_listed_ids(bars, tmp_path, capsys):
     listing.write_text(json.dumps(chosen))
     code, out, _ = _run(capsys, "eval", *common, "--checkpoint", ckpt, "--images", listing)
     assert code == 0 and "3 images of" in out
+
+
+def test_init_starts_a_new_run_from_a_checkpoints_weights(bars, tmp_path, capsys):
+    from simgrasp.detector.checkpoint import load_checkpoint
+
+    source, copy, tuned = tmp_path / "source.pt", tmp_path / "copy.pt", tmp_path / "tuned.pt"
+    common = ("--data", bars, "--batch-size", "3", "--threads", "1", "--device", "cpu")
+    assert _run(capsys, "train", *common, "--epochs", "2", "--out", source)[0] == 0
+    # no step taken: the new run's weights are the source's, and it starts at epoch 0
+    code, _, _ = _run(capsys, "train", *common, "--init", source, "--max-steps", "0", "--out", copy)
+    assert code == 0
+    before, after = load_checkpoint(source), load_checkpoint(copy)
+    assert after.metadata["epoch"] == 0 and after.metadata["init"] == str(source)
+    for name, tensor in before.model_state.items():
+        torch.testing.assert_close(after.model_state[name], tensor, rtol=0, atol=0)
+    # one epoch: a fresh schedule (step 0 at the initial learning rate), weights move
+    code, out, _ = _run(capsys, "train", *common, "--init", source, "--epochs", "1", "--out", tuned)
+    assert code == 0 and "epoch    0" in out
+    log = [json.loads(line) for line in tuned.with_suffix(".log.jsonl").read_text().splitlines()]
+    assert log[0]["step"] == 0 and log[0]["lr"] == pytest.approx(0.002)
+    moved = load_checkpoint(tuned).model_state
+    assert any(not torch.equal(moved[n], t) for n, t in before.model_state.items())
+    # --init with --resume, or with another model, is a one-line error
+    code, _, err = _run(
+        capsys, "train", *common, "--init", source, "--resume", source, "--out", tuned
+    )
+    assert code == 2 and "not both" in err
+    code, _, err = _run(capsys, "train", *common, "--init", source, "--k", "6", "--out", tuned)
+    assert code == 2 and "cannot start from" in err and "Traceback" not in err
