@@ -91,7 +91,9 @@ def _highest_surface_z(mesh: trimesh.Trimesh, xy: np.ndarray) -> np.ndarray:
     origins = np.column_stack([xy, np.full(len(xy), start_z)])
     directions = np.tile([0.0, 0.0, -1.0], (len(xy), 1))
     locations, ray_ids, _ = mesh.ray.intersects_location(origins, directions, multiple_hits=False)
-    np.maximum.at(top, ray_ids, locations[:, 2])
+    if len(ray_ids) == 0:  # trimesh returns a 1-D empty array when no ray hits
+        return top
+    np.maximum.at(top, ray_ids, np.reshape(locations, (-1, 3))[:, 2])
     return top
 
 
