@@ -21,7 +21,6 @@ from typing import Any
 import imageio.v2 as imageio
 import mujoco
 import numpy as np
-import trimesh
 
 from simgrasp.control.execution import ExecutionConfig, execute_grasp
 from simgrasp.grasp import Detections, GraspRectangle, rectangle_metric
@@ -32,12 +31,12 @@ from simgrasp.policies.base import Policy, View
 from simgrasp.selection import CANDIDATE_SCORE, select_grasp
 from simgrasp.sim.calibration import Calibration
 from simgrasp.sim.camera import CameraFrame, RGBDCamera, point_cloud, surface_normals
+from simgrasp.sim.candidate_cache import cached_object_grasp_candidates, default_cache_dir
 from simgrasp.sim.depth_sensor import DepthInput, get_depth_sensor
 from simgrasp.sim.grasp_labels import (
     LabelConfig,
     ObjectGraspCandidates,
     ground_truth_rectangles,
-    object_grasp_candidates,
 )
 from simgrasp.sim.objects.asset import ObjectAsset
 from simgrasp.sim.world import HEAD_CAMERA, SIDE_CAMERA, World, WorldConfig, build_world
@@ -97,10 +96,8 @@ class ObjectSession:
         self.camera = RGBDCamera(self.world.model, HEAD_CAMERA, size, size)
         self.media_dir = media_dir
         self.video = VideoRecorder(self.world.model, SIDE_CAMERA) if media_dir else None
-        mesh = trimesh.load(str(asset.visual_mesh), force="mesh")
-        label_rng = np.random.default_rng(zlib.crc32(asset.name.encode()))
-        self.candidates: ObjectGraspCandidates = object_grasp_candidates(
-            mesh, label_rng, config.labels
+        self.candidates: ObjectGraspCandidates = cached_object_grasp_candidates(
+            asset.visual_mesh, zlib.crc32(asset.name.encode()), config.labels, default_cache_dir()
         )
 
     def media_path(self, trial: int, suffix: str) -> Path:

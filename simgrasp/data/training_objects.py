@@ -36,6 +36,7 @@ import numpy as np
 import trimesh
 
 from simgrasp.errors import UserError
+from simgrasp.sim.candidate_cache import load_candidates, save_candidates
 from simgrasp.sim.grasp_labels import LabelConfig, ObjectGraspCandidates, object_grasp_candidates
 from simgrasp.sim.objects.asset import ObjectAsset
 from simgrasp.sim.objects.decompose import limit_vertices
@@ -354,18 +355,6 @@ def _acceptable(solid: Solid, candidates: ObjectGraspCandidates) -> bool:
         and size[2] <= MAX_HEIGHT_M
         and int(candidates.clear.sum()) >= MIN_CLEAR_CANDIDATES
     )
-
-
-def save_candidates(candidates: ObjectGraspCandidates, path: Path) -> None:
-    """Write grasp candidates as ``.npz`` (inverse of :func:`load_candidates`)."""
-    with path.open("wb") as f:
-        np.savez(f, **dataclasses.asdict(candidates))
-
-
-def load_candidates(path: Path) -> ObjectGraspCandidates:
-    """Grasp candidates written by :func:`save_candidates`."""
-    with np.load(path) as data:
-        return ObjectGraspCandidates(**{k: data[k] for k in data.files})
 
 
 def build_instance(
