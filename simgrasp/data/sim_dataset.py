@@ -350,7 +350,7 @@ def generate_dataset(
     """
     if n_images < 1 or workers < 1:
         raise UserError(f"need --images >= 1 and --workers >= 1, got {n_images} and {workers}")
-    out_dir = Path(out_dir)
+    out_dir = Path(out_dir).resolve()  # MuJoCo resolves relative mesh paths against the scene
     images_dir = out_dir / IMAGES_DIR
     images_dir.mkdir(parents=True, exist_ok=True)
     settings = settings_record(seed, config)

@@ -263,3 +263,11 @@ def test_cli_dataset_rejects_bad_input(tmp_path, capsys):
     file.write_text("")
     assert main(["dataset", "--out", str(file), "--images", "1"]) == 2
     assert "is a file" in capsys.readouterr().err
+
+
+def test_a_relative_out_folder_works(tmp_path, monkeypatch):
+    # MuJoCo resolves a relative mesh path against the scene's folder, not the working one
+    monkeypatch.chdir(tmp_path)
+    record = generate_dataset(Path("relative"), 1, TINY_SEED, 1, TINY, log=lambda line: None)
+    assert record["totals"]["images"] == 1
+    assert (tmp_path / "relative" / IMAGES_DIR / f"{sample_stem(0)}info.json").is_file()
