@@ -1,13 +1,28 @@
-"""Shared fixtures: small real objects written to a temporary folder."""
+"""Shared fixtures: small real objects written to a temporary folder; the grasp-candidate
+cache in a temporary folder too, so tests neither read nor fill the user's cache."""
 
 from __future__ import annotations
 
+import os
 from pathlib import Path
 
 import pytest
 import trimesh
 
+from simgrasp.sim.candidate_cache import CACHE_ENV
 from simgrasp.sim.objects.asset import ObjectAsset
+
+
+@pytest.fixture(scope="session", autouse=True)
+def candidate_cache(tmp_path_factory) -> Path:
+    folder = tmp_path_factory.mktemp("candidate_cache")
+    previous = os.environ.get(CACHE_ENV)
+    os.environ[CACHE_ENV] = str(folder)
+    yield folder
+    if previous is None:
+        os.environ.pop(CACHE_ENV, None)
+    else:
+        os.environ[CACHE_ENV] = previous
 
 
 def box_asset(folder: Path, size_m=(0.05, 0.05, 0.05), mass_kg: float = 0.2) -> ObjectAsset:
