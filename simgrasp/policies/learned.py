@@ -9,6 +9,13 @@ import numpy as np
 from simgrasp.grasp import Detections
 from simgrasp.policies.base import View
 
+#: torch CPU threads of a detector in a benchmark run. The result of a convolution depends
+#: on how its sums are split over threads (scores differ by ~1e-5 between 1 and 2 threads,
+#: enough to change a selected rectangle now and then), so a run pins one count rather than
+#: taking the machine's cores: the same machine then gives bit-identical rows whatever its
+#: load or core count. One thread costs 9-24 ms per 320 x 320 image, ~2 % of a trial.
+DETECTOR_THREADS = 1
+
 
 class LearnedPolicy:
     """Runs a :class:`simgrasp.detector.Detector` on the head camera's RGB-D view.
@@ -21,9 +28,14 @@ class LearnedPolicy:
         self.detector = detector
 
     @classmethod
-    def from_checkpoint(cls, path: Path) -> LearnedPolicy:
-        from simgrasp.detector import Detector  # torch is imported only for learned policies
+    def from_checkpoint(cls, path: Path, threads: int = DETECTOR_THREADS) -> LearnedPolicy:
+        """The detector stored at ``path``, with torch pinned to ``threads`` CPU threads
+        (process-wide: see :data:`DETECTOR_THREADS`)."""
+        import torch  # imported only for learned policies
 
+        from simgrasp.detector import Detector
+
+        torch.set_num_threads(threads)
         return cls(Detector.from_checkpoint(path))
 
     def __call__(self, view: View, rng: np.random.Generator) -> Detections:

@@ -2,7 +2,9 @@
 
 from __future__ import annotations
 
+import hashlib
 import json
+import shutil
 
 import numpy as np
 import pytest
@@ -11,8 +13,9 @@ import trimesh
 import simgrasp.sim.objects as objects
 from simgrasp.errors import UserError
 from simgrasp.sim.objects import load_library, load_objects_dir
-from simgrasp.sim.objects.build import build_library
+from simgrasp.sim.objects.build import build_library, compare_libraries
 from simgrasp.sim.objects.decompose import MAX_PART_VERTICES, MAX_PARTS, convex_decomposition
+from simgrasp.sim.objects.deviation import MeshTolerance, mesh_deviation
 from simgrasp.sim.objects.generators import BENCHMARK_SEED, CATEGORIES, GENERATORS
 from simgrasp.sim.objects.manifest import LIBRARY_DIR, MANIFEST_NAME, read_manifest
 from simgrasp.sim.objects.meshfile import mesh_sha256
@@ -143,19 +146,57 @@ def test_generators_are_deterministic_and_vary_with_the_seed(name):
     assert benchmark not in {mesh_sha256(first.visual), mesh_sha256(other.visual)}
 
 
-def test_manifest_sha_matches_a_regenerated_mesh():
+def test_committed_meshes_are_the_files_the_manifest_names():
+    # The committed files are the benchmark; their hashes hold on every machine.
     for record in read_manifest():
-        solid = GENERATORS[record["name"]].benchmark_instance()
+        data = (LIBRARY_DIR / record["visual_mesh"]).read_bytes()
+        assert hashlib.sha256(data).hexdigest() == record["visual_sha256"], record["name"]
         assert record["seed"] == BENCHMARK_SEED
-        assert mesh_sha256(solid.visual) == record["visual_sha256"], record["name"]
 
 
-def test_build_is_byte_for_byte_reproducible(tmp_path):
+def test_rebuilt_library_matches_the_committed_one_as_geometry(tmp_path):
+    # Byte equality does not hold across CPUs (flat regions are triangulated differently);
+    # the surface, the bounds and the volume do, within MeshTolerance.
     build_library(tmp_path)
-    assert (tmp_path / MANIFEST_NAME).read_text() == (LIBRARY_DIR / MANIFEST_NAME).read_text()
-    for record in json.loads((tmp_path / MANIFEST_NAME).read_text())["objects"]:
-        for file in [record["visual_mesh"], *record["collision_meshes"]]:
-            assert (tmp_path / file).read_bytes() == (LIBRARY_DIR / file).read_bytes(), file
+    deviations = compare_libraries(tmp_path)
+    assert len(deviations) == sum(1 + len(r["collision_meshes"]) for r in read_manifest())
+    outside = [d for d in deviations if not MeshTolerance().accepts(d.deviation)]
+    assert outside == []
+
+
+def test_build_is_byte_for_byte_deterministic_on_one_machine(tmp_path):
+    first, second = tmp_path / "first", tmp_path / "second"
+    build_library(first)
+    build_library(second)
+    files = sorted(p.relative_to(first) for p in first.rglob("*") if p.is_file())
+    assert len(files) == 1 + sum(1 + len(r["collision_meshes"]) for r in read_manifest())
+    for file in files:
+        assert (first / file).read_bytes() == (second / file).read_bytes(), file
+
+
+def test_mesh_deviation_of_a_shifted_and_a_retriangulated_box():
+    box = trimesh.creation.box([0.04, 0.03, 0.02])
+    shifted = box.copy().apply_translation([1e-4, 0.0, 0.0])
+    deviation = mesh_deviation(shifted, box)
+    # The far x faces are 0.1 mm apart; every other sampled point is closer than that.
+    assert deviation.surface_m == pytest.approx(1e-4, rel=1e-6)
+    assert deviation.bounds_m == pytest.approx(1e-4, rel=1e-6)
+    assert deviation.volume_rel == pytest.approx(0.0, abs=1e-12)
+    assert not MeshTolerance().accepts(deviation)
+    # The same surface in other triangles (each face split in four) deviates by nothing.
+    finer = box.subdivide()
+    assert len(finer.faces) == 4 * len(box.faces)
+    same = mesh_deviation(finer, box)
+    assert same.surface_m < 1e-12 and MeshTolerance().accepts(same)
+
+
+def test_compare_libraries_rejects_a_changed_record(tmp_path):
+    shutil.copytree(LIBRARY_DIR, tmp_path / "library")
+    manifest = json.loads((tmp_path / "library" / MANIFEST_NAME).read_text())
+    manifest["objects"][3]["mass_kg"] += 0.001
+    (tmp_path / "library" / MANIFEST_NAME).write_text(json.dumps(manifest))
+    with pytest.raises(ValueError, match=r"scissors: .* differs in \['mass_kg'\]"):
+        compare_libraries(tmp_path / "library")
 
 
 def test_library_paths_do_not_depend_on_the_working_directory(tmp_path, monkeypatch):

@@ -1,24 +1,35 @@
-"""Regenerate the object library: ``python -m simgrasp.sim.objects.build [--out DIR]``.
+"""Regenerate the object library: ``python -m simgrasp.sim.objects.build [--out DIR | --check]``.
 
 For every registered generator, the benchmark instance (fixed seed, default params) is
 written to ``<out>/<name>/visual.obj`` and ``collision_XX.obj``, and all of them are listed
-in ``<out>/manifest.json``. The output is byte-for-byte deterministic.
+in ``<out>/manifest.json``. The output is byte-for-byte deterministic on one machine; across
+CPUs, flat regions may be triangulated differently (:mod:`.deviation`), so ``--check``
+rebuilds into a temporary folder and compares every mesh with the committed one as geometry.
 """
 
 from __future__ import annotations
 
 import argparse
 import dataclasses
+import sys
+import tempfile
 import time
+from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
 
 from simgrasp.sim.objects.asset import ObjectAsset
 from simgrasp.sim.objects.decompose import limit_vertices
+from simgrasp.sim.objects.deviation import MeshDeviation, MeshTolerance, mesh_deviation
 from simgrasp.sim.objects.generators import BENCHMARK_SEED, CATEGORIES, GENERATORS
 from simgrasp.sim.objects.generators.registry import ObjectGenerator
-from simgrasp.sim.objects.manifest import LIBRARY_DIR, record_from_asset, write_manifest
+from simgrasp.sim.objects.manifest import (
+    LIBRARY_DIR,
+    read_manifest,
+    record_from_asset,
+    write_manifest,
+)
 from simgrasp.sim.objects.meshfile import load_mesh, write_object_meshes
 
 _SPLIT_ORDER = ("familiar", "unseen")
@@ -75,10 +86,73 @@ def build_library(out_dir: Path = LIBRARY_DIR) -> list[dict]:
     return records
 
 
+#: Manifest fields that may differ between a rebuild and the committed library: the hash of
+#: a visual mesh whose flat regions another CPU triangulated differently.
+_MACHINE_DEPENDENT_FIELDS = frozenset({"visual_sha256"})
+
+
+@dataclass(frozen=True)
+class FileDeviation:
+    """One rebuilt mesh file against its committed twin (``file`` relative to the library)."""
+
+    object_name: str
+    file: str
+    deviation: MeshDeviation
+
+
+def compare_libraries(built_dir: Path, committed_dir: Path = LIBRARY_DIR) -> list[FileDeviation]:
+    """Every mesh of the library in ``built_dir`` against ``committed_dir``'s, as geometry.
+
+    Raises:
+        ValueError: the two manifests differ in anything but the visual meshes' hashes
+            (another object list, mass, size, params or number of collision parts).
+    """
+    built, committed = read_manifest(built_dir), read_manifest(committed_dir)
+    if [r["name"] for r in built] != [r["name"] for r in committed]:
+        raise ValueError("the rebuilt library holds other objects than the committed one")
+    deviations = []
+    for new, old in zip(built, committed, strict=True):
+        fields = sorted(k for k in new.keys() | old.keys() if new.get(k) != old.get(k))
+        if set(fields) - _MACHINE_DEPENDENT_FIELDS:
+            raise ValueError(f"{new['name']}: the rebuilt manifest record differs in {fields}")
+        for file in [new["visual_mesh"], *new["collision_meshes"]]:
+            deviation = mesh_deviation(load_mesh(built_dir / file), load_mesh(committed_dir / file))
+            deviations.append(FileDeviation(new["name"], file, deviation))
+    return deviations
+
+
+def _check(tolerance: MeshTolerance = MeshTolerance()) -> int:
+    """Rebuild into a temporary folder, print each object's worst deviation; 0 if all pass."""
+    with tempfile.TemporaryDirectory() as tmp:
+        build_library(Path(tmp))
+        deviations = compare_libraries(Path(tmp))
+    for name in dict.fromkeys(d.object_name for d in deviations):
+        d = max(
+            (d for d in deviations if d.object_name == name), key=lambda d: d.deviation.surface_m
+        )
+        print(
+            f"{name:18s} surface {1e6 * d.deviation.surface_m:6.2f} um  "
+            f"bounds {1e6 * d.deviation.bounds_m:5.2f} um  volume {d.deviation.volume_rel:.1e}  "
+            f"({d.file})"
+        )
+    failed = [d for d in deviations if not tolerance.accepts(d.deviation)]
+    for d in failed:
+        print(f"{d.object_name}: {d.file} is outside the tolerance {tolerance}", file=sys.stderr)
+    print(f"{len(deviations) - len(failed)} of {len(deviations)} meshes within {tolerance}")
+    return 1 if failed else 0
+
+
 def main(argv: list[str] | None = None) -> None:
     parser = argparse.ArgumentParser(description=__doc__.splitlines()[0])
     parser.add_argument("--out", type=Path, default=LIBRARY_DIR, help="output folder")
+    parser.add_argument(
+        "--check",
+        action="store_true",
+        help="rebuild into a temporary folder and compare with the committed library",
+    )
     args = parser.parse_args(argv)
+    if args.check:
+        sys.exit(_check())
     start = time.perf_counter()
     records = build_library(args.out)
     for r in records:
