@@ -1,29 +1,32 @@
-"""Many trials: the run's trial list, progress, and ``results/<run-id>/`` on disk.
+"""Many trials: the run's trial list, progress, and the run folder on disk.
 
-Each finished trial is appended to ``trials.jsonl`` at once (and flushed), so a run that stops
-midway keeps every trial it finished; ``resume=True`` skips the trials already in the file.
+Each finished trial is appended to ``trials.jsonl`` at once (fsynced), so a run that stops
+midway keeps every trial it finished; ``mode=FolderMode.RESUME`` skips the trials already in
+the folder after checking that they were run with the same inputs (:mod:`simgrasp.run_folder`).
 ``summary.json`` and ``table.md`` are derived from the rows by :mod:`simgrasp.report`.
 """
 
 from __future__ import annotations
 
-import json
+import signal
 import sys
+import threading
 import time
 import traceback
-from collections.abc import Callable, Sequence
+from collections.abc import Callable, Iterator, Sequence
+from contextlib import contextmanager
 from dataclasses import dataclass
 from pathlib import Path
 from typing import TextIO
 
+from simgrasp.errors import RunInterrupted, UserError
 from simgrasp.outcome import Failure
 from simgrasp.policies.base import Policy
-from simgrasp.report import TRIALS_FILE, read_trials, write_report
+from simgrasp.report import TRIALS_FILE, summarize, write_report
+from simgrasp.run_folder import FolderMode, RunFolder, open_run_folder, run_inputs
 from simgrasp.sim.calibration import Calibration, run_calibration
 from simgrasp.sim.objects.asset import ObjectAsset
 from simgrasp.trial import ObjectSession, TrialConfig, base_row, run_trial, trial_seed
-
-RESULTS_DIR = Path(__file__).resolve().parents[1] / "results"
 
 
 @dataclass(frozen=True)
@@ -35,6 +38,21 @@ class TrialSpec:
     seed: int
 
 
+@dataclass(frozen=True)
+class RunOrigin:
+    """What the caller knows of a run beyond its trial list, for ``run.json`` and messages.
+
+    Attributes:
+        seed: the run seed the trial seeds were derived from (recorded; None if unknown).
+        policy_source: a learned policy's checkpoint file (its sha256 is recorded).
+        resume_hint: the exact command that continues the run, shown when it stops.
+    """
+
+    seed: int | None = None
+    policy_source: Path | None = None
+    resume_hint: str | None = None
+
+
 def trial_list(objects: Sequence[ObjectAsset], trials: int, run_seed: int) -> list[TrialSpec]:
     """Every object's trials ``0 .. trials-1``, each with its own derived seed."""
     return [
@@ -44,23 +62,37 @@ def trial_list(objects: Sequence[ObjectAsset], trials: int, run_seed: int) -> li
     ]
 
 
-ProgressFn = Callable[[int, int, dict], None]
+@dataclass(frozen=True)
+class Progress:
+    """Where a run stands after one more trial.
+
+    Attributes:
+        done: trials finished, including those kept from before a resume.
+        total: trials in the run.
+        successes: successes among the ``done`` trials.
+        row: the row of the trial just finished.
+        elapsed_s: wall time since this process started the run [s].
+    """
+
+    done: int
+    total: int
+    successes: int
+    row: dict
+    elapsed_s: float
+
+
+ProgressFn = Callable[[Progress], None]
 
 
 def print_progress(stream: TextIO | None = None) -> ProgressFn:
-    """A progress callback printing one line per finished trial and the running rate
+    """A progress callback printing one line per finished trial and the running success rate
     (to ``stream``, default: the standard error of the moment)."""
-    started = time.perf_counter()
-    successes = 0
 
-    def report(done: int, total: int, row: dict) -> None:
-        nonlocal successes
-        successes += bool(row["success"])
-        outcome = "success" if row["success"] else row["failure"]
-        elapsed = time.perf_counter() - started
+    def report(p: Progress) -> None:
+        outcome = "success" if p.row["success"] else p.row["failure"]
         print(
-            f"[{done:>4}/{total}] {row['object']:<18} #{row['trial']:<3} {outcome:<13} "
-            f"running success {100 * successes / done:5.1f}%  ({elapsed:6.1f} s)",
+            f"[{p.done:>4}/{p.total}] {p.row['object']:<18} #{p.row['trial']:<3} {outcome:<18} "
+            f"running success {100 * p.successes / p.done:5.1f}%  ({p.elapsed_s:6.1f} s)",
             file=stream or sys.stderr,
             flush=True,
         )
@@ -75,54 +107,137 @@ def run_benchmark(
     run_dir: Path,
     config: TrialConfig = TrialConfig(),
     progress: ProgressFn | None = None,
-    resume: bool = False,
+    mode: FolderMode = FolderMode.NEW,
     calibration: Calibration | None = None,
     save_media: bool = False,
+    origin: RunOrigin = RunOrigin(),
 ) -> dict:
-    """Run ``specs`` with ``policy`` into ``run_dir``; return the summary.
+    """Run ``specs`` with ``policy`` into the run folder ``run_dir``; return the summary.
 
+    The folder is opened with :func:`~simgrasp.run_folder.open_run_folder` (locked, its
+    ``run.json`` written or, with ``mode=RESUME``, checked; finished trials are skipped).
     Trials are run object by object so each object's world is built once. An exception that
-    escapes a trial is recorded as a ``physics_error`` row with its message (and the full
-    traceback in ``errors.log``), and the run goes on. ``save_media`` writes each trial's
-    view with its grasps and a side-camera video into ``run_dir/media/``.
+    escapes a trial is recorded as a failed row with its message (the traceback goes to
+    ``errors.log``) and the run goes on. SIGINT or SIGTERM end the run after the current
+    trial (a second one discards it): the report is written for the rows done and
+    :class:`~simgrasp.errors.RunInterrupted` raised. ``save_media`` writes each trial's view
+    with its grasps and a side-camera video into ``run_dir/media/``.
     """
-    run_dir = Path(run_dir)
-    run_dir.mkdir(parents=True, exist_ok=True)
-    trials_path = run_dir / TRIALS_FILE
-    done_keys: set[tuple[str, int]] = set()
-    if resume and trials_path.exists():
-        done_keys = {(r["object"], r["trial"]) for r in read_trials(run_dir)}
-    elif trials_path.exists():
-        trials_path.unlink()
-    pending = [s for s in specs if (s.asset.name, s.trial) not in done_keys]
-    calibration = calibration or run_calibration(config.world)
+    inputs = run_inputs(specs, policy_name, origin.policy_source, config, origin.seed)
+    hint = origin.resume_hint or f"the same command with --resume --out {run_dir}"
+    with open_run_folder(Path(run_dir), inputs, mode, hint) as folder:
+        done_keys = {(r["object"], r["trial"]) for r in folder.rows}
+        pending = [s for s in specs if (s.asset.name, s.trial) not in done_keys]
+        calibration = calibration or run_calibration(config.world)
+        started = time.perf_counter()
+        with _signals_end_the_run() as stop_signal:
+            for row in _run_trials(
+                pending, policy_name, policy, config, calibration, folder.path, save_media
+            ):
+                folder.append(row)
+                if progress is not None:
+                    successes = sum(bool(r["success"]) for r in folder.rows)
+                    elapsed = time.perf_counter() - started
+                    progress(Progress(len(folder.rows), len(specs), successes, row, elapsed))
+                if stop_signal() is not None:
+                    break
+        summary = _write_report(folder)
+        signal_number = stop_signal()
+        if signal_number is not None:
+            raise RunInterrupted(
+                signal_number,
+                f"stopped by {signal.Signals(signal_number).name} after {len(folder.rows)} of "
+                f"{len(specs)} trials (report written for those); continue with: {hint}",
+            )
+    return summary
 
-    total, done = len(specs), len(specs) - len(pending)
+
+def _run_trials(
+    pending: Sequence[TrialSpec],
+    policy_name: str,
+    policy: Policy,
+    config: TrialConfig,
+    calibration: Calibration,
+    run_dir: Path,
+    save_media: bool,
+) -> Iterator[dict]:
+    """The row of each pending trial, in order; an object's world is built once."""
     session: ObjectSession | None = None
-    with trials_path.open("a") as trials_file:
+    session_error: Exception | None = None
+    try:
         for spec in pending:
             if session is None or session.asset != spec.asset:
                 if session is not None:
                     session.close()
-                session = ObjectSession(
-                    spec.asset, config, run_dir / "media" if save_media else None
+                session, session_error = None, None
+                try:
+                    session = ObjectSession(
+                        spec.asset, config, run_dir / "media" if save_media else None
+                    )
+                except Exception as error:  # noqa: BLE001 - this object's rows record it
+                    session_error = error
+                    _log_error(run_dir, spec)
+            if session is None:
+                yield _error_row(
+                    spec, policy_name, config, calibration, Failure.OBJECT_ERROR, session_error
                 )
+                continue
             try:
-                row = run_trial(
+                yield run_trial(
                     session, spec.trial, spec.seed, policy_name, policy, calibration, config
                 )
             except Exception as error:  # noqa: BLE001 - recorded, the run goes on
-                row = _error_row(spec, policy_name, config, calibration, error)
-                with (run_dir / "errors.log").open("a") as log:
-                    log.write(f"{spec.asset.name} #{spec.trial}:\n{traceback.format_exc()}\n")
-            trials_file.write(json.dumps(row) + "\n")
-            trials_file.flush()
-            done += 1
-            if progress is not None:
-                progress(done, total, row)
-    if session is not None:
-        session.close()
-    return write_report(run_dir, read_trials(run_dir))
+                _log_error(run_dir, spec)
+                yield _error_row(
+                    spec, policy_name, config, calibration, Failure.PHYSICS_ERROR, error
+                )
+    finally:
+        if session is not None:
+            session.close()
+
+
+def _log_error(run_dir: Path, spec: TrialSpec) -> None:
+    with (run_dir / "errors.log").open("a") as log:
+        log.write(f"{spec.asset.name} #{spec.trial}:\n{traceback.format_exc()}\n")
+
+
+@contextmanager
+def _signals_end_the_run() -> Iterator[Callable[[], int | None]]:
+    """While active, SIGINT/SIGTERM only set a flag (read by the yielded function); a second
+    signal raises KeyboardInterrupt at once. Outside the main thread nothing changes."""
+    received: list[int] = []
+    if threading.current_thread() is not threading.main_thread():
+        yield lambda: None
+        return
+
+    def handler(signal_number: int, frame: object) -> None:
+        del frame
+        if received:
+            raise KeyboardInterrupt
+        received.append(signal_number)
+
+    previous = {s: signal.signal(s, handler) for s in (signal.SIGINT, signal.SIGTERM)}
+    try:
+        yield lambda: received[0] if received else None
+    except KeyboardInterrupt:  # a second signal: the trial in progress is discarded
+        if not received:
+            received.append(signal.SIGINT)
+    finally:
+        for s, h in previous.items():
+            signal.signal(s, h)
+
+
+def _write_report(folder: RunFolder) -> dict:
+    if not folder.rows:
+        return summarize([])
+    try:
+        return write_report(folder.path, folder.rows)
+    except OSError as error:
+        raise UserError(
+            f"cannot write the report in {folder.path} ({error.strerror or error}); the "
+            f"{len(folder.rows)} trials done are kept in {TRIALS_FILE}; make room, then run: "
+            f"simgrasp report {folder.path}"
+        ) from None
 
 
 def _error_row(
@@ -130,9 +245,10 @@ def _error_row(
     policy_name: str,
     config: TrialConfig,
     calibration: Calibration,
-    error: Exception,
+    failure: Failure,
+    error: Exception | None,
 ) -> dict:
     row = base_row(spec.asset, spec.trial, spec.seed, policy_name, config, calibration)
-    row["failure"] = Failure.PHYSICS_ERROR.value
+    row["failure"] = failure.value
     row["error"] = f"{type(error).__name__}: {error}"
     return row

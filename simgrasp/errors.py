@@ -8,6 +8,15 @@ class UserError(Exception):
     """
 
 
+class RunInterrupted(Exception):
+    """A run stopped by a signal after writing what it had done; the CLI prints the message
+    (which says how to continue) and exits with ``128 + signal_number`` (130, 143)."""
+
+    def __init__(self, signal_number: int, message: str) -> None:
+        super().__init__(message)
+        self.signal_number = signal_number
+
+
 def opengl_backend_error(detail: object) -> UserError:
     """The error for a rendering backend that does not work, naming the ones to try."""
     import os

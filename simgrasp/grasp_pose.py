@@ -39,6 +39,11 @@ class GraspPose:
         object.__setattr__(self, "jaw_axis", jaw)
         object.__setattr__(self, "opening_m", float(self.opening_m))
 
+    def is_finite(self) -> bool:
+        """Whether every number of the pose is finite (a degenerate normal or depth gives NaN)."""
+        values = np.concatenate([self.position_m, self.approach, self.jaw_axis, [self.opening_m]])
+        return bool(np.all(np.isfinite(values)))
+
     def rotation(self) -> np.ndarray:
         """``(3, 3)`` rotation whose columns are the TCP axes: x = jaw axis, z = approach."""
         x, z = self.jaw_axis, self.approach

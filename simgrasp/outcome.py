@@ -15,3 +15,6 @@ class Failure(str, Enum):
     EMPTY_GRASP = "empty_grasp"  # the fingers closed on nothing
     SLIPPED = "slipped"  # the object was held at first, then lost during lift or hold
     PHYSICS_ERROR = "physics_error"  # the simulation diverged or raised an error
+    POLICY_ERROR = "policy_error"  # the policy raised an exception on this view
+    NO_GRASP_POSE = "no_grasp_pose"  # the chosen rectangle gave no finite 3D grasp pose
+    OBJECT_ERROR = "object_error"  # the object could not be built into a world (bad mesh)

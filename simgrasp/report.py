@@ -14,6 +14,7 @@ from collections.abc import Iterable, Sequence
 from pathlib import Path
 
 from simgrasp.errors import UserError
+from simgrasp.output_paths import write_text_atomically
 
 #: The paper's category order; other (user) categories follow alphabetically.
 CATEGORY_ORDER = ("fruits", "tools", "containers", "others")
@@ -24,21 +25,66 @@ SUMMARY_FILE = "summary.json"
 TABLE_FILE = "table.md"
 
 
+def parse_rows(data: bytes, path: Path) -> tuple[list[dict], int | None]:
+    """The rows in ``data`` (the bytes of ``path``, a ``trials.jsonl``).
+
+    Returns:
+        The rows, and the byte offset where a torn last line starts (a line without its
+        newline that is not JSON: the writer stopped in the middle of it), or None.
+
+    Raises:
+        UserError: a line other than the last is not a JSON object; the message names it.
+    """
+    rows: list[dict] = []
+    offset = 0
+    lines = data.split(b"\n")
+    for number, line in enumerate(lines, start=1):
+        is_last = number == len(lines)
+        if line.strip():
+            try:
+                row = json.loads(line)
+                if not isinstance(row, dict):
+                    raise ValueError("not a JSON object")
+            except ValueError as error:
+                if is_last:  # no newline after it: a row cut short by a crash or a full disk
+                    return rows, offset
+                reason = error.msg if isinstance(error, json.JSONDecodeError) else str(error)
+                raise UserError(
+                    f"{path}:{number}: not a trial row ({reason}); the file is damaged: "
+                    "delete that line to keep the others (its trial runs again with --resume), "
+                    "or re-run with --overwrite"
+                ) from None
+            rows.append(row)
+        offset += len(line) + 1
+    return rows, None
+
+
 def read_trials(run_dir: Path) -> list[dict]:
-    """The rows of ``run_dir/trials.jsonl``; a :class:`UserError` if missing or unreadable."""
+    """The rows of ``run_dir/trials.jsonl``.
+
+    Raises:
+        UserError: the file is missing, empty, damaged or torn (its run stopped while
+            writing; ``--resume`` repairs it), or two rows are the same trial.
+    """
     path = Path(run_dir) / TRIALS_FILE
     if not path.is_file():
         raise UserError(f"{path} not found: RUN_DIR must be a folder written by 'simgrasp run'")
-    rows = []
-    for number, line in enumerate(path.read_text().splitlines(), start=1):
-        if not line.strip():
-            continue
-        try:
-            rows.append(json.loads(line))
-        except json.JSONDecodeError as error:
-            raise UserError(f"{path}:{number}: not a JSON line ({error.msg})") from None
+    rows, torn_offset = parse_rows(path.read_bytes(), path)
+    if torn_offset is not None:
+        raise UserError(
+            f"{path}: the last line is torn (the run stopped while writing it); continue the "
+            "run with --resume, which drops it and runs that trial again"
+        )
     if not rows:
         raise UserError(f"{path} holds no trials")
+    counts = Counter((r["object"], r["trial"]) for r in rows)
+    repeated = [f"{o} #{t}" for (o, t), n in counts.items() if n > 1]
+    if repeated:
+        raise UserError(
+            f"{path} holds the same trial more than once ({', '.join(repeated[:5])}"
+            f"{', ...' if len(repeated) > 5 else ''}): two runs wrote into one folder; re-run "
+            "it with --overwrite"
+        )
     return rows
 
 
@@ -213,6 +259,8 @@ def write_report(run_dir: Path, rows: Iterable[dict]) -> dict:
     """Write ``summary.json`` and ``table.md`` for ``rows`` into ``run_dir``; return the summary."""
     summary = summarize(list(rows))
     run_dir = Path(run_dir)
-    (run_dir / SUMMARY_FILE).write_text(json.dumps(summary, indent=2) + "\n")
-    (run_dir / TABLE_FILE).write_text(format_table(summary) + "\n" + format_overview(summary))
+    write_text_atomically(run_dir / SUMMARY_FILE, json.dumps(summary, indent=2) + "\n")
+    write_text_atomically(
+        run_dir / TABLE_FILE, format_table(summary) + "\n" + format_overview(summary)
+    )
     return summary

@@ -181,7 +181,11 @@ def run_trial(
     lap("render")
 
     view = View(frame.rgb, depth_m, frame.intrinsics, gt_rects, gt_scores)
-    detections: Detections = policy(view, policy_rng)
+    try:
+        detections: Detections = policy(view, policy_rng)
+    except Exception as error:  # noqa: BLE001 - the policy's fault, recorded in its row
+        row["error"] = f"{type(error).__name__}: {error}"
+        return _finish(row, Failure.POLICY_ERROR, timings)
     lap("policy")
     if len(detections) == 0:
         return _finish(row, Failure.NO_CANDIDATE, timings)
@@ -206,11 +210,15 @@ def run_trial(
         )
     except NoDepthError:
         return _finish(row, Failure.NO_DEPTH, timings)
+    if not grasp_camera.is_finite():
+        return _finish(row, Failure.NO_GRASP_POSE, timings)
     grasp_robot = (
         grasp_camera.transformed(calibration.T_robot_camera)
         .with_level_jaw(DOWN)
         .with_tilt_limit(DOWN, np.deg2rad(config.max_approach_tilt_deg))
     )
+    if not grasp_robot.is_finite():
+        return _finish(row, Failure.NO_GRASP_POSE, timings)
     row["grasp_pose_robot"] = grasp_robot.as_dict()
     lap("grasp_point")
 

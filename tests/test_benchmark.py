@@ -8,9 +8,8 @@ import pytest
 
 from simgrasp.benchmark import run_benchmark, trial_list
 from simgrasp.policies import make_policy
-from simgrasp.report import SUMMARY_FILE, TRIALS_FILE, read_trials, summarize
+from simgrasp.report import SUMMARY_FILE, read_trials, summarize
 from simgrasp.sim.calibration import run_calibration
-from simgrasp.trial import TrialConfig
 
 
 @pytest.fixture(scope="module")
@@ -51,17 +50,3 @@ def test_trial_does_not_depend_on_the_trials_before_it(box, tmp_path, calibratio
     last_of_all = _without_timings(read_trials(tmp_path / "all"))[2]
     alone = _without_timings(read_trials(tmp_path / "last"))[0]
     assert last_of_all == alone
-
-
-def test_resume_keeps_finished_trials(box, tmp_path, calibration):
-    policy = make_policy("oracle")
-    specs = trial_list([box], trials=2, run_seed=0)
-    run_dir = tmp_path / "run"
-    run_benchmark(specs[:1], "oracle", policy, run_dir, calibration=calibration)
-    first_line = (run_dir / TRIALS_FILE).read_text().splitlines()[0]
-    summary = run_benchmark(
-        specs, "oracle", policy, run_dir, TrialConfig(), calibration=calibration, resume=True
-    )
-    lines = (run_dir / TRIALS_FILE).read_text().splitlines()
-    assert lines[0] == first_line and len(lines) == 2
-    assert summary["overall"]["trials"] == 2

@@ -6,7 +6,7 @@ import argparse
 import dataclasses
 from pathlib import Path
 
-from simgrasp.errors import UserError
+from simgrasp.output_paths import writable_folder
 
 
 def _count(minimum: int):
@@ -88,8 +88,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
 def dataset_command(args: argparse.Namespace) -> int:
     from simgrasp.data.sim_dataset import DatasetConfig, SplitConfig, generate_dataset
 
-    if args.out.exists() and not args.out.is_dir():
-        raise UserError(f"--out {args.out} is a file; give a folder (new or a dataset to resume)")
+    writable_folder(args.out, "--out")  # a new folder, or a dataset to resume
     defaults = DatasetConfig()
     config = dataclasses.replace(
         defaults,

@@ -12,6 +12,7 @@ from pathlib import Path
 import numpy as np
 import torch
 
+from simgrasp.cli.arguments import positive_int
 from simgrasp.data.cornell import CornellDataset
 from simgrasp.data.splits import SPLITS
 from simgrasp.data.synthetic import write_bar_dataset
@@ -27,6 +28,7 @@ from simgrasp.detector.matching import MATCHERS
 from simgrasp.detector.model import GraspNet
 from simgrasp.detector.training import TrainConfig, train
 from simgrasp.errors import UserError
+from simgrasp.output_paths import writable_file, writable_folder, write_text_atomically
 
 #: Default torch threads: the machine's cores, at most 2 (a shared 2-core CPU).
 DEFAULT_THREADS = min(2, os.cpu_count() or 1)
@@ -48,7 +50,9 @@ def _setup(args: argparse.Namespace) -> torch.device:
 def _add_runtime(parser: argparse.ArgumentParser) -> None:
     default = "cuda" if torch.cuda.is_available() else "cpu"
     parser.add_argument("--device", choices=("cpu", "cuda"), default=default)
-    parser.add_argument("--threads", type=int, default=DEFAULT_THREADS, help="torch CPU threads")
+    parser.add_argument(
+        "--threads", type=positive_int, default=DEFAULT_THREADS, help="torch CPU threads"
+    )
 
 
 def _add_model(parser: argparse.ArgumentParser) -> None:
@@ -144,10 +148,11 @@ def _print_progress(row: dict) -> None:
 
 
 def _train(args: argparse.Namespace) -> int:
+    writable_file(args.out, "--out")
+    log = writable_file(args.log or args.out.with_suffix(".log.jsonl"), "--log")
     device = _setup(args)
     model_config, train_config = _configs(args)
     dataset = CornellDataset(args.data)
-    log = args.log or args.out.with_suffix(".log.jsonl")
     indices = selected_indices(dataset, args.images)
     print(
         f"training {model_config.backbone} {model_config.feature} k={model_config.k} "
@@ -170,14 +175,21 @@ def _train(args: argparse.Namespace) -> int:
     return 0
 
 
+def _check_outputs(args: argparse.Namespace, *options: str) -> None:
+    """Check the output files named by ``options`` (``"json"``, ``"rows"``) before any work."""
+    for option in options:
+        if getattr(args, option) is not None:
+            writable_file(getattr(args, option), f"--{option}")
+
+
 def _write_json(path: Path | None, payload: dict) -> None:
     if path is not None:
-        path.parent.mkdir(parents=True, exist_ok=True)
-        path.write_text(json.dumps(payload, indent=2))
+        write_text_atomically(path, json.dumps(payload, indent=2))
         print(f"wrote {path}")
 
 
 def _eval(args: argparse.Namespace) -> int:
+    _check_outputs(args, "json", "rows")
     device = _setup(args)
     detector = Detector.from_checkpoint(args.checkpoint, device)
     dataset = CornellDataset(args.data)
@@ -186,7 +198,7 @@ def _eval(args: argparse.Namespace) -> int:
     print(f"{len(rows)} images of {args.data}, checkpoint {args.checkpoint}")
     print(format_tables({"all": tables}))
     if args.rows is not None:
-        args.rows.write_text("".join(json.dumps(r.to_dict()) + "\n" for r in rows))
+        write_text_atomically(args.rows, "".join(json.dumps(r.to_dict()) + "\n" for r in rows))
     _write_json(
         args.json, {"tables": tables, "images": len(rows), "checkpoint": str(args.checkpoint)}
     )
@@ -194,6 +206,7 @@ def _eval(args: argparse.Namespace) -> int:
 
 
 def _cv(args: argparse.Namespace) -> int:
+    writable_folder(args.out, "--out")
     device = _setup(args)
     model_config, train_config = _configs(args)
     dataset = CornellDataset(args.data)
@@ -218,6 +231,7 @@ def _cv(args: argparse.Namespace) -> int:
 
 
 def _bench_matching(args: argparse.Namespace) -> int:
+    _check_outputs(args, "json")
     torch.set_num_threads(args.threads)
     with tempfile.TemporaryDirectory() as scratch:
         if args.data is None:
@@ -235,6 +249,7 @@ def _bench_matching(args: argparse.Namespace) -> int:
 
 
 def _bench_detector(args: argparse.Namespace) -> int:
+    _check_outputs(args, "json")
     device = _setup(args)
     if args.checkpoint is not None:
         detector = Detector.from_checkpoint(args.checkpoint, device)
@@ -297,7 +312,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     p.add_argument("--batch-size", type=int, default=16)
     p.add_argument("--batches", type=int, default=20)
     p.add_argument("--seed", type=int, default=0)
-    p.add_argument("--threads", type=int, default=DEFAULT_THREADS)
+    p.add_argument("--threads", type=positive_int, default=DEFAULT_THREADS)
     p.add_argument("--json", type=Path)
     p.set_defaults(func=_bench_matching)
 

@@ -14,7 +14,7 @@ import sys
 from collections.abc import Sequence
 
 import simgrasp  # noqa: F401 - sets the MUJOCO_GL default before MuJoCo is imported
-from simgrasp.errors import UserError, opengl_backend_error
+from simgrasp.errors import RunInterrupted, UserError, opengl_backend_error
 
 #: Modules that register commands, in the order ``simgrasp --help`` lists them.
 COMMAND_MODULES: tuple[str, ...] = (
@@ -57,12 +57,17 @@ def main(argv: Sequence[str] | None = None) -> int:
     except UserError as error:
         print(f"simgrasp: error: {error}", file=sys.stderr)
         return 2
+    argv = list(sys.argv[1:] if argv is None else argv)
     args = build_parser().parse_args(argv)
+    args.argv = argv
     try:
         return int(args.func(args) or 0)
     except UserError as error:
         print(f"simgrasp {args.command}: error: {error}", file=sys.stderr)
         return 2
+    except RunInterrupted as stop:
+        print(f"simgrasp {args.command}: {stop}", file=sys.stderr)
+        return 128 + stop.signal_number
     except KeyboardInterrupt:
         print(f"simgrasp {args.command}: interrupted", file=sys.stderr)
         return 130

@@ -3,25 +3,18 @@
 from __future__ import annotations
 
 import argparse
+import shlex
 import sys
 import time
 from pathlib import Path
 
+from simgrasp.cli.arguments import positive_int
 from simgrasp.errors import UserError
+from simgrasp.output_paths import writable_folder, write_text_atomically
 from simgrasp.policies.registry import DEFAULT_CHECKPOINT
 
 #: ``--policy`` when none is given: the shipped detector checkpoint (``policies/default.pt``).
 DEFAULT_POLICY = str(DEFAULT_CHECKPOINT)
-
-
-def _positive_int(text: str) -> int:
-    try:
-        value = int(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected a whole number, got {text!r}") from None
-    if value < 1:
-        raise argparse.ArgumentTypeError(f"must be at least 1, got {value}")
-    return value
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:
@@ -38,9 +31,6 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         default=DEFAULT_POLICY,
         help="a registered policy (oracle, pca) or a detector checkpoint path "
         "(default: the shipped checkpoint policies/default.pt)",
-    )
-    run.add_argument(
-        "--resume", action="store_true", help="keep the trials already in --out and run the rest"
     )
     run.add_argument(
         "--save-media",
@@ -69,6 +59,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     regress.add_argument("--policy", default=DEFAULT_POLICY, help="policy or checkpoint")
     regress.add_argument("--update", action="store_true", help="write the baseline from this run")
     regress.add_argument("--out", type=Path, help="run folder (default results/<run-id>)")
+    _add_folder_arguments(regress)
     regress.set_defaults(func=regress_command)
 
     objects = subparsers.add_parser("objects", help="list the object library")
@@ -108,7 +99,7 @@ def _add_trial_arguments(parser: argparse.ArgumentParser, default_trials: int) -
     )
     parser.add_argument(
         "--trials",
-        type=_positive_int,
+        type=positive_int,
         default=default_trials,
         help=f"trials per object ({default_trials})",
     )
@@ -118,6 +109,46 @@ def _add_trial_arguments(parser: argparse.ArgumentParser, default_trials: int) -
     )
     parser.add_argument("--out", type=Path, help="output folder (default results/<run-id>)")
     parser.add_argument("--quiet", action="store_true", help="no per-trial progress lines")
+    _add_folder_arguments(parser)
+
+
+def _add_folder_arguments(parser: argparse.ArgumentParser) -> None:
+    """``--resume`` and ``--overwrite``: what to do with rows already in ``--out``."""
+    group = parser.add_mutually_exclusive_group()
+    group.add_argument(
+        "--resume",
+        action="store_true",
+        help="keep the trials already in --out (run with the same arguments) and run the rest",
+    )
+    group.add_argument(
+        "--overwrite", action="store_true", help="replace the trials already in --out"
+    )
+
+
+def _folder_mode(args: argparse.Namespace):
+    from simgrasp.run_folder import FolderMode
+
+    if args.resume and args.out is None:
+        raise UserError("--resume needs --out RUN_DIR, the run to continue")
+    if args.resume:
+        return FolderMode.RESUME
+    return FolderMode.OVERWRITE if args.overwrite else FolderMode.NEW
+
+
+def _resume_command(args: argparse.Namespace, out: Path) -> str:
+    """The command line that continues this run: its own arguments, ``--resume``, ``--out``."""
+    tokens = [t for t in args.argv if t not in ("--resume", "--overwrite")]
+    if not any(t == "--out" or t.startswith("--out=") for t in tokens):
+        tokens += ["--out", str(out)]
+    return shlex.join(["simgrasp", *tokens, "--resume"])
+
+
+def _origin(args: argparse.Namespace, spec: str, seed: int, out: Path):
+    from simgrasp.benchmark import RunOrigin
+    from simgrasp.policies import policy_names
+
+    source = None if spec in policy_names() else Path(spec).expanduser()
+    return RunOrigin(seed=seed, policy_source=source, resume_hint=_resume_command(args, out))
 
 
 def policy_label(spec: str) -> str:
@@ -150,12 +181,11 @@ def run_command(args: argparse.Namespace) -> int:
     from simgrasp.report import format_overview, format_table
     from simgrasp.trial import TrialConfig
 
+    mode = _folder_mode(args)
+    policy_name = policy_label(args.policy)
+    run_dir = writable_folder(args.out or _default_run_dir(policy_name, args.seed), "--out")
     objects = _select_objects(args)
     policy = make_policy(args.policy)
-    policy_name = policy_label(args.policy)
-    run_dir = args.out or _default_run_dir(policy_name, args.seed)
-    if args.resume and args.out is None:
-        raise UserError("--resume needs --out RUN_DIR, the run to continue")
     specs = trial_list(objects, args.trials, args.seed)
     print(
         f"simgrasp run: {len(objects)} objects x {args.trials} trials, policy {policy_name}, "
@@ -169,8 +199,9 @@ def run_command(args: argparse.Namespace) -> int:
         run_dir,
         TrialConfig(depth_sensor=args.depth_sensor),
         progress=None if args.quiet else print_progress(),
-        resume=args.resume,
+        mode=mode,
         save_media=args.save_media,
+        origin=_origin(args, args.policy, args.seed, run_dir),
     )
     print(format_table(summary))
     print(format_overview(summary), end="")
@@ -193,23 +224,27 @@ def compare_command(args: argparse.Namespace) -> int:
     labels = [policy_label(spec) for spec in args.policies]
     if len(set(labels)) != len(labels):
         raise UserError(f"policies must have distinct names, got {', '.join(labels)}")
+    mode = _folder_mode(args)
+    out = writable_folder(args.out or _default_run_dir("compare", args.seed), "--out")
     objects = _select_objects(args)
     policies = [make_policy(spec) for spec in args.policies]  # fail early on a bad one
-    out = args.out or _default_run_dir("compare", args.seed)
     config = TrialConfig(depth_sensor=args.depth_sensor)
     calibration = run_calibration(config.world)
     specs = trial_list(objects, args.trials, args.seed)
     runs = {}
-    for label, policy in zip(labels, policies, strict=True):
+    for label, spec, policy in zip(labels, args.policies, policies, strict=True):
         print(f"simgrasp compare: {label} ({len(specs)} trials) -> {out / label}", file=sys.stderr)
         progress = None if args.quiet else print_progress()
-        run_benchmark(specs, label, policy, out / label, config, progress, calibration=calibration)
+        origin = _origin(args, spec, args.seed, out)
+        run_benchmark(
+            specs, label, policy, out / label, config, progress, mode, calibration, origin=origin
+        )
         runs[label] = read_trials(out / label)
     scope = args.objects_dir.name if args.objects_dir else f"{args.objects} objects"
     comparison = compare_runs(runs, scope)
-    (out / "compare.json").write_text(json.dumps(comparison, indent=2) + "\n")
+    write_text_atomically(out / "compare.json", json.dumps(comparison, indent=2) + "\n")
     text = format_comparison(comparison)
-    (out / "compare.md").write_text(text)
+    write_text_atomically(out / "compare.md", text)
     print(text, end="")
     print(f"results: {out}")
     return 0
@@ -228,16 +263,23 @@ def regress_command(args: argparse.Namespace) -> int:
     from simgrasp.sim.objects import load_library
     from simgrasp.trial import TrialConfig
 
+    policy = make_policy(args.policy)  # an unknown policy is named as such, first
     label = policy_label(args.policy)
     path = baseline_path(label)
     spec = RegressionSpec(policy=label)
     if not args.update:
         spec, baseline_successes, baseline_trials = read_baseline(path)
-    policy = make_policy(args.policy)
+    mode = _folder_mode(args)
+    run_dir = writable_folder(args.out or _default_run_dir(f"regress-{label}", spec.seed), "--out")
     specs = trial_list(load_library().select(spec.objects), spec.trials, spec.seed)
-    run_dir = args.out or _default_run_dir(f"regress-{label}", spec.seed)
     summary = run_benchmark(
-        specs, label, policy, run_dir, TrialConfig(depth_sensor=spec.depth_sensor)
+        specs,
+        label,
+        policy,
+        run_dir,
+        TrialConfig(depth_sensor=spec.depth_sensor),
+        mode=mode,
+        origin=_origin(args, args.policy, spec.seed, run_dir),
     )
     successes, trials = summary["overall"]["successes"], summary["overall"]["trials"]
     if args.update:

@@ -20,6 +20,7 @@ import torch
 import torchvision.models as tvm
 from torch import nn
 
+from simgrasp.detector.safe_load import UnsafeFileError, load_tensors
 from simgrasp.errors import UserError
 
 #: Feature levels and their strides [px].
@@ -105,9 +106,14 @@ def _read_state_dict(path: Path, name: str) -> dict[str, torch.Tensor]:
             f"pretrained weights {path} not found; give a torchvision {name} state dict"
         )
     try:
-        state = torch.load(path, map_location="cpu", weights_only=True)
+        state = load_tensors(path)
+    except UnsafeFileError as error:
+        raise UserError(f"pretrained weights: {error}; give a torchvision state dict") from None
     except Exception as error:  # any unreadable file: corrupt zip, pickle, truncation
-        raise UserError(f"cannot read pretrained weights {path}: {error}") from error
+        raise UserError(
+            f"cannot read pretrained weights {path} ({type(error).__name__}): the file is "
+            f"damaged or not a torch file; give a torchvision {name} state dict"
+        ) from None
     reference = BACKBONES[name].build().state_dict()
     if not isinstance(state, dict) or set(state) != set(reference):
         raise UserError(f"{path} is not a torchvision {name} state dict (keys do not match)")

@@ -22,6 +22,7 @@ import torch
 
 from simgrasp.detector.config import DetectorConfig
 from simgrasp.detector.model import GraspNet
+from simgrasp.detector.safe_load import UnsafeFileError, load_tensors
 from simgrasp.errors import UserError
 
 FORMAT = "simgrasp-detector"
@@ -67,12 +68,14 @@ def load_checkpoint(path: Path) -> Checkpoint:
             f"no checkpoint file at {path}; train one with `simgrasp train --out {path}`"
         )
     try:
-        payload = torch.load(path, map_location="cpu", weights_only=True)
+        payload = load_tensors(path)
+    except UnsafeFileError as error:
+        raise CheckpointError(f"{error}; use a checkpoint written by `simgrasp train`") from None
     except Exception as error:  # torch raises many types for damaged zips and pickles
         raise CheckpointError(
             f"{path} is corrupted or truncated and cannot be read ({type(error).__name__}); "
             "use another checkpoint or retrain"
-        ) from error
+        ) from None
     if not isinstance(payload, dict) or payload.get("format") != FORMAT:
         raise CheckpointError(f"{path} is not a simgrasp detector checkpoint")
     if payload.get("version") != VERSION:

@@ -40,13 +40,18 @@ def make_policy(spec: str) -> Policy:
     """The policy named ``spec``, or the learned detector stored at path ``spec``."""
     if spec in _FACTORIES:
         return _FACTORIES[spec]()
+    valid = f"valid: {', '.join(policy_names())}, or a checkpoint path (.pt)"
+    if not spec.strip():
+        raise UserError(f"--policy is empty; {valid}")
     path = Path(spec).expanduser()
+    if path.is_dir():
+        found = sorted(p.name for p in path.glob("*.pt"))[:3]
+        inside = f" (it holds {', '.join(found)})" if found else ""
+        raise UserError(f"--policy {str(path)!r} is a folder{inside}; give a checkpoint file")
     if path.suffix in {".pt", ".pth", ".ckpt"} or path.exists():
         if not path.is_file():
-            raise UserError(f"checkpoint {str(path)!r} does not exist")
+            raise UserError(f"checkpoint {str(path)!r} does not exist; {valid}")
         from simgrasp.policies.learned import LearnedPolicy
 
         return LearnedPolicy.from_checkpoint(path)
-    raise UserError(
-        f"unknown policy {spec!r}; valid: {', '.join(policy_names())}, or a checkpoint path (.pt)"
-    )
+    raise UserError(f"unknown policy {spec!r}; {valid}")

@@ -1,0 +1,32 @@
+"""Reading torch files without running their code: tensors and plain containers only."""
+
+from __future__ import annotations
+
+import pickle
+from pathlib import Path
+
+import torch
+
+from simgrasp.errors import UserError
+
+
+class UnsafeFileError(UserError):
+    """A torch file that is not plain tensors and containers: loading it would run code."""
+
+
+def load_tensors(path: Path) -> object:
+    """``torch.load`` of ``path`` restricted to tensors and plain containers.
+
+    Raises:
+        UnsafeFileError: the file's pickle asks for other objects (code would run); it is
+            refused without running any of it.
+    """
+    try:
+        return torch.load(path, map_location="cpu", weights_only=True)
+    except pickle.UnpicklingError as error:
+        if "weights_only" not in str(error).replace(" ", "_").lower():
+            raise
+        raise UnsafeFileError(
+            f"{path} is not a plain-tensor file: unpickling it would create other Python "
+            "objects (it could run code), so it was refused"
+        ) from None

@@ -1,0 +1,307 @@
+"""Run folders as records, in the real simulator: nothing lost, nothing mixed.
+
+Every test runs real trials (the oracle on a 5 cm box, or the library's colorful box from the
+command line in a child process that is killed or signalled for real).
+"""
+
+from __future__ import annotations
+
+import json
+import os
+import resource
+import signal
+import subprocess
+import sys
+import time
+from dataclasses import replace
+from pathlib import Path
+
+import pytest
+
+from simgrasp.benchmark import RunOrigin, run_benchmark, trial_list
+from simgrasp.errors import UserError
+from simgrasp.policies import make_policy
+from simgrasp.report import SUMMARY_FILE, TRIALS_FILE, read_trials
+from simgrasp.run_folder import RUN_FILE, FolderMode, open_run_folder
+from simgrasp.sim.calibration import run_calibration
+from simgrasp.trial import TrialConfig
+from tests.conftest import box_asset
+
+
+@pytest.fixture(scope="module")
+def calibration():
+    return run_calibration()
+
+
+@pytest.fixture(scope="module")
+def reference(tmp_path_factory, calibration):
+    """An uninterrupted 3-trial oracle run on a box: the rows every recovery must equal."""
+    folder = tmp_path_factory.mktemp("reference")
+    box = box_asset(folder)
+    specs = trial_list([box], trials=3, run_seed=0)
+    run_benchmark(specs, "oracle", make_policy("oracle"), folder / "run", calibration=calibration)
+    return box, specs, _without_timings(read_trials(folder / "run"))
+
+
+def _without_timings(rows: list[dict]) -> list[dict]:
+    return [{k: v for k, v in row.items() if k != "timings"} for row in rows]
+
+
+def _run(specs, run_dir, calibration, mode=FolderMode.NEW, config=TrialConfig(), **origin):
+    return run_benchmark(
+        specs,
+        "oracle",
+        make_policy("oracle"),
+        run_dir,
+        config,
+        mode=mode,
+        calibration=calibration,
+        origin=RunOrigin(**origin),
+    )
+
+
+def test_a_folder_with_rows_is_refused_and_its_rows_stay(reference, tmp_path, calibration):
+    _, specs, _ = reference
+    _run(specs, tmp_path / "run", calibration)
+    before = (tmp_path / "run" / TRIALS_FILE).read_bytes()
+    with pytest.raises(
+        UserError,
+        match="already holds 3 trial rows; continue that run with "
+        "--resume, replace its rows with --overwrite, or choose another --out",
+    ):
+        _run(specs[:1], tmp_path / "run", calibration)
+    assert (tmp_path / "run" / TRIALS_FILE).read_bytes() == before
+    # --overwrite is the one way to replace them.
+    _run(specs[:1], tmp_path / "run", calibration, mode=FolderMode.OVERWRITE)
+    assert len(read_trials(tmp_path / "run")) == 1
+
+
+def test_run_json_records_what_changes_the_rows(reference, tmp_path, calibration):
+    box, specs, _ = reference
+    _run(specs, tmp_path / "run", calibration, seed=0)
+    record = json.loads((tmp_path / "run" / RUN_FILE).read_text())
+    inputs = record["inputs"]
+    assert inputs["seed"] == 0 and inputs["policy"]["name"] == "oracle"
+    assert inputs["trials"] == [[box.name, s.trial, s.seed] for s in specs]
+    assert (
+        inputs["objects"][0]["name"] == box.name
+        and len(inputs["objects"][0]["visual_sha256"]) == 64
+    )
+    assert inputs["config"]["execution"]["hold_s"] == TrialConfig().execution.hold_s
+    assert record["provenance"]["packages"]["mujoco"]
+
+
+@pytest.mark.parametrize(
+    ("change", "field"),
+    [
+        ("seed", "seed: 0 recorded, 3 asked for"),
+        ("trials", "trials: 3 recorded, 2 asked for"),
+        ("depth_sensor", 'config.depth_sensor: "ideal" recorded, "kinect" asked for'),
+        ("hold", "config.execution.hold_s: 1.0 recorded, 2.0 asked for"),
+        ("object", "objects: other mesh or properties for test_box"),
+        ("policy", "policy.name"),
+    ],
+)
+def test_resume_refuses_other_inputs_naming_the_field(
+    reference, tmp_path, calibration, change, field
+):
+    box, specs, _ = reference
+    _run(specs, tmp_path / "run", calibration, seed=0)
+    config, seed, policy = TrialConfig(), 0, "oracle"
+    if change == "seed":
+        specs, seed = trial_list([box], 3, 3), 3
+    elif change == "trials":
+        specs = specs[:2]
+    elif change == "depth_sensor":
+        config = TrialConfig(depth_sensor="kinect")
+    elif change == "hold":
+        config = TrialConfig(execution=replace(config.execution, hold_s=2.0))
+    elif change == "object":
+        heavier = replace(box, mass_kg=0.3)
+        specs = trial_list([heavier], 3, 0)
+    elif change == "policy":
+        policy = "pca"
+    with pytest.raises(UserError, match="--resume: this command differs") as error:
+        run_benchmark(
+            specs,
+            policy,
+            make_policy(policy),
+            tmp_path / "run",
+            config,
+            mode=FolderMode.RESUME,
+            calibration=calibration,
+            origin=RunOrigin(seed=seed),
+        )
+    assert field in str(error.value)
+    assert len(read_trials(tmp_path / "run")) == 3
+
+
+def test_a_second_writer_is_refused_while_the_first_holds_the_folder(reference, tmp_path):
+    _, specs, _ = reference
+    with open_run_folder(tmp_path / "run", {"x": 1}, FolderMode.NEW, "hint"):
+        with pytest.raises(UserError, match=rf"being written by process {os.getpid()}"):
+            with open_run_folder(tmp_path / "run", {"x": 1}, FolderMode.RESUME, "hint"):
+                pass
+    # Released when the first one closes.
+    with open_run_folder(tmp_path / "run", {"x": 1}, FolderMode.RESUME, "hint"):
+        pass
+
+
+def test_a_torn_last_line_is_dropped_on_resume_and_the_rows_equal_an_uninterrupted_run(
+    reference, tmp_path, calibration, capsys
+):
+    _, specs, rows = reference
+    run_dir = tmp_path / "run"
+    _run(specs, run_dir, calibration)
+    lines = (run_dir / TRIALS_FILE).read_bytes().splitlines(keepends=True)
+    (run_dir / TRIALS_FILE).write_bytes(lines[0] + lines[1][: len(lines[1]) // 2])
+    with pytest.raises(UserError, match="the last line is torn.*--resume"):
+        read_trials(run_dir)
+    summary = _run(specs, run_dir, calibration, mode=FolderMode.RESUME)
+    assert "dropped a torn last line" in capsys.readouterr().err
+    assert _without_timings(read_trials(run_dir)) == rows
+    assert summary["overall"]["trials"] == 3
+
+
+def test_a_damaged_line_before_the_last_is_an_error_naming_it(reference, tmp_path, calibration):
+    _, specs, _ = reference
+    run_dir = tmp_path / "run"
+    _run(specs, run_dir, calibration)
+    lines = (run_dir / TRIALS_FILE).read_text().splitlines()
+    lines[1] = lines[1][:40]
+    (run_dir / TRIALS_FILE).write_text("\n".join(lines) + "\n")
+    with pytest.raises(UserError, match=r"trials.jsonl:2: not a trial row.*delete that line"):
+        _run(specs, run_dir, calibration, mode=FolderMode.RESUME)
+
+
+def test_report_refuses_duplicate_trials(reference, tmp_path, calibration):
+    _, specs, _ = reference
+    run_dir = tmp_path / "run"
+    _run(specs, run_dir, calibration)
+    rows = (run_dir / TRIALS_FILE).read_text()
+    (run_dir / TRIALS_FILE).write_text(rows + rows.splitlines()[0] + "\n")
+    with pytest.raises(UserError, match=r"same trial more than once \(test_box #0\)"):
+        read_trials(run_dir)
+
+
+def test_a_failed_write_leaves_no_torn_row_and_says_how_to_resume(reference, tmp_path, calibration):
+    # A real failed write(2): the kernel refuses to grow the file past RLIMIT_FSIZE (EFBIG),
+    # the same path as a full disk (ENOSPC).
+    _, specs, rows = reference
+    run_dir = tmp_path / "run"
+    _run(specs[:1], run_dir, calibration)  # only to learn where trials.jsonl stands
+    _run(specs, run_dir, calibration, mode=FolderMode.OVERWRITE)
+    first = (run_dir / TRIALS_FILE).read_bytes().splitlines(keepends=True)[0]
+    soft, hard = resource.getrlimit(resource.RLIMIT_FSIZE)
+    previous = signal.signal(signal.SIGXFSZ, signal.SIG_IGN)
+    with open_run_folder(run_dir, {"any": 1}, FolderMode.OVERWRITE, "RESUME-HINT") as folder:
+        folder.append(rows[0])
+        resource.setrlimit(resource.RLIMIT_FSIZE, (len(first) + 100, hard))
+        try:
+            with pytest.raises(
+                UserError,
+                match=r"cannot write .*trials.jsonl.*1 trials done "
+                r"are kept; make room, then continue with: RESUME-HINT",
+            ):
+                folder.append(rows[1])
+        finally:
+            resource.setrlimit(resource.RLIMIT_FSIZE, (soft, hard))
+            signal.signal(signal.SIGXFSZ, previous)
+    assert [json.loads(line) for line in (run_dir / TRIALS_FILE).read_text().splitlines()] == [
+        rows[0]
+    ]
+
+
+# --- the command line, in child processes that are killed or signalled ---------------------
+
+_COMMAND = ["--objects", "colorful_box", "--trials", "3", "--policy", "oracle", "--quiet"]
+
+
+def _simgrasp(*args: str) -> list[str]:
+    return [sys.executable, "-m", "simgrasp.cli.main", *args]
+
+
+def _wait_for_rows(run_dir: Path, count: int, process: subprocess.Popen) -> None:
+    path = run_dir / TRIALS_FILE
+    deadline = time.monotonic() + 300
+    while time.monotonic() < deadline and process.poll() is None:
+        if path.is_file() and path.read_bytes().count(b"\n") >= count:
+            return
+        time.sleep(0.05)
+    raise AssertionError(f"the run never reached {count} rows (exit {process.poll()})")
+
+
+@pytest.fixture(scope="module")
+def cli_reference(tmp_path_factory):
+    run_dir = tmp_path_factory.mktemp("cli") / "run"
+    subprocess.run(_simgrasp("run", *_COMMAND, "--out", str(run_dir)), check=True)
+    return _without_timings(read_trials(run_dir))
+
+
+@pytest.mark.slow
+@pytest.mark.parametrize("rows_before_kill", [0, 1, 2])
+def test_kill_9_then_resume_equals_an_uninterrupted_run(cli_reference, tmp_path, rows_before_kill):
+    run_dir = tmp_path / "run"
+    process = subprocess.Popen(_simgrasp("run", *_COMMAND, "--out", str(run_dir)))
+    if rows_before_kill:
+        _wait_for_rows(run_dir, rows_before_kill, process)
+    else:
+        deadline = time.monotonic() + 120
+        while not (run_dir / RUN_FILE).is_file() and time.monotonic() < deadline:
+            time.sleep(0.05)
+    process.kill()
+    process.wait()
+    # A second run without --resume is refused; with it, the rows equal the reference.
+    if (run_dir / TRIALS_FILE).is_file() and (run_dir / TRIALS_FILE).stat().st_size:
+        refused = subprocess.run(
+            _simgrasp("run", *_COMMAND, "--out", str(run_dir)), capture_output=True, text=True
+        )
+        assert refused.returncode == 2 and "--resume" in refused.stderr
+    subprocess.run(_simgrasp("run", *_COMMAND, "--out", str(run_dir), "--resume"), check=True)
+    assert _without_timings(read_trials(run_dir)) == cli_reference
+
+
+@pytest.mark.slow
+def test_sigterm_ends_after_the_trial_writes_the_report_and_prints_the_resume_command(
+    cli_reference, tmp_path
+):
+    run_dir = tmp_path / "run"
+    command = [*_COMMAND[:3], "8", *_COMMAND[4:]]  # 8 trials: still running when signalled
+    process = subprocess.Popen(
+        _simgrasp("run", *command, "--out", str(run_dir)), stderr=subprocess.PIPE, text=True
+    )
+    _wait_for_rows(run_dir, 1, process)
+    # A second writer is refused at once while the first holds the folder, naming it.
+    with pytest.raises(UserError, match=f"being written by process {process.pid}"):
+        with open_run_folder(run_dir, {}, FolderMode.RESUME, "hint"):
+            pass
+    process.send_signal(signal.SIGTERM)
+    _, stderr = process.communicate(timeout=120)
+    assert process.returncode == 143, stderr
+    assert "stopped by SIGTERM" in stderr
+    resume = stderr.strip().splitlines()[-1].split("continue with: ", 1)[1]
+    done = json.loads((run_dir / SUMMARY_FILE).read_text())["overall"]["trials"]
+    assert 1 <= done < 8 and len(read_trials(run_dir)) == done
+    # The printed command continues the run to the end.
+    assert resume.startswith("simgrasp run ") and resume.endswith(" --resume")
+    python_command = resume.replace("simgrasp ", f"{sys.executable} -m simgrasp.cli.main ", 1)
+    subprocess.run(python_command, shell=True, check=True)
+    rows = _without_timings(read_trials(run_dir))
+    assert len(rows) == 8 and rows[:3] == cli_reference
+
+
+@pytest.mark.parametrize("kind", ["file", "under_a_file", "proc"])
+def test_unwritable_outputs_are_one_line_errors_before_any_work(tmp_path, kind):
+    (tmp_path / "a_file").write_text("x")
+    out = {
+        "file": tmp_path / "a_file",
+        "under_a_file": tmp_path / "a_file" / "run",
+        "proc": Path("/proc/simgrasp-test"),
+    }[kind]
+    for command in (["run", *_COMMAND], ["dataset", "--images", "1"], ["cv", "--data", "x"]):
+        result = subprocess.run(
+            _simgrasp(*command, "--out", str(out)), capture_output=True, text=True
+        )
+        assert result.returncode == 2, (command, result.stderr)
+        assert result.stderr.count("\n") == 1 and "Traceback" not in result.stderr
+        assert "--out" in result.stderr
