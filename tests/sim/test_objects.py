@@ -296,3 +296,32 @@ def test_load_objects_dir_with_nothing_usable(tmp_path):
     trimesh.creation.box([0.3, 0.3, 0.3]).export(tmp_path / "huge.stl")
     with pytest.raises(UserError, match="no usable mesh.*too big for the gripper"):
         load_objects_dir(tmp_path, cache_dir=tmp_path / "cache")
+
+
+def _write_obj(path, vertices, faces) -> None:
+    lines = [f"v {x} {y} {z}" for x, y, z in vertices] + [f"f {a} {b} {c}" for a, b, c in faces]
+    path.write_text("\n".join(lines) + "\n")
+
+
+def test_degenerate_nan_tiny_and_garbled_meshes_are_refused_with_their_reasons(tmp_path):
+    folder = tmp_path / "meshes"
+    folder.mkdir()
+    trimesh.creation.box([0.05, 0.03, 0.02]).export(folder / "good.stl")
+    trimesh.creation.box([0.001, 0.001, 0.001]).export(folder / "tiny.stl")
+    box = trimesh.creation.box([0.05, 0.03, 0.02])
+    vertices = box.vertices.copy()
+    vertices[0, 0] = np.nan
+    _write_obj(folder / "nan.obj", vertices, box.faces + 1)
+    # A closed, watertight sheet 1 um thick: it passes every mesh check but has no volume.
+    trimesh.creation.box([0.05, 0.03, 1e-6]).export(folder / "flat.stl")
+    (folder / "garbled.stl").write_bytes(bytes(range(256)) * 3)
+
+    assets, warnings = load_objects_dir(folder, cache_dir=tmp_path / "cache")
+
+    assert [a.name for a in assets] == ["good"]
+    text = "\n".join(warnings)
+    assert "tiny.stl: skipped, too small to grasp: its largest side is 1.0 mm" in text
+    assert "nan.obj: skipped, it has NaN or infinite vertex coordinates" in text
+    assert "flat.stl: skipped, it encloses no volume to simulate" in text
+    assert "garbled.stl: skipped, cannot read it as a mesh" in text
+    assert "charset" not in text

@@ -6,7 +6,9 @@ Rules, in order, for each ``*.obj`` / ``*.stl`` file (case-insensitive) directly
 
 1. Units are metres; if the bounding-box diagonal exceeds :data:`MILLIMETRE_DIAGONAL_M` the
    file is taken to be in millimetres, scaled by 1/1000, and a warning says so.
-2. The mesh must load and be watertight, else it is skipped with a warning.
+2. The mesh must load, have finite vertices, be watertight, enclose at least
+   :data:`MIN_VOLUME_M3`, be at least :data:`MIN_THICKNESS_M` thick and :data:`MIN_SIZE_M`
+   long, else it is skipped with a warning that says which.
 3. The mesh rests as given (z up); it is moved so its footprint is centred at the origin and
    its lowest vertex is at z = 0.
 4. It must fit the gripper: the smaller side of its horizontal bounding box must not exceed
@@ -26,6 +28,7 @@ import os
 from pathlib import Path
 
 import numpy as np
+import trimesh
 
 from simgrasp.errors import UserError
 from simgrasp.sim.objects.asset import ObjectAsset
@@ -41,6 +44,12 @@ MIN_MASS_KG, MAX_MASS_KG = 0.02, 1.0
 FRICTION = 0.8
 #: A bounding-box diagonal above this means the file is in millimetres [m].
 MILLIMETRE_DIAGONAL_M = 2.0
+#: Less enclosed volume than this is a sheet or a degenerate mesh, not a solid [m^3] (1 mm^3).
+MIN_VOLUME_M3 = 1e-9
+#: A mesh thinner than this along a bounding-box axis is a sheet, not a solid [m].
+MIN_THICKNESS_M = 5e-4
+#: A mesh whose largest side is shorter than this cannot be grasped by the 2 cm pads [m].
+MIN_SIZE_M = 0.015
 #: Changes whenever processing changes, so stale cache entries are not reused.
 _PIPELINE_VERSION = "user-mesh-1"
 
@@ -112,9 +121,14 @@ def _load_one(
     notes: list[str] = []
     try:
         raw = file.read_bytes()
+        unprocessed = trimesh.load(file, force="mesh", process=False)
         mesh = load_mesh(file)
     except Exception as error:  # any loader failure (format, parse, IO) means "unreadable"
-        return None, [f"{file}: skipped, cannot read it as a mesh ({error})"]
+        # trimesh reports undecodable bytes as a missing text-encoding module: say what it is.
+        detail = "damaged, or not OBJ/STL" if isinstance(error, ImportError) else str(error)
+        return None, [f"{file}: skipped, cannot read it as a mesh ({detail})"]
+    if not np.all(np.isfinite(np.asarray(unprocessed.vertices))):
+        return None, [f"{file}: skipped, it has NaN or infinite vertex coordinates"]
     if len(mesh.faces) == 0:
         return None, [f"{file}: skipped, it has no triangles"]
     if not mesh.is_watertight:
@@ -130,6 +144,18 @@ def _load_one(
         )
     if mesh.volume < 0:
         mesh.invert()
+    if mesh.volume < MIN_VOLUME_M3 or float(min(mesh.extents)) < MIN_THICKNESS_M:
+        return None, notes + [
+            f"{file}: skipped, it encloses no volume to simulate ({mesh.volume * 1e9:.2g} mm^3, "
+            f"{min(mesh.extents) * 1000:.2g} mm thin: a sheet or a degenerate mesh); a solid "
+            f"needs at least {MIN_THICKNESS_M * 1000:g} mm of thickness"
+        ]
+    if float(max(mesh.extents)) < MIN_SIZE_M:
+        return None, notes + [
+            f"{file}: skipped, too small to grasp: its largest side is "
+            f"{max(mesh.extents) * 1000:.1f} mm, the least is {MIN_SIZE_M * 1000:.0f} mm "
+            "(is it in metres?)"
+        ]
     mesh = to_object_frame(Solid(visual=mesh, convex_parts=())).visual
     width_m = float(min(mesh.extents[:2]))
     if width_m > max_opening_m:
