@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import pickle
+import re
 from pathlib import Path
 
 import torch
@@ -24,9 +25,12 @@ def load_tensors(path: Path) -> object:
     try:
         return torch.load(path, map_location="cpu", weights_only=True)
     except pickle.UnpicklingError as error:
-        if "weights_only" not in str(error).replace(" ", "_").lower():
+        # torch names the refused object ("Unsupported global: GLOBAL io.open ..."); other
+        # unpickling errors ("Unsupported operand") are damaged files, for the caller.
+        refused = re.search(r"Unsupported global: GLOBAL (\S+)", str(error))
+        if refused is None:
             raise
         raise UnsafeFileError(
-            f"{path} is not a plain-tensor file: unpickling it would create other Python "
-            "objects (it could run code), so it was refused"
+            f"{path} is not a plain-tensor file: unpickling it would call {refused.group(1)} "
+            "(it could run code), so it was refused"
         ) from None

@@ -65,3 +65,26 @@ def test_foreign_and_incompatible_files_are_reported(tmp_path):
         model_from_checkpoint(load_checkpoint(path), path)
     with pytest.raises(CheckpointError, match="no checkpoint file"):
         load_checkpoint(tmp_path / "missing.pt")
+
+
+class _CreatesAFile:
+    """Unpickling this object would call ``open(path, "w")``: code run by loading a file."""
+
+    def __init__(self, path):
+        self.path = str(path)
+
+    def __reduce__(self):
+        return (open, (self.path, "w"))
+
+
+def test_a_checkpoint_whose_unpickling_would_create_a_file_is_refused(tmp_path):
+    created = tmp_path / "created_by_unpickling.txt"
+    path = tmp_path / "malicious.pt"
+    torch.save({"format": "simgrasp-detector", "payload": _CreatesAFile(created)}, path)
+    with pytest.raises(
+        CheckpointError,
+        match=r"not a plain-tensor file: unpickling it would "
+        r"call io.open \(it could run code\), so it was refused",
+    ):
+        load_checkpoint(path)
+    assert not created.exists()
