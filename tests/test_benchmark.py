@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+from dataclasses import replace
 
 import pytest
 
@@ -50,3 +51,22 @@ def test_trial_does_not_depend_on_the_trials_before_it(box, tmp_path, calibratio
     last_of_all = _without_timings(read_trials(tmp_path / "all"))[2]
     alone = _without_timings(read_trials(tmp_path / "last"))[0]
     assert last_of_all == alone
+
+
+def test_an_object_that_cannot_be_built_gets_object_error_rows_and_the_run_goes_on(
+    box, tmp_path, calibration
+):
+    # A one-triangle mesh: nothing can make a convex hull or a body of it.
+    triangle = tmp_path / "triangle.obj"
+    triangle.write_text("v 0 0 0\nv 0.03 0 0\nv 0 0.03 0\nf 1 2 3\n")
+    broken = replace(box, name="triangle", visual_mesh=triangle, collision_meshes=(triangle,))
+    specs = trial_list([broken, box], trials=2, run_seed=0)
+    summary = run_benchmark(
+        specs, "oracle", make_policy("oracle"), tmp_path / "run", calibration=calibration
+    )
+    rows = read_trials(tmp_path / "run")
+    assert [(r["object"], r["failure"]) for r in rows[:2]] == [("triangle", "object_error")] * 2
+    assert all(r["error"] for r in rows[:2])
+    assert [r["object"] for r in rows[2:]] == ["test_box", "test_box"]
+    assert summary["overall"]["trials"] == 4 and summary["overall"]["successes"] >= 1
+    assert "triangle #0" in (tmp_path / "run" / "errors.log").read_text()

@@ -8,7 +8,7 @@ import sys
 import time
 from pathlib import Path
 
-from simgrasp.cli.arguments import positive_int
+from simgrasp.cli.arguments import positive_float, positive_int
 from simgrasp.errors import UserError
 from simgrasp.output_paths import writable_folder, write_text_atomically
 from simgrasp.policies.registry import DEFAULT_CHECKPOINT
@@ -64,6 +64,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
 
     objects = subparsers.add_parser("objects", help="list the object library")
     objects.add_argument("--objects-dir", type=Path, help="list a folder of your own meshes")
+    _add_decompose_timeout(objects)
     objects.set_defaults(func=objects_command)
 
     calibrate = subparsers.add_parser(
@@ -97,6 +98,7 @@ def _add_trial_arguments(parser: argparse.ArgumentParser, default_trials: int) -
         type=Path,
         help="a folder of your own OBJ/STL meshes in metres; a sub-folder name is the category",
     )
+    _add_decompose_timeout(parser)
     parser.add_argument(
         "--trials",
         type=positive_int,
@@ -110,6 +112,19 @@ def _add_trial_arguments(parser: argparse.ArgumentParser, default_trials: int) -
     parser.add_argument("--out", type=Path, help="output folder (default results/<run-id>)")
     parser.add_argument("--quiet", action="store_true", help="no per-trial progress lines")
     _add_folder_arguments(parser)
+
+
+def _add_decompose_timeout(parser: argparse.ArgumentParser) -> None:
+    from simgrasp.sim.objects.isolated import DEFAULT_TIMEOUT_S
+
+    parser.add_argument(
+        "--decompose-timeout",
+        type=positive_float,
+        default=DEFAULT_TIMEOUT_S,
+        metavar="S",
+        help="skip a mesh of --objects-dir whose convex decomposition runs longer than S "
+        f"seconds ({DEFAULT_TIMEOUT_S:g})",
+    )
 
 
 def _add_folder_arguments(parser: argparse.ArgumentParser) -> None:
@@ -162,16 +177,26 @@ def _default_run_dir(kind: str, seed: int) -> Path:
     return Path("results") / f"{time.strftime('%Y%m%d-%H%M%S')}-{kind}-s{seed}"
 
 
+def _user_objects(args: argparse.Namespace) -> list:
+    """The usable meshes of ``--objects-dir``, each decomposition in a child process with
+    ``--decompose-timeout``; progress and warnings go to stderr."""
+    from simgrasp.sim.objects.user_meshes import MeshPreparation, load_objects_dir
+
+    assets, warnings = load_objects_dir(
+        args.objects_dir,
+        preparation=MeshPreparation(decompose_timeout_s=args.decompose_timeout),
+        progress=lambda line: print(f"simgrasp: {line}", file=sys.stderr, flush=True),
+    )
+    for warning in warnings:
+        print(f"simgrasp: warning: {warning}", file=sys.stderr)
+    return assets
+
+
 def _select_objects(args: argparse.Namespace) -> list:
-    from simgrasp.sim.objects import load_library, load_objects_dir
+    from simgrasp.sim.objects import load_library
 
     if args.objects_dir is not None:
-        assets, warnings = load_objects_dir(args.objects_dir)
-        for warning in warnings:
-            print(f"simgrasp: warning: {warning}", file=sys.stderr)
-        if not assets:
-            raise UserError(f"no usable meshes in {args.objects_dir} (see the warnings above)")
-        return assets
+        return _user_objects(args)
     return load_library().select(args.objects)
 
 
@@ -292,14 +317,9 @@ def regress_command(args: argparse.Namespace) -> int:
 
 
 def objects_command(args: argparse.Namespace) -> int:
-    from simgrasp.sim.objects import load_library, load_objects_dir
+    from simgrasp.sim.objects import load_library
 
-    if args.objects_dir is not None:
-        assets, warnings = load_objects_dir(args.objects_dir)
-        for warning in warnings:
-            print(f"simgrasp: warning: {warning}", file=sys.stderr)
-    else:
-        assets = load_library().select("all")
+    assets = _user_objects(args) if args.objects_dir is not None else load_library().select("all")
     print(f"{'name':<18} {'category':<11} {'split':<9} {'size (cm)':<18} {'mass (g)':>8}")
     for asset in assets:
         size = " x ".join(f"{100 * s:.1f}" for s in asset.size_m)

@@ -84,7 +84,7 @@ def test_a_checkpoint_whose_unpickling_would_create_a_file_is_refused(tmp_path):
     with pytest.raises(
         CheckpointError,
         match=r"not a plain-tensor file: unpickling it would "
-        r"call io.open \(it could run code\), so it was refused",
+        r"call \S*open \(it could run code\), so it was refused",
     ):
         load_checkpoint(path)
     assert not created.exists()

@@ -17,8 +17,11 @@ from simgrasp.sim.objects.build import build_library, compare_libraries
 from simgrasp.sim.objects.decompose import MAX_PART_VERTICES, MAX_PARTS, convex_decomposition
 from simgrasp.sim.objects.deviation import MeshTolerance, mesh_deviation
 from simgrasp.sim.objects.generators import BENCHMARK_SEED, CATEGORIES, GENERATORS
+from simgrasp.sim.objects.isolated import IsolatedStepError, run_isolated
 from simgrasp.sim.objects.manifest import LIBRARY_DIR, MANIFEST_NAME, read_manifest
 from simgrasp.sim.objects.meshfile import mesh_sha256
+from simgrasp.sim.objects.user_meshes import MeshPreparation
+from tests import native_steps
 
 #: The paper's objects (Robotic Experiments), by split and category.
 PAPER_OBJECTS = {
@@ -325,3 +328,34 @@ def test_degenerate_nan_tiny_and_garbled_meshes_are_refused_with_their_reasons(t
     assert "flat.stl: skipped, it encloses no volume to simulate" in text
     assert "garbled.stl: skipped, cannot read it as a mesh" in text
     assert "charset" not in text
+
+
+def test_isolated_steps_return_or_say_how_they_crashed():
+    assert run_isolated(native_steps.add, (2, 3), timeout_s=60) == 5
+    with pytest.raises(IsolatedStepError, match=r"^crashed \(killed by SIGSEGV\)$"):
+        run_isolated(native_steps.segfault, (), timeout_s=60)
+    with pytest.raises(IsolatedStepError, match=r"^took longer than 3 s and was stopped$"):
+        run_isolated(native_steps.sleep_forever, (), timeout_s=3)
+    with pytest.raises(IsolatedStepError, match=r"^failed \(ValueError: no parts\)$"):
+        run_isolated(native_steps.fail, ("no parts",), timeout_s=60)
+
+
+def test_a_decomposition_that_crashes_skips_its_mesh_and_keeps_the_others(tmp_path):
+    folder = tmp_path / "meshes"
+    folder.mkdir()
+    trimesh.creation.box([0.05, 0.03, 0.02]).export(folder / "block.stl")
+    _u_shape().export(folder / "holder.obj")
+    lines: list[str] = []
+    preparation = MeshPreparation(decompose=native_steps.crash_on_non_convex)
+
+    assets, warnings = load_objects_dir(
+        folder, cache_dir=tmp_path / "cache", preparation=preparation, progress=lines.append
+    )
+
+    assert [a.name for a in assets] == ["block"]
+    assert any(
+        "holder.obj: skipped, its convex decomposition crashed (killed by SIGSEGV)" in w
+        for w in warnings
+    )
+    assert [line.split(":")[0] for line in lines] == ["mesh 1/2 block.stl", "mesh 2/2 holder.obj"]
+    assert "1 convex parts" in lines[0] and "skipped" in lines[1]

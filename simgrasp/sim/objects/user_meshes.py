@@ -25,6 +25,9 @@ from __future__ import annotations
 import hashlib
 import json
 import os
+import time
+from collections.abc import Callable
+from dataclasses import dataclass
 from pathlib import Path
 
 import numpy as np
@@ -33,6 +36,7 @@ import trimesh
 from simgrasp.errors import UserError
 from simgrasp.sim.objects.asset import ObjectAsset
 from simgrasp.sim.objects.decompose import convex_decomposition
+from simgrasp.sim.objects.isolated import DEFAULT_TIMEOUT_S, IsolatedStepError, run_isolated
 from simgrasp.sim.objects.meshfile import load_mesh, write_object_meshes
 from simgrasp.sim.objects.shapes import Solid, to_object_frame
 
@@ -83,11 +87,34 @@ def find_mesh_files(directory: Path) -> list[tuple[Path, str]]:
     return found
 
 
+@dataclass(frozen=True)
+class MeshPreparation:
+    """How users' meshes are turned into objects.
+
+    Attributes:
+        max_opening_m: the gripper's opening; a wider mesh is skipped [m].
+        decompose_timeout_s: a convex decomposition that runs longer is stopped and its mesh
+            skipped [s].
+        decompose: the decomposition, run in a child process (a module-level function,
+            ``decompose(mesh) -> list[Trimesh]``).
+    """
+
+    max_opening_m: float = 0.10
+    decompose_timeout_s: float = DEFAULT_TIMEOUT_S
+    decompose: Callable[[trimesh.Trimesh], list[trimesh.Trimesh]] = convex_decomposition
+
+
 def load_objects_dir(
-    path: Path | str, max_opening_m: float = 0.10, cache_dir: Path | None = None
+    path: Path | str,
+    cache_dir: Path | None = None,
+    preparation: MeshPreparation = MeshPreparation(),
+    progress: Callable[[str], None] | None = None,
 ) -> tuple[list[ObjectAsset], list[str]]:
     """The usable meshes of a user's folder as objects, and one warning per skipped or
     rescaled mesh (see the module docstring for the rules).
+
+    Each mesh not yet in the cache is decomposed in a child process (a crash or a timeout
+    skips that mesh with a warning that says so); ``progress`` gets one line per such mesh.
 
     Raises:
         UserError: the folder is missing, unreadable, holds no meshes, or none is usable.
@@ -96,8 +123,16 @@ def load_objects_dir(
     cache = default_cache_dir() if cache_dir is None else Path(cache_dir)
     assets: list[ObjectAsset] = []
     warnings: list[str] = []
-    for file, category in find_mesh_files(directory):
-        asset, notes = _load_one(file, category, max_opening_m, cache)
+    files = find_mesh_files(directory)
+    for number, (file, category) in enumerate(files, start=1):
+        started = time.perf_counter()
+        asset, notes, decomposed = _load_one(file, category, preparation, cache)
+        if decomposed and progress is not None:
+            outcome = "skipped" if asset is None else f"{len(asset.collision_meshes)} convex parts"
+            progress(
+                f"mesh {number}/{len(files)} {file.name}: {outcome} "
+                f"({time.perf_counter() - started:.1f} s)"
+            )
         warnings += notes
         if asset is None:
             continue
@@ -114,13 +149,11 @@ def _is_mesh(path: Path) -> bool:
     return path.is_file() and path.suffix.lower() in MESH_SUFFIXES
 
 
-def _load_one(
-    file: Path, category: str, max_opening_m: float, cache: Path
-) -> tuple[ObjectAsset | None, list[str]]:
-    """One user mesh as an asset (None if skipped) and its warnings."""
+def _checked_mesh(file: Path, max_opening_m: float) -> tuple[trimesh.Trimesh | None, list[str]]:
+    """The mesh of ``file`` in the object frame if it passes the rules (None if not), and
+    its warnings."""
     notes: list[str] = []
     try:
-        raw = file.read_bytes()
         unprocessed = trimesh.load(file, force="mesh", process=False)
         mesh = load_mesh(file)
     except Exception as error:  # any loader failure (format, parse, IO) means "unreadable"
@@ -163,13 +196,34 @@ def _load_one(
             f"{file}: skipped, too big for the gripper: its narrower horizontal side is "
             f"{width_m * 100:.1f} cm, the gripper opens {max_opening_m * 100:.1f} cm"
         ]
-    key = hashlib.sha256(raw + f"{_PIPELINE_VERSION}:{mesh.extents.tolist()}".encode())
+    return mesh, notes
+
+
+def _load_one(
+    file: Path, category: str, preparation: MeshPreparation, cache: Path
+) -> tuple[ObjectAsset | None, list[str], bool]:
+    """One user mesh as an asset (None if skipped), its warnings, and whether it was
+    decomposed now (not found in the cache)."""
+    mesh, notes = _checked_mesh(file, preparation.max_opening_m)
+    if mesh is None:
+        return None, notes, False
+    key = hashlib.sha256(
+        file.read_bytes() + f"{_PIPELINE_VERSION}:{mesh.extents.tolist()}".encode()
+    )
     directory = cache / key.hexdigest()[:24]
     meta_path = directory / "meta.json"
-    if meta_path.is_file():
+    decomposed = not meta_path.is_file()
+    if not decomposed:
         meta = json.loads(meta_path.read_text())
     else:
-        parts = convex_decomposition(mesh)
+        try:
+            parts = run_isolated(
+                _decompose_arrays,
+                (preparation.decompose, mesh.vertices, mesh.faces),
+                preparation.decompose_timeout_s,
+            )
+        except IsolatedStepError as error:
+            return None, notes + [f"{file}: skipped, its convex decomposition {error}"], True
         visual_name, collision_names, sha = write_object_meshes(mesh, parts, directory)
         mass = float(np.clip(DENSITY_KG_M3 * mesh.volume, MIN_MASS_KG, MAX_MASS_KG))
         meta = {
@@ -191,4 +245,13 @@ def _load_one(
         size_m=tuple(meta["size_m"]),
         rgba=(0.6, 0.6, 0.6, 1.0),
     )
-    return asset, notes
+    return asset, notes, decomposed
+
+
+def _decompose_arrays(
+    decompose: Callable[[trimesh.Trimesh], list[trimesh.Trimesh]],
+    vertices: np.ndarray,
+    faces: np.ndarray,
+) -> list[trimesh.Trimesh]:
+    """``decompose`` of the mesh ``(vertices, faces)``: what the child process runs."""
+    return decompose(trimesh.Trimesh(vertices, faces, process=False))
