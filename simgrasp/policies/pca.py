@@ -28,6 +28,8 @@ class PcaConfig:
         ransac_inlier_m: plane inlier distance [m].
         band_m: half-width of the band across the centroid whose width the jaws span [m].
         plate_m: finger plate size drawn as the rectangle's height [m].
+        min_blob_px: a blob of fewer pixels is noise, not an object (a transparent glass
+            leaves a few stray pixels under the Kinect model) [px].
     """
 
     min_height_m: float = 0.006
@@ -35,6 +37,7 @@ class PcaConfig:
     ransac_inlier_m: float = 0.003
     band_m: float = 0.01
     plate_m: float = 0.02
+    min_blob_px: int = 30
 
 
 def fit_table_plane(
@@ -74,7 +77,10 @@ def pca_grasp(view: View, rng: np.random.Generator, config: PcaConfig = PcaConfi
     count, labels, stats, _ = cv2.connectedComponentsWithStats(above, connectivity=8)
     if count < 2:
         return Detections(np.zeros((0, 5)), np.zeros(0))
-    blob = labels == 1 + int(np.argmax(stats[1:, cv2.CC_STAT_AREA]))
+    largest = 1 + int(np.argmax(stats[1:, cv2.CC_STAT_AREA]))
+    if stats[largest, cv2.CC_STAT_AREA] < config.min_blob_px:
+        return Detections(np.zeros((0, 5)), np.zeros(0))
+    blob = labels == largest
     object_points = points[blob]
     object_heights = height[blob]
 
@@ -88,6 +94,8 @@ def pca_grasp(view: View, rng: np.random.Generator, config: PcaConfig = PcaConfi
     major, minor = axes[0], axes[1]
     along_major = (footprint - centroid) @ major
     band = np.abs(along_major) < config.band_m
+    if band.sum() < 2:  # a blob with a gap at its centroid (a ring seen from above)
+        band = np.ones_like(band)
     across = (footprint[band] - centroid) @ minor
     width = float(across.max() - across.min())
     top = float(object_heights[band].max())

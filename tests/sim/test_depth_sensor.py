@@ -41,15 +41,19 @@ def test_unknown_sensor_lists_the_valid_ones():
         get_depth_sensor("lidar")
 
 
-def test_glass_has_no_kinect_depth_and_the_trial_fails_cleanly():
+@pytest.mark.parametrize(
+    ("policy_name", "failure"), [("oracle", "no_depth"), ("pca", "no_candidate")]
+)
+def test_glass_has_no_kinect_depth_and_the_trial_fails_cleanly(policy_name, failure):
     config = TrialConfig(depth_sensor="kinect")
     session = ObjectSession(load_library().get("glass"), config)
     calibration = run_calibration(config.world)
-    policy = make_policy("oracle")
+    policy = make_policy(policy_name)
     rows = [
-        run_trial(session, i, trial_seed(0, "glass", i), "oracle", policy, calibration, config)
+        run_trial(session, i, trial_seed(0, "glass", i), policy_name, policy, calibration, config)
         for i in range(3)
     ]
     session.close()
-    assert [row["failure"] for row in rows] == ["no_depth"] * 3
-    assert all(row["n_ground_truth"] > 0 for row in rows)  # the oracle did propose grasps
+    # The oracle proposes grasps that have no depth; pca segments nothing (no policy error).
+    assert [row["failure"] for row in rows] == [failure] * 3
+    assert all(row["n_ground_truth"] > 0 for row in rows)
