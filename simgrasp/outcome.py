@@ -14,6 +14,7 @@ class Failure(str, Enum):
     COLLISION = "collision"  # arm/gripper hit the table or pushed the object before closing
     EMPTY_GRASP = "empty_grasp"  # the fingers closed on nothing
     SLIPPED = "slipped"  # the object was held at first, then lost during lift or hold
+    LANDED_ON_TOP = "landed_on_top"  # the pads met the object from above, not beside it
     PHYSICS_ERROR = "physics_error"  # the simulation diverged or raised an error
     POLICY_ERROR = "policy_error"  # the policy raised an exception on this view
     NO_GRASP_POSE = "no_grasp_pose"  # the chosen rectangle gave no finite 3D grasp pose

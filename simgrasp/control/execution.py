@@ -17,7 +17,9 @@ Failures, in the order they are checked (:class:`simgrasp.outcome.Failure`):
 or gripper touches the table, or the object moved more than ``push_tolerance_m`` before
 the fingers closed), ``empty_grasp`` (after closing, the object does not touch both pads),
 ``slipped`` (held after closing, but :func:`grasp_succeeded` is false at the end of the
-hold), ``physics_error`` (NaN, a MuJoCo warning or exception).
+hold), ``landed_on_top`` (instead of ``slipped`` when no pad contact after closing pressed
+along the jaw axis: the fingers came down on the object rather than beside it),
+``physics_error`` (NaN, a MuJoCo warning or exception).
 """
 
 from __future__ import annotations
@@ -153,6 +155,18 @@ class ExecutionResult:
             "sim_time_s": round(self.sim_time_s, 6),
             "detail": self.detail,
         }
+
+
+#: A pad contact whose normal is within this angle of the jaw axis presses the object
+#: between the fingers; one from above (along the approach) does not [rad].
+SQUEEZE_CONE_RAD = np.deg2rad(60.0)
+
+
+def pads_squeeze(world: World, jaw_axis_world: np.ndarray) -> bool:
+    """Whether some pad-object contact presses along ``jaw_axis_world`` (3,), i.e. the object
+    is between the fingers rather than under them."""
+    normals = world.pad_object_contact_normals()
+    return bool(np.any(np.abs(normals @ jaw_axis_world) >= np.cos(SQUEEZE_CONE_RAD)))
 
 
 def grasp_succeeded(world: World, rest_height_m: float, min_lift_m: float) -> bool:
@@ -366,6 +380,7 @@ def execute_grasp(
                 f"the fingers closed to {world.gripper_opening_m() * 1e3:.0f} mm without "
                 f"holding the object (left pad {left}, right pad {right})",
             )
+        squeezed = pads_squeeze(world, T_world_grasp[:3, 0])
 
         ex.phase = "lift"
         ex.watch_table = False  # the held object may touch the table as it leaves it
@@ -379,9 +394,10 @@ def execute_grasp(
         end_phase("hold")
         if not grasp_succeeded(world, rest_height_m, config.success_lift_m):
             height_m = float(world.object_pose()[0][2])
-            failure = Failure.SLIPPED
+            failure = Failure.SLIPPED if squeezed else Failure.LANDED_ON_TOP
+            how = "held after closing" if squeezed else "touched from above by the pads"
             detail = (
-                f"the object was held after closing but ended "
+                f"the object was {how} but ended "
                 f"{(height_m - rest_height_m) * 1e3:.0f} mm above its rest height, pads "
                 f"touching {world.object_touches_pads()}"
             )

@@ -496,6 +496,18 @@ class World:
                 right |= right_pad in (a, b)
         return left, right
 
+    def pad_object_contact_normals(self) -> np.ndarray:
+        """``(N, 3)`` unit normals (world frame) of the contacts between a finger pad and the
+        object."""
+        pads = set(self.pad_geom_ids)
+        normals = [
+            self.data.contact.frame[i, :3].copy()
+            for i, (a, b) in enumerate(self._contact_pairs())
+            if (a in pads and b in self.object_geom_ids)
+            or (b in pads and a in self.object_geom_ids)
+        ]
+        return np.array(normals).reshape(-1, 3)
+
     def robot_touches_table(self) -> bool:
         """Whether any geom of the arm or gripper touches the table top or the floor."""
         for a, b in self._contact_pairs():

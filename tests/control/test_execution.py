@@ -9,6 +9,7 @@ from simgrasp.control import PHASES, ExecutionConfig, execute_grasp, usable_gras
 from simgrasp.grasp_pose import GraspPose
 from simgrasp.outcome import Failure
 from simgrasp.sim.world import World, build_world
+from tests.conftest import box_asset as write_box_asset
 
 
 def _T(position, rotation) -> np.ndarray:
@@ -109,3 +110,17 @@ def test_grasp_depth_keeps_the_fingertips_above_the_table(box_world: World):
     # TCP stops 0.01 - 0.02 - 0.006 = -0.016 m short of the point
     depth_m = usable_grasp_depth_m(box_world, _T([0.6, 0.25, 0.01], down), 0.05, config)
     assert depth_m == pytest.approx(-0.016)
+
+
+def test_fingers_that_come_down_on_the_box_are_landed_on_top_not_slipped(tmp_path):
+    # An 8 x 5 x 3 cm box grasped across its 8 cm side with the jaw opened to 3 cm: the
+    # fingertips land on its top face, touch it from above, and lift nothing.
+    world = build_world(write_box_asset(tmp_path, (0.08, 0.05, 0.03), 0.2))
+    world.reset()
+    world.set_object_pose(np.array([0.60, 0.25, 0.0]), np.array([1.0, 0.0, 0.0, 0.0]))
+    world.settle()
+    position, _ = world.object_pose()
+    grasp = GraspPose(position + [0.0, 0.0, 0.03], [0, 0, -1], [1, 0, 0], 0.03)
+    result = execute_grasp(world, grasp)
+    assert result.failure is Failure.LANDED_ON_TOP, result.detail
+    assert result.lift_m < 0.01
