@@ -11,7 +11,7 @@ from pathlib import Path
 from simgrasp.cli.arguments import positive_float, positive_int
 from simgrasp.errors import UserError
 from simgrasp.output_paths import writable_folder, write_text_atomically
-from simgrasp.policies.registry import DEFAULT_CHECKPOINT
+from simgrasp.policies.registry import DEFAULT_CHECKPOINT, policy_label, policy_source
 
 #: ``--policy`` when none is given: the shipped detector checkpoint (``policies/default.pt``).
 DEFAULT_POLICY = str(DEFAULT_CHECKPOINT)
@@ -61,6 +61,21 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     regress.add_argument("--out", type=Path, help="run folder (default results/<run-id>)")
     _add_folder_arguments(regress)
     regress.set_defaults(func=regress_command)
+
+    endurance = subparsers.add_parser(
+        "endurance",
+        help="many seeded trials in one process: crashes and memory (a benchmark, not a test)",
+        description="Runs every library object x --trials with each policy in one process, "
+        "one run folder per policy under --out, sampling resident memory after each trial; "
+        "prints the error rows and the memory growth and writes endurance.json.",
+    )
+    endurance.add_argument(
+        "--policies", nargs="+", default=["oracle", "pca", DEFAULT_POLICY], metavar="POLICY"
+    )
+    endurance.add_argument("--trials", type=positive_int, default=14, help="per object (14)")
+    endurance.add_argument("--seed", type=int, default=0)
+    endurance.add_argument("--out", type=Path, required=True, help="output folder")
+    endurance.set_defaults(func=endurance_command)
 
     objects = subparsers.add_parser("objects", help="list the object library")
     objects.add_argument("--objects-dir", type=Path, help="list a folder of your own meshes")
@@ -160,17 +175,10 @@ def _resume_command(args: argparse.Namespace, out: Path) -> str:
 
 def _origin(args: argparse.Namespace, spec: str, seed: int, out: Path):
     from simgrasp.benchmark import RunOrigin
-    from simgrasp.policies import policy_names
 
-    source = None if spec in policy_names() else Path(spec).expanduser()
-    return RunOrigin(seed=seed, policy_source=source, resume_hint=_resume_command(args, out))
-
-
-def policy_label(spec: str) -> str:
-    """A short name for a policy spec: the registered name, or a checkpoint's file stem."""
-    from simgrasp.policies import policy_names
-
-    return spec if spec in policy_names() else Path(spec).stem
+    return RunOrigin(
+        seed=seed, policy_source=policy_source(spec), resume_hint=_resume_command(args, out)
+    )
 
 
 def _default_run_dir(kind: str, seed: int) -> Path:
@@ -314,6 +322,29 @@ def regress_command(args: argparse.Namespace) -> int:
     verdict = judge(successes, trials, baseline_successes, baseline_trials)
     print(verdict.line())
     return 0 if verdict.passed else 1
+
+
+def endurance_command(args: argparse.Namespace) -> int:
+    from simgrasp.endurance import run_endurance
+    from simgrasp.policies import make_policy
+    from simgrasp.sim.objects import load_library
+
+    out = writable_folder(args.out, "--out")
+    for spec in args.policies:
+        make_policy(spec)  # an unknown policy fails before any trial
+    objects = load_library().select("all")
+
+    def log(line: str) -> None:
+        print(f"simgrasp endurance: {line}", file=sys.stderr, flush=True)
+
+    result = run_endurance(objects, args.trials, args.policies, out, args.seed, log)
+    print(
+        f"{result.trials} trials in {result.wall_s:.0f} s; error rows {result.errors}; "
+        f"successes {result.successes}; resident memory {result.memory_mb[0]:.0f} -> "
+        f"{result.memory_mb[1]:.0f} MB ({result.growth_mb_per_100_trials:+.2f} MB per 100 "
+        f"trials); {out / 'endurance.json'}"
+    )
+    return 0 if not any(result.errors.values()) else 1
 
 
 def objects_command(args: argparse.Namespace) -> int:

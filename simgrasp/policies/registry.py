@@ -36,6 +36,16 @@ def policy_names() -> tuple[str, ...]:
     return tuple(sorted(_FACTORIES))
 
 
+def policy_label(spec: str) -> str:
+    """A short name for a policy spec: the registered name, or a checkpoint's file stem."""
+    return spec if spec in _FACTORIES else Path(spec).stem
+
+
+def policy_source(spec: str) -> Path | None:
+    """The checkpoint file a policy spec names (None for a registered policy)."""
+    return None if spec in _FACTORIES else Path(spec).expanduser()
+
+
 def make_policy(spec: str) -> Policy:
     """The policy named ``spec``, or the learned detector stored at path ``spec``."""
     if spec in _FACTORIES:
