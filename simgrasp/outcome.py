@@ -16,6 +16,6 @@ class Failure(str, Enum):
     SLIPPED = "slipped"  # the object was held at first, then lost during lift or hold
     LANDED_ON_TOP = "landed_on_top"  # the pads met the object from above, not beside it
     PHYSICS_ERROR = "physics_error"  # the simulation diverged or raised an error
-    POLICY_ERROR = "policy_error"  # the policy raised an exception on this view
+    POLICY_ERROR = "policy_error"  # the policy raised, or returned non-finite numbers
     NO_GRASP_POSE = "no_grasp_pose"  # the chosen rectangle gave no finite 3D grasp pose
     OBJECT_ERROR = "object_error"  # the object could not be built into a world (bad mesh)

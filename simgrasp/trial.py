@@ -187,6 +187,9 @@ def run_trial(
         row["error"] = f"{type(error).__name__}: {error}"
         return _finish(row, Failure.POLICY_ERROR, timings)
     lap("policy")
+    if not (np.all(np.isfinite(detections.rects)) and np.all(np.isfinite(detections.scores))):
+        row["error"] = "the policy returned a rectangle or score that is not finite"
+        return _finish(row, Failure.POLICY_ERROR, timings)
     if len(detections) == 0:
         return _finish(row, Failure.NO_CANDIDATE, timings)
 

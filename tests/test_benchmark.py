@@ -5,9 +5,11 @@ from __future__ import annotations
 import json
 from dataclasses import replace
 
+import numpy as np
 import pytest
 
 from simgrasp.benchmark import run_benchmark, trial_list
+from simgrasp.grasp import Detections
 from simgrasp.policies import make_policy
 from simgrasp.report import SUMMARY_FILE, read_trials, summarize
 from simgrasp.sim.calibration import run_calibration
@@ -70,3 +72,33 @@ def test_an_object_that_cannot_be_built_gets_object_error_rows_and_the_run_goes_
     assert [r["object"] for r in rows[2:]] == ["test_box", "test_box"]
     assert summary["overall"]["trials"] == 4 and summary["overall"]["successes"] >= 1
     assert "triangle #0" in (tmp_path / "run" / "errors.log").read_text()
+
+
+def _raising_policy(view, rng):
+    raise RuntimeError("the network is not loaded")
+
+
+def _nan_width_policy(view, rng):
+    # A rectangle at the image centre whose jaw opening is NaN: the policy's fault.
+    return Detections(np.array([[160.0, 160.0, np.nan, 20.0, 0.0]]), np.ones(1))
+
+
+@pytest.mark.parametrize(
+    ("policy", "failure", "error"),
+    [
+        (_raising_policy, "policy_error", "RuntimeError: the network is not loaded"),
+        (
+            _nan_width_policy,
+            "policy_error",
+            "the policy returned a rectangle or score that is not finite",
+        ),
+    ],
+)
+def test_a_policy_that_raises_or_returns_nan_is_a_policy_error_and_the_run_goes_on(
+    box, tmp_path, calibration, policy, failure, error
+):
+    specs = trial_list([box], trials=2, run_seed=0)
+    run_benchmark(specs, "custom", policy, tmp_path / "run", calibration=calibration)
+    rows = read_trials(tmp_path / "run")
+    assert [r["failure"] for r in rows] == [failure, failure]
+    assert [r.get("error") for r in rows] == [error, error]

@@ -38,3 +38,9 @@ def test_tilt_limit_turns_a_steep_approach_to_the_cone_edge():
     assert limited.approach @ limited.jaw_axis == pytest.approx(0.0, abs=1e-12)
     # A grasp inside the cone is left alone.
     assert limited.with_tilt_limit(DOWN, np.deg2rad(30.0)) is limited
+
+
+def test_a_pose_with_a_nan_is_not_finite():
+    assert GraspPose([0.6, 0.25, 0.05], [0, 0, -1], [1, 0, 0], 0.05).is_finite()
+    assert not GraspPose([0.6, np.nan, 0.05], [0, 0, -1], [1, 0, 0], 0.05).is_finite()
+    assert not GraspPose([0.6, 0.25, 0.05], [0, 0, -1], [1, 0, 0], np.inf).is_finite()

@@ -163,6 +163,29 @@ def test_a_torn_last_line_is_dropped_on_resume_and_the_rows_equal_an_uninterrupt
     assert summary["overall"]["trials"] == 3
 
 
+def test_progress_after_a_resume_counts_the_kept_rows(reference, tmp_path, calibration):
+    _, specs, rows = reference
+    run_dir = tmp_path / "run"
+    _run(specs, run_dir, calibration)
+    first = (run_dir / TRIALS_FILE).read_text().splitlines()[0]
+    (run_dir / TRIALS_FILE).write_text(first + "\n")
+    seen = []
+    run_benchmark(
+        specs,
+        "oracle",
+        make_policy("oracle"),
+        run_dir,
+        mode=FolderMode.RESUME,
+        calibration=calibration,
+        progress=seen.append,
+    )
+    assert [(p.done, p.total) for p in seen] == [(2, 3), (3, 3)]
+    assert [p.successes for p in seen] == [
+        sum(r["success"] for r in rows[:2]),
+        sum(r["success"] for r in rows),
+    ]
+
+
 def test_a_damaged_line_before_the_last_is_an_error_naming_it(reference, tmp_path, calibration):
     _, specs, _ = reference
     run_dir = tmp_path / "run"

@@ -19,7 +19,10 @@ def bars(tmp_path_factory):
 
 
 def _run(capsys, *argv):
-    code = main([str(a) for a in argv])
+    try:
+        code = main([str(a) for a in argv])
+    except SystemExit as exit_:  # argparse's usage errors
+        code = exit_.code
     out, err = capsys.readouterr()
     return code, out, err
 
@@ -135,6 +138,25 @@ def test_cross_validation_writes_per_fold_and_mean(bars, tmp_path, capsys):
             "cannot split 3 objects into 9 folds",
         ),
         (["bench", "detector", "--backbone", "resnet9"], "valid backbones"),
+        # outputs are checked before the evaluation or training runs
+        (
+            ["eval", "--data", "{bars}", "--checkpoint", "{tmp}/bad.pt", "--json", "{tmp}"],
+            "--json .* is a folder; give a file name",
+        ),
+        (
+            [
+                "eval",
+                "--data",
+                "{bars}",
+                "--checkpoint",
+                "{tmp}/bad.pt",
+                "--rows",
+                "{tmp}/bad.pt/r",
+            ],
+            "--rows .*bad.pt is a file, not a folder",
+        ),
+        (["train", "--data", "{bars}", "--out", "/proc/simgrasp/m.pt"], "--out .* cannot write"),
+        (["train", "--data", "{bars}", "--threads", "0", "--out", "{tmp}/m.pt"], "at least 1"),
     ],
 )
 def test_bad_input_is_a_one_line_error(bars, tmp_path, capsys, argv, message):
