@@ -11,6 +11,7 @@ from __future__ import annotations
 
 import json
 import time
+from collections.abc import Callable
 from dataclasses import asdict, dataclass
 from pathlib import Path
 
@@ -21,6 +22,7 @@ from simgrasp.outcome import Failure
 from simgrasp.output_paths import write_text_atomically
 from simgrasp.policies import make_policy
 from simgrasp.policies.registry import policy_label, policy_source
+from simgrasp.report import TRIALS_FILE
 from simgrasp.run_folder import FolderMode
 from simgrasp.sim.objects.asset import ObjectAsset
 from simgrasp.trial import TrialConfig
@@ -39,23 +41,25 @@ def resident_memory_mb() -> float:
 
 @dataclass(frozen=True)
 class EnduranceResult:
-    """What one endurance run measured.
+    """What one endurance run measured, by policy label.
 
     Attributes:
         trials: trials run, all policies together.
-        errors: rows whose failure is in :data:`ERROR_FAILURES`, by policy.
-        successes: successful trials, by policy.
-        memory_mb: resident memory after the first object's trials and at the end [MB].
-        growth_mb_per_100_trials: least-squares slope of resident memory over the trials
-            after the first object [MB per 100 trials].
+        errors: rows whose failure is in :data:`ERROR_FAILURES`.
+        successes: successful trials.
+        memory_mb: resident memory after the policy's first object and after its last trial
+            [MB].
+        growth_mb_per_100_trials: least-squares slope of resident memory over the policy's
+            trials after its first object [MB per 100 trials]; loading the policy (a model,
+            a thread pool) and the first object's world are not counted as growth.
         wall_s: wall time of the whole benchmark [s].
     """
 
     trials: int
     errors: dict[str, int]
     successes: dict[str, int]
-    memory_mb: tuple[float, float]
-    growth_mb_per_100_trials: float
+    memory_mb: dict[str, tuple[float, float]]
+    growth_mb_per_100_trials: dict[str, float]
     wall_s: float
 
 
@@ -65,28 +69,29 @@ def run_endurance(
     policies: list[str],
     out_dir: Path,
     seed: int = 0,
-    log=print,
+    log: Callable[[str], None] = print,
 ) -> EnduranceResult:
     """Run ``trials_per_object`` trials of every object with each policy into
     ``out_dir/<policy label>/``, sampling memory after each trial; write
     ``out_dir/endurance.json`` and return the result."""
     started = time.perf_counter()
-    samples: list[float] = []
+    specs = trial_list(objects, trials_per_object, seed)
     errors: dict[str, int] = {}
     successes: dict[str, int] = {}
-    specs = trial_list(objects, trials_per_object, seed)
-
-    def sample(progress: Progress) -> None:
-        samples.append(resident_memory_mb())
-        if progress.done % 50 == 0 or progress.done == progress.total:
-            log(
-                f"{progress.row['policy']}: {progress.done}/{progress.total} trials, "
-                f"{samples[-1]:.0f} MB resident, {time.perf_counter() - started:.0f} s"
-            )
-
+    memory: dict[str, tuple[float, float]] = {}
+    growth: dict[str, float] = {}
     for spec in policies:
         label = policy_label(spec)
-        origin = RunOrigin(seed=seed, policy_source=policy_source(spec))
+        samples: list[float] = []
+
+        def sample(progress: Progress, samples: list[float] = samples) -> None:
+            samples.append(resident_memory_mb())
+            if progress.done % 50 == 0 or progress.done == progress.total:
+                log(
+                    f"{progress.row['policy']}: {progress.done}/{progress.total} trials, "
+                    f"{samples[-1]:.0f} MB resident, {time.perf_counter() - started:.0f} s"
+                )
+
         run_benchmark(
             specs,
             label,
@@ -95,21 +100,21 @@ def run_endurance(
             TrialConfig(),
             progress=sample,
             mode=FolderMode.OVERWRITE,
-            origin=origin,
+            origin=RunOrigin(seed=seed, policy_source=policy_source(spec)),
         )
-        rows = [json.loads(line) for line in (out_dir / label / "trials.jsonl").open()]
+        rows = [json.loads(line) for line in (out_dir / label / TRIALS_FILE).open()]
         errors[label] = sum(r["failure"] in {f.value for f in ERROR_FAILURES} for r in rows)
         successes[label] = sum(bool(r["success"]) for r in rows)
-    after_first = samples[trials_per_object - 1 :]
-    slope = (
-        np.polyfit(np.arange(len(after_first)), after_first, 1)[0] if len(after_first) > 1 else 0.0
-    )
+        after_first = samples[trials_per_object - 1 :]
+        memory[label] = (round(after_first[0], 1), round(after_first[-1], 1))
+        slope = np.polyfit(np.arange(len(after_first)), after_first, 1)[0]
+        growth[label] = round(float(slope) * 100.0, 3) if len(after_first) > 1 else 0.0
     result = EnduranceResult(
-        trials=len(samples),
+        trials=len(specs) * len(policies),
         errors=errors,
         successes=successes,
-        memory_mb=(round(after_first[0], 1), round(samples[-1], 1)),
-        growth_mb_per_100_trials=round(float(slope) * 100.0, 3),
+        memory_mb=memory,
+        growth_mb_per_100_trials=growth,
         wall_s=round(time.perf_counter() - started, 1),
     )
     write_text_atomically(out_dir / "endurance.json", json.dumps(asdict(result), indent=2) + "\n")

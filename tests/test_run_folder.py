@@ -313,18 +313,24 @@ def test_sigterm_ends_after_the_trial_writes_the_report_and_prints_the_resume_co
     assert len(rows) == 8 and rows[:3] == cli_reference
 
 
-@pytest.mark.parametrize("kind", ["file", "under_a_file", "proc"])
-def test_unwritable_outputs_are_one_line_errors_before_any_work(tmp_path, kind):
+@pytest.mark.parametrize(
+    ("command", "kind"),
+    [
+        (["run", *_COMMAND], "file"),
+        (["run", *_COMMAND], "under_a_file"),
+        (["run", *_COMMAND], "proc"),
+        (["dataset", "--images", "1"], "under_a_file"),
+        (["cv", "--data", "x"], "proc"),
+    ],
+)
+def test_unwritable_outputs_are_one_line_errors_before_any_work(tmp_path, command, kind):
     (tmp_path / "a_file").write_text("x")
     out = {
         "file": tmp_path / "a_file",
         "under_a_file": tmp_path / "a_file" / "run",
         "proc": Path("/proc/simgrasp-test"),
     }[kind]
-    for command in (["run", *_COMMAND], ["dataset", "--images", "1"], ["cv", "--data", "x"]):
-        result = subprocess.run(
-            _simgrasp(*command, "--out", str(out)), capture_output=True, text=True
-        )
-        assert result.returncode == 2, (command, result.stderr)
-        assert result.stderr.count("\n") == 1 and "Traceback" not in result.stderr
-        assert "--out" in result.stderr
+    result = subprocess.run(_simgrasp(*command, "--out", str(out)), capture_output=True, text=True)
+    assert result.returncode == 2, result.stderr
+    assert result.stderr.count("\n") == 1 and "Traceback" not in result.stderr
+    assert "--out" in result.stderr

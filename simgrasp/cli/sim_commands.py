@@ -338,12 +338,13 @@ def endurance_command(args: argparse.Namespace) -> int:
         print(f"simgrasp endurance: {line}", file=sys.stderr, flush=True)
 
     result = run_endurance(objects, args.trials, args.policies, out, args.seed, log)
-    print(
-        f"{result.trials} trials in {result.wall_s:.0f} s; error rows {result.errors}; "
-        f"successes {result.successes}; resident memory {result.memory_mb[0]:.0f} -> "
-        f"{result.memory_mb[1]:.0f} MB ({result.growth_mb_per_100_trials:+.2f} MB per 100 "
-        f"trials); {out / 'endurance.json'}"
-    )
+    print(f"{result.trials} trials in {result.wall_s:.0f} s ({out / 'endurance.json'})")
+    for label, (first_mb, last_mb) in result.memory_mb.items():
+        print(
+            f"  {label:<12} error rows {result.errors[label]}, successes "
+            f"{result.successes[label]}, resident memory {first_mb:.0f} -> {last_mb:.0f} MB "
+            f"({result.growth_mb_per_100_trials[label]:+.2f} MB per 100 trials)"
+        )
     return 0 if not any(result.errors.values()) else 1
 
 
