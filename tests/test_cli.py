@@ -51,6 +51,7 @@ def test_report_of_a_folder_without_trials(capsys, tmp_path):
     assert "trials.jsonl" in _error_line(capsys)
 
 
+@pytest.mark.sim
 def test_run_on_user_meshes_writes_the_run_folder(capsys, tmp_path):
     meshes = tmp_path / "meshes" / "blocks"
     meshes.mkdir(parents=True)
@@ -85,6 +86,7 @@ def test_run_on_user_meshes_writes_the_run_folder(capsys, tmp_path):
     assert json.loads((out / "summary.json").read_text()) == summary
 
 
+@pytest.mark.sim
 @pytest.mark.parametrize("backend", ["bogus", "osmesa"])
 def test_broken_opengl_backend_is_one_line(backend):
     import os

@@ -5,9 +5,13 @@ import importlib
 import pytest
 
 PACKAGES = [
+    "simgrasp.analysis",
+    "simgrasp.bench",
     "simgrasp.control",
     "simgrasp.data",
+    "simgrasp.datagen",
     "simgrasp.detector",
+    "simgrasp.grasp",
     "simgrasp.policies",
     "simgrasp.sim.objects",
     "simgrasp.sim.objects.generators",

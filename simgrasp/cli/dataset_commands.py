@@ -33,7 +33,7 @@ def _fraction(text: str) -> float:
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:
-    from simgrasp.data.sim_dataset import DatasetConfig, SplitConfig
+    from simgrasp.datagen.sim_dataset import DatasetConfig, SplitConfig
 
     defaults, split_defaults = DatasetConfig(), SplitConfig()
     parser = subparsers.add_parser(
@@ -86,7 +86,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
 
 
 def dataset_command(args: argparse.Namespace) -> int:
-    from simgrasp.data.sim_dataset import DatasetConfig, SplitConfig, generate_dataset
+    from simgrasp.datagen.sim_dataset import DatasetConfig, SplitConfig, generate_dataset
 
     writable_folder(args.out, "--out")  # a new folder, or a dataset to resume
     defaults = DatasetConfig()

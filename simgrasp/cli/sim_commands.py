@@ -156,7 +156,7 @@ def _add_folder_arguments(parser: argparse.ArgumentParser) -> None:
 
 
 def _folder_mode(args: argparse.Namespace):
-    from simgrasp.run_folder import FolderMode
+    from simgrasp.bench.run_folder import FolderMode
 
     if args.resume and args.out is None:
         raise UserError("--resume needs --out RUN_DIR, the run to continue")
@@ -174,7 +174,7 @@ def _resume_command(args: argparse.Namespace, out: Path) -> str:
 
 
 def _origin(args: argparse.Namespace, spec: str, seed: int, out: Path):
-    from simgrasp.benchmark import RunOrigin
+    from simgrasp.bench.runner import RunOrigin
 
     return RunOrigin(
         seed=seed, policy_source=policy_source(spec), resume_hint=_resume_command(args, out)
@@ -209,10 +209,10 @@ def _select_objects(args: argparse.Namespace) -> list:
 
 
 def run_command(args: argparse.Namespace) -> int:
-    from simgrasp.benchmark import print_progress, run_benchmark, trial_list
+    from simgrasp.analysis.report import format_overview, format_table
+    from simgrasp.bench.runner import print_progress, run_benchmark, trial_list
+    from simgrasp.bench.trial import TrialConfig
     from simgrasp.policies import make_policy
-    from simgrasp.report import format_overview, format_table
-    from simgrasp.trial import TrialConfig
 
     mode = _folder_mode(args)
     policy_name = policy_label(args.policy)
@@ -245,12 +245,12 @@ def run_command(args: argparse.Namespace) -> int:
 def compare_command(args: argparse.Namespace) -> int:
     import json
 
-    from simgrasp.benchmark import print_progress, run_benchmark, trial_list
-    from simgrasp.compare import compare_runs, format_comparison
+    from simgrasp.analysis.compare import compare_runs, format_comparison
+    from simgrasp.analysis.report import read_trials
+    from simgrasp.bench.runner import print_progress, run_benchmark, trial_list
+    from simgrasp.bench.trial import TrialConfig
     from simgrasp.policies import make_policy
-    from simgrasp.report import read_trials
     from simgrasp.sim.calibration import run_calibration
-    from simgrasp.trial import TrialConfig
 
     if len(args.policies) < 2:
         raise UserError("compare needs at least two policies or checkpoints")
@@ -284,17 +284,17 @@ def compare_command(args: argparse.Namespace) -> int:
 
 
 def regress_command(args: argparse.Namespace) -> int:
-    from simgrasp.benchmark import run_benchmark, trial_list
-    from simgrasp.policies import make_policy
-    from simgrasp.regression import (
+    from simgrasp.analysis.regression import (
         RegressionSpec,
         baseline_path,
         judge,
         read_baseline,
         write_baseline,
     )
+    from simgrasp.bench.runner import run_benchmark, trial_list
+    from simgrasp.bench.trial import TrialConfig
+    from simgrasp.policies import make_policy
     from simgrasp.sim.objects import load_library
-    from simgrasp.trial import TrialConfig
 
     policy = make_policy(args.policy)  # an unknown policy is named as such, first
     label = policy_label(args.policy)
@@ -325,7 +325,7 @@ def regress_command(args: argparse.Namespace) -> int:
 
 
 def endurance_command(args: argparse.Namespace) -> int:
-    from simgrasp.endurance import run_endurance
+    from simgrasp.bench.endurance import run_endurance
     from simgrasp.policies import make_policy
     from simgrasp.sim.objects import load_library
 
@@ -377,13 +377,13 @@ def calibrate_command(args: argparse.Namespace) -> int:
 
 
 def report_command(args: argparse.Namespace) -> int:
-    from simgrasp.report import format_overview, format_table, read_trials, write_report
+    from simgrasp.analysis.report import format_overview, format_table, read_trials, write_report
 
     summary = write_report(args.run_dir, read_trials(args.run_dir))
     print(format_table(summary))
     print(format_overview(summary), end="")
     if args.plot:
-        from simgrasp.plots import plot_summary
+        from simgrasp.analysis.plots import plot_summary
 
         print(f"plot: {plot_summary(summary, args.run_dir / 'rates.png')}")
     return 0

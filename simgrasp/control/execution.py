@@ -12,7 +12,7 @@ Reachability is decided up front: the grasp and pregrasp poses are solved in ful
 yaws; a parallel grasp is symmetric) and a grasp whose IK error exceeds the tolerance fails
 as ``unreachable`` before the arm moves.
 
-Failures, in the order they are checked (:class:`simgrasp.outcome.Failure`):
+Failures, in the order they are checked (:class:`simgrasp.grasp.outcome.Failure`):
 ``unreachable`` (IK error above tolerance for pregrasp or grasp), ``collision`` (the arm
 or gripper touches the table, or the object moved more than ``push_tolerance_m`` before
 the fingers closed), ``empty_grasp`` (after closing, the object does not touch both pads),
@@ -31,11 +31,12 @@ from dataclasses import dataclass, field
 import mujoco
 import numpy as np
 
-from simgrasp.control.ik import ArmIK, IKConfig, IKResult, ready_arm_qpos
+from simgrasp.control.ik import ArmIK, IKConfig, IKResult
 from simgrasp.control.trajectory import CartesianSegment, smoothstep
-from simgrasp.grasp_pose import GraspPose
-from simgrasp.outcome import Failure
-from simgrasp.sim.world import FINGERTIP_BEYOND_TCP_M, GRIPPER_MAX_OPENING_M, World
+from simgrasp.grasp.outcome import Failure
+from simgrasp.grasp.pose import GraspPose
+from simgrasp.sim.robot import FINGERTIP_BEYOND_TCP_M, GRIPPER_MAX_OPENING_M
+from simgrasp.sim.world import World
 
 #: Phases of an execution, in order; ``ExecutionResult.phase_timings_s`` uses these keys.
 PHASES = ("plan", "ready", "pregrasp", "approach", "close", "lift", "hold")
@@ -215,7 +216,7 @@ class _Executor:
         self.config = config
         self.recorder = recorder
         self.ik = ArmIK(IKConfig())
-        self.ready_qpos = ready_arm_qpos(world.config, world.table_height_m)
+        self.ready_qpos = world.rest_poses.ready_qpos
         self.ik.set_posture(self.ready_qpos)
         self.q_cmd = world.arm_qpos()
         self._q_cmd_previous = self.q_cmd.copy()

@@ -13,13 +13,16 @@ arm near the ready posture (it picks the elbow in the arm's one redundant DoF), 
 from __future__ import annotations
 
 import functools
+from collections.abc import Callable
 from dataclasses import dataclass
 
 import mink
 import mujoco
 import numpy as np
 
-from simgrasp.sim.world import ARM_JOINTS, ARM_XML, TCP_SITE, WorldConfig
+from simgrasp.sim.objects.asset import ObjectAsset
+from simgrasp.sim.robot import ARM_JOINTS, ARM_XML, TCP_SITE, ArmRestPoses
+from simgrasp.sim.world import World, WorldConfig, build_world, scene_table_height_m
 
 
 @dataclass(frozen=True)
@@ -267,3 +270,22 @@ def clear_arm_qpos(config: WorldConfig, table_height_m: float = 0.0) -> np.ndarr
     solved once from the ready pose (so the move between them is short) and cached."""
     ready = ready_arm_qpos(config, table_height_m)
     return _solve_rest_pose(T_world_clear_tcp(config, table_height_m), ready, "camera-clear")
+
+
+def arm_rest_poses(config: WorldConfig) -> ArmRestPoses:
+    """The ready and camera-clear configurations of the arm for ``config`` on the scene's
+    table (solved once per config and cached)."""
+    table_height_m = scene_table_height_m()
+    return ArmRestPoses(
+        ready_qpos=ready_arm_qpos(config, table_height_m),
+        clear_qpos=clear_arm_qpos(config, table_height_m),
+    )
+
+
+def build_arm_world(
+    obj: ObjectAsset | None,
+    config: WorldConfig = WorldConfig(),
+    before_compile: Callable[[mujoco.MjSpec], None] | None = None,
+) -> World:
+    """:func:`simgrasp.sim.world.build_world` with the arm's rest poses solved here."""
+    return build_world(obj, arm_rest_poses(config), config, before_compile)

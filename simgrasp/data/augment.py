@@ -17,7 +17,7 @@ from dataclasses import dataclass
 import cv2
 import numpy as np
 
-from simgrasp.grasp import rectangle_corners, rectangles_from_corners
+from simgrasp.grasp.rectangle import rectangle_corners, rectangles_from_corners
 
 
 @dataclass(frozen=True)

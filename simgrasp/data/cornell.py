@@ -10,7 +10,7 @@ the dataset root (Cornell ships folders ``01`` .. ``10``):
   ``sqrt(x^2 + y^2 + z^2)`` times ``pcd_unit_m`` (Cornell's clouds are in millimetres);
   pixels without a point are NaN.
 - ``pcdXXXXcpos.txt`` / ``pcdXXXXcneg.txt``: graspable / not graspable rectangles, 4 lines
-  ``x y`` per rectangle (corners p0..p3, see :mod:`simgrasp.grasp`); rectangles with a NaN
+  ``x y`` per rectangle (corners p0..p3, see :mod:`simgrasp.grasp.rectangle`); rectangles with a NaN
   coordinate are skipped.
 - ``z.txt`` anywhere under the root (Cornell: ``processedData/z.txt``): the image -> object
   mapping, one line per image ``<image number> <object id> [description ...]``.
@@ -28,7 +28,7 @@ import cv2
 import numpy as np
 
 from simgrasp.errors import UserError
-from simgrasp.grasp import rectangle_corners, rectangles_from_corners
+from simgrasp.grasp.rectangle import rectangle_corners, rectangles_from_corners
 
 #: The image -> object mapping file.
 MAPPING_FILE = "z.txt"

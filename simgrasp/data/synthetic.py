@@ -16,7 +16,7 @@ import cv2
 import numpy as np
 
 from simgrasp.data.cornell import CornellDataset, write_sample
-from simgrasp.grasp import rectangle_corners, wrap_angle_deg
+from simgrasp.grasp.rectangle import rectangle_corners, wrap_angle_deg
 
 
 @dataclass(frozen=True)

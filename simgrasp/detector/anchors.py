@@ -16,7 +16,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from simgrasp.grasp import wrap_angle_deg
+from simgrasp.grasp.rectangle import wrap_angle_deg
 
 
 def anchor_angles_deg(k: int) -> np.ndarray:

@@ -18,7 +18,7 @@ from simgrasp.data.cornell import CornellDataset
 from simgrasp.detector.config import DetectorConfig
 from simgrasp.detector.matching import MATCHERS
 from simgrasp.detector.training_data import TrainingImages
-from simgrasp.grasp import angle_difference_deg, rotated_iou_pairs
+from simgrasp.grasp.rectangle import angle_difference_deg, rotated_iou_pairs
 
 
 @dataclass(frozen=True)

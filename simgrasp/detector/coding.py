@@ -18,7 +18,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from simgrasp.grasp import wrap_angle_deg
+from simgrasp.grasp.rectangle import wrap_angle_deg
 
 #: The authors' offset standardisation (x, y, w, h, theta).
 PAPER_OFFSET_STD = (0.1, 0.1, 0.2, 0.2, 0.2)

@@ -16,7 +16,12 @@ import numpy as np
 
 from simgrasp.data.cornell import CornellDataset
 from simgrasp.detector.inference import Detector
-from simgrasp.grasp import METRIC_ANGLE_DEG, METRIC_JACCARD, angle_difference_deg, rotated_iou
+from simgrasp.grasp.rectangle import (
+    METRIC_ANGLE_DEG,
+    METRIC_JACCARD,
+    angle_difference_deg,
+    rotated_iou,
+)
 
 #: Table III: Jaccard thresholds at the 30 degree angle threshold.
 JACCARD_THRESHOLDS = (0.20, 0.25, 0.30, 0.35)

@@ -23,7 +23,7 @@ from simgrasp.detector.input import centre_crop, make_detector_input
 from simgrasp.detector.loss import GRASPABLE
 from simgrasp.detector.model import GraspNet, images_to_tensor
 from simgrasp.detector.nms import rotated_nms
-from simgrasp.grasp import Detections
+from simgrasp.grasp.rectangle import Detections
 
 #: Rotated IoU above which a lower-scored detection is suppressed.
 NMS_IOU = 0.5

@@ -30,7 +30,7 @@ from dataclasses import dataclass
 import numpy as np
 
 from simgrasp.detector.anchors import AnchorGrid, angle_bin
-from simgrasp.grasp import angle_difference_deg, rotated_iou_pairs
+from simgrasp.grasp.rectangle import angle_difference_deg, rotated_iou_pairs
 
 #: IoU an anchor needs with a ground truth to be positive under Jaccard Matching.
 JACCARD_THRESHOLD = 0.5

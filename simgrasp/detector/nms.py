@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from simgrasp.grasp import rotated_iou_pairs
+from simgrasp.grasp.rectangle import rotated_iou_pairs
 
 
 def rotated_nms(rects: np.ndarray, scores: np.ndarray, iou_threshold: float) -> np.ndarray:

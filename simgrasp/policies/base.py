@@ -1,7 +1,7 @@
 """What a grasp policy sees and returns: one callable signature for every policy.
 
 A policy is ``policy(view, rng) -> Detections``: given the head camera's view of the scene it
-returns grasp rectangles (image pixels / degrees, :mod:`simgrasp.grasp`) with graspable scores.
+returns grasp rectangles (pixels / degrees, :mod:`simgrasp.grasp.rectangle`) with graspable scores.
 The trial then applies the paper's selection rule, so the oracle, the PCA baseline and the
 learned detector all go through the same downstream path.
 """
@@ -13,7 +13,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from simgrasp.grasp import Detections
+from simgrasp.grasp.rectangle import Detections
 from simgrasp.sim.camera import CameraIntrinsics
 
 

@@ -6,7 +6,7 @@ from pathlib import Path
 
 import numpy as np
 
-from simgrasp.grasp import Detections
+from simgrasp.grasp.rectangle import Detections
 from simgrasp.policies.base import View
 
 #: torch CPU threads of a detector in a benchmark run. The result of a convolution depends

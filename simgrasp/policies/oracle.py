@@ -10,7 +10,7 @@ from __future__ import annotations
 
 import numpy as np
 
-from simgrasp.grasp import Detections
+from simgrasp.grasp.rectangle import Detections
 from simgrasp.policies.base import Policy, View
 from simgrasp.policies.registry import register_policy
 

@@ -12,7 +12,7 @@ from dataclasses import dataclass
 import cv2
 import numpy as np
 
-from simgrasp.grasp import Detections, grasp_corners_3d, rectangles_from_corners
+from simgrasp.grasp.rectangle import Detections, grasp_corners_3d, rectangles_from_corners
 from simgrasp.policies.base import Policy, View
 from simgrasp.policies.registry import register_policy
 from simgrasp.sim.camera import point_cloud

@@ -17,7 +17,8 @@ import mujoco
 import numpy as np
 
 from simgrasp.sim.camera import CameraFrame, RGBDCamera
-from simgrasp.sim.world import HEAD_CAMERA, TABLE_XML, WorldConfig, add_cameras
+from simgrasp.sim.robot import HEAD_CAMERA, TABLE_XML
+from simgrasp.sim.world import WorldConfig, add_cameras
 
 #: Edge length L [m] of the calibration pattern (the paper used about 15 cm).
 CALIBRATION_EDGE_M = 0.15

@@ -13,6 +13,8 @@ from dataclasses import dataclass
 import numpy as np
 
 from simgrasp.errors import UserError
+from simgrasp.sim.camera import CameraFrame, point_cloud, surface_normals
+from simgrasp.sim.world import World
 
 
 @dataclass(frozen=True)
@@ -81,3 +83,13 @@ def kinect_depth(frame: DepthInput, rng: np.random.Generator) -> np.ndarray:
     grazing = cos_incidence < np.cos(np.deg2rad(KINECT_MAX_INCIDENCE_DEG))
     missing = frame.transparent | grazing | ~np.isfinite(cos_incidence)
     return np.where(missing, np.nan, noisy).astype(np.float32)
+
+
+def sense(frame: CameraFrame, world: World, sensor: str, rng: np.random.Generator) -> np.ndarray:
+    """The depth ``(H, W)`` [m] the sensor model reports for a rendered frame."""
+    points = point_cloud(frame.depth_m, frame.intrinsics)
+    transparent = np.zeros(frame.depth_m.shape, dtype=bool)
+    if world.asset is not None and world.asset.transparent:
+        transparent = np.isin(frame.geom_ids, list(world.object_geom_ids))
+    depth_input = DepthInput(frame.depth_m, surface_normals(points), points, transparent)
+    return get_depth_sensor(sensor)(depth_input, rng)

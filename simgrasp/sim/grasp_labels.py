@@ -12,7 +12,7 @@ Two stages:
    above without the fingertips touching the table, and the grasp's top point is visible;
    then projected into the image as rectangles ``(x, y, w, h, theta)``.
    :func:`ground_truth_grasps` returns the same rectangles with the 3D grasp of each, for
-   checking them by simulated grasp trials (:mod:`simgrasp.data.label_verification`).
+   checking them by simulated grasp trials (:mod:`simgrasp.datagen.label_verification`).
 
 These rectangles are what the oracle policy returns, what Det./Tr. is judged against, and
 (later) the detector's training labels.
@@ -25,7 +25,7 @@ from dataclasses import dataclass
 import numpy as np
 import trimesh
 
-from simgrasp.grasp import grasp_corners_3d, rectangles_from_corners
+from simgrasp.grasp.rectangle import grasp_corners_3d, rectangles_from_corners
 from simgrasp.sim.antipodal import sample_antipodal_grasps
 from simgrasp.sim.camera import CameraFrame
 

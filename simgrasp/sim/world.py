@@ -28,36 +28,25 @@ import numpy as np
 import trimesh
 
 from simgrasp.sim.objects.asset import ObjectAsset
-
-SCENES_DIR = Path(__file__).resolve().parents[2] / "scenes"
-ARM_XML = SCENES_DIR / "baxter_left_arm.xml"
-TABLE_XML = SCENES_DIR / "table_workspace.xml"
-
-#: Arm joints from shoulder to wrist, in qpos order.
-ARM_JOINTS = ("left_s0", "left_s1", "left_e0", "left_e1", "left_w0", "left_w1", "left_w2")
-#: The arm's position actuators carry the names of their joints.
-ARM_ACTUATORS = ARM_JOINTS
-FINGER_JOINTS = ("left_finger_slide", "right_finger_slide")
-#: Position actuator whose control is the target opening between the pads [m]; a negative
-#: target squeezes with the actuator's full force limit.
-GRIPPER_ACTUATOR = "gripper"
-#: Site at the centre between the finger pads: z = approach direction, x = jaw axis.
-TCP_SITE = "tcp"
-PAD_GEOMS = ("left_pad", "right_pad")
-#: Largest opening between the pad faces [m] (each finger slides 0 .. 0.055 m).
-GRIPPER_MAX_OPENING_M = 0.11
-#: How far the fingertips reach beyond the TCP along the approach [m].
-FINGERTIP_BEYOND_TCP_M = 0.02
-#: The first body of the robot: every body in its subtree is "the robot".
-ROBOT_ROOT_BODY = "torso"
-OBJECT_BODY = "object"
-TABLE_GEOMS = ("table_top", "floor")
-HEAD_CAMERA = "head_camera"
-SIDE_CAMERA = "side_camera"
-
-#: Object geom groups: the renderer shows groups 0-2 by default, so collision parts are hidden.
-VISUAL_GROUP = 2
-COLLISION_GROUP = 3
+from simgrasp.sim.robot import (
+    ARM_ACTUATORS,
+    ARM_JOINTS,
+    ARM_XML,
+    COLLISION_GROUP,
+    FINGER_JOINTS,
+    GRIPPER_ACTUATOR,
+    GRIPPER_MAX_OPENING_M,
+    HEAD_CAMERA,
+    OBJECT_BODY,
+    PAD_GEOMS,
+    ROBOT_ROOT_BODY,
+    SIDE_CAMERA,
+    TABLE_GEOMS,
+    TABLE_XML,
+    TCP_SITE,
+    VISUAL_GROUP,
+    ArmRestPoses,
+)
 
 
 @dataclass(frozen=True)
@@ -237,14 +226,23 @@ def add_object(spec: mujoco.MjSpec, obj: ObjectAsset) -> None:
         )
 
 
+def scene_table_height_m() -> float:
+    """The height of the table top in the scene file [m] (world frame)."""
+    table_top = _robot_on_table_spec().geom("table_top")
+    return float(table_top.pos[2] + table_top.size[2])
+
+
 def build_world(
     obj: ObjectAsset | None,
+    rest_poses: ArmRestPoses,
     config: WorldConfig = WorldConfig(),
     before_compile: Callable[[mujoco.MjSpec], None] | None = None,
 ) -> World:
     """Compile the table, the arm (in its camera-clear pose) and, if given, the object.
 
-    The object starts out of the way (0.5 m above the origin); place it with
+    ``rest_poses`` are the arm's ready and clear configurations for ``config`` (solved by
+    the IK layer: :func:`simgrasp.control.build_arm_world` builds a world with them). The
+    object starts out of the way (0.5 m above the origin); place it with
     :meth:`World.spawn_object` or :meth:`World.set_object_pose`. ``before_compile`` may add
     to the spec last (the dataset's texture materials).
     """
@@ -256,7 +254,7 @@ def build_world(
     if before_compile is not None:
         before_compile(spec)
     model = spec.compile()
-    world = World(model, mujoco.MjData(model), config, obj)
+    world = World(model, mujoco.MjData(model), config, obj, rest_poses)
     world.reset()
     return world
 
@@ -268,6 +266,7 @@ class World:
         model, data: the MuJoCo model and its state.
         config: the :class:`WorldConfig` it was built from.
         asset: the object in the world, or None.
+        rest_poses: the arm's ready and camera-clear configurations.
     """
 
     def __init__(
@@ -276,11 +275,13 @@ class World:
         data: mujoco.MjData,
         config: WorldConfig,
         asset: ObjectAsset | None,
+        rest_poses: ArmRestPoses,
     ) -> None:
         self.model = model
         self.data = data
         self.config = config
         self.asset = asset
+        self.rest_poses = rest_poses
         self.arm_qpos_ids = np.array([model.joint(j).qposadr[0] for j in ARM_JOINTS])
         self.arm_dof_ids = np.array([model.joint(j).dofadr[0] for j in ARM_JOINTS])
         self.finger_qpos_ids = np.array([model.joint(j).qposadr[0] for j in FINGER_JOINTS])
@@ -322,21 +323,15 @@ class World:
         mujoco.mj_resetData(self.model, self.data)
         self.reset_arm_to_clear()
 
-    # The rest poses are solved by the IK layer once per process and cached there.
-
     def reset_arm_to_ready(self) -> None:
         """Teleport the arm to the ready pose (TCP ``ready_height_m`` above the workspace
         centre, pointing down), gripper fully open, actuators holding it there."""
-        from simgrasp.control.ik import ready_arm_qpos
-
-        self.set_arm_qpos(ready_arm_qpos(self.config, self.table_height_m), GRIPPER_MAX_OPENING_M)
+        self.set_arm_qpos(self.rest_poses.ready_qpos, GRIPPER_MAX_OPENING_M)
 
     def reset_arm_to_clear(self) -> None:
         """Teleport the arm to the camera-clear pose (TCP at ``clear_tcp_position_m``,
         pointing down), gripper fully open, actuators holding it there."""
-        from simgrasp.control.ik import clear_arm_qpos
-
-        self.set_arm_qpos(clear_arm_qpos(self.config, self.table_height_m), GRIPPER_MAX_OPENING_M)
+        self.set_arm_qpos(self.rest_poses.clear_qpos, GRIPPER_MAX_OPENING_M)
 
     def set_arm_qpos(self, arm_qpos: np.ndarray, opening_m: float) -> None:
         """Teleport the arm to joint angles ``(7,)`` [rad] and the gripper to ``opening_m``,

@@ -5,10 +5,11 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from simgrasp.grasp_pose import GraspPose
+from simgrasp.control import build_arm_world
+from simgrasp.grasp.pose import GraspPose
 from simgrasp.sim.objects.asset import ObjectAsset
-from simgrasp.sim.world import World, build_world
-from tests.conftest import box_asset as write_box_asset
+from simgrasp.sim.world import World
+from tests.helpers import box_asset as write_box_asset
 
 BOX_SIZE_M = (0.05, 0.05, 0.05)
 BOX_MASS_KG = 0.2
@@ -31,7 +32,7 @@ def box_asset(tmp_path_factory) -> ObjectAsset:
 
 @pytest.fixture(scope="module")
 def box_world(box_asset) -> World:
-    return build_world(box_asset)
+    return build_arm_world(box_asset)
 
 
 @pytest.fixture()

@@ -5,11 +5,19 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from simgrasp.control import PHASES, ExecutionConfig, execute_grasp, usable_grasp_depth_m
-from simgrasp.grasp_pose import GraspPose
-from simgrasp.outcome import Failure
-from simgrasp.sim.world import World, build_world
-from tests.conftest import box_asset as write_box_asset
+from simgrasp.control import (
+    PHASES,
+    ExecutionConfig,
+    build_arm_world,
+    execute_grasp,
+    usable_grasp_depth_m,
+)
+from simgrasp.grasp.outcome import Failure
+from simgrasp.grasp.pose import GraspPose
+from simgrasp.sim.world import World
+from tests.helpers import box_asset as write_box_asset
+
+pytestmark = pytest.mark.sim  # every test here drives MuJoCo
 
 
 def _T(position, rotation) -> np.ndarray:
@@ -59,7 +67,7 @@ def test_slip_of_a_200g_box_lifted_15cm_and_held_2s_is_below_5mm(box_world: Worl
 def test_same_seed_gives_the_same_spawn_and_outcome(box_asset, top_down_grasp):
     outcomes = []
     for _ in range(2):
-        world = build_world(box_asset)
+        world = build_arm_world(box_asset)
         pose = world.spawn_object(np.random.default_rng(3))
         result = execute_grasp(world, top_down_grasp(world))
         outcomes.append((pose, result, world.data.qpos.copy()))
@@ -115,7 +123,7 @@ def test_grasp_depth_keeps_the_fingertips_above_the_table(box_world: World):
 def test_fingers_that_come_down_on_the_box_are_landed_on_top_not_slipped(tmp_path):
     # An 8 x 5 x 3 cm box grasped across its 8 cm side with the jaw opened to 3 cm: the
     # fingertips land on its top face, touch it from above, and lift nothing.
-    world = build_world(write_box_asset(tmp_path, (0.08, 0.05, 0.03), 0.2))
+    world = build_arm_world(write_box_asset(tmp_path, (0.08, 0.05, 0.03), 0.2))
     world.reset()
     world.set_object_pose(np.array([0.60, 0.25, 0.0]), np.array([1.0, 0.0, 0.0, 0.0]))
     world.settle()

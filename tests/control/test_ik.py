@@ -11,13 +11,16 @@ from simgrasp.control import (
     IKConfig,
     T_world_clear_tcp,
     T_world_ready_tcp,
+    build_arm_world,
     clear_arm_qpos,
     flip_about_approach,
     pose_errors,
     ready_arm_qpos,
 )
-from simgrasp.grasp_pose import GraspPose
-from simgrasp.sim.world import WorldConfig, build_world
+from simgrasp.grasp.pose import GraspPose
+from simgrasp.sim.world import WorldConfig
+
+pytestmark = pytest.mark.sim  # every test here drives MuJoCo
 
 #: Of the sampled workspace poses, at least this fraction must be reached within 2 mm, 2 deg.
 MIN_REACH_RATE = 0.90
@@ -85,7 +88,7 @@ def test_ready_and_clear_poses_point_down_where_configured():
 
 
 def test_world_and_ik_model_agree_on_the_tcp():
-    world = build_world(None)
+    world = build_arm_world(None)
     world.reset_arm_to_ready()
     ik = ArmIK()
     np.testing.assert_allclose(ik.T_world_tcp(world.arm_qpos()), world.T_world_tcp(), atol=1e-9)

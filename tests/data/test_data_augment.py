@@ -5,7 +5,7 @@ import numpy as np
 import pytest
 
 from simgrasp.data import AugmentConfig, apply_transform, augment, crop_transform
-from simgrasp.grasp import angle_difference_deg, rectangle_corners
+from simgrasp.grasp.rectangle import angle_difference_deg, rectangle_corners
 
 
 def _draw(shape, rect):

@@ -11,7 +11,7 @@ from simgrasp.data import (
     write_sample,
 )
 from simgrasp.errors import UserError
-from simgrasp.grasp import angle_difference_deg
+from simgrasp.grasp.rectangle import angle_difference_deg
 
 REFERENCE_LINES = "253 319.7\n309 324\n307 350\n251 345.7\n"
 

@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 
 from simgrasp.detector import OffsetCoder
-from simgrasp.grasp import angle_difference_deg
+from simgrasp.grasp.rectangle import angle_difference_deg
 
 
 def _random(rng, n):

@@ -5,7 +5,7 @@ import pytest
 
 from simgrasp.detector import accuracy, format_tables, mean_tables, paper_tables
 from simgrasp.detector.evaluation import evaluation_row
-from simgrasp.grasp import rectangle_metric
+from simgrasp.grasp.rectangle import rectangle_metric
 
 
 def _rows(seed=0, n=40):

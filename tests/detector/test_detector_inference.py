@@ -5,7 +5,7 @@ import torch
 
 from simgrasp.data import draw_bar
 from simgrasp.detector import Detector, DetectorConfig, GraspNet, rotated_nms
-from simgrasp.grasp import rotated_iou
+from simgrasp.grasp.rectangle import rotated_iou
 
 
 def _greedy_nms(rects, scores, threshold):

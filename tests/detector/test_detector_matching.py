@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 
 from simgrasp.detector import AnchorGrid, angle_matching, jaccard_matching
-from simgrasp.grasp import angle_difference_deg, rotated_iou, wrap_angle_deg
+from simgrasp.grasp.rectangle import angle_difference_deg, rotated_iou, wrap_angle_deg
 
 
 def _random_batch(rng, num_images, per_image, k):

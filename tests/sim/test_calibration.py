@@ -3,11 +3,15 @@
 from __future__ import annotations
 
 import numpy as np
+import pytest
 from scipy.spatial.transform import Rotation
 
+from simgrasp.control import build_arm_world
 from simgrasp.sim.calibration import fit_rigid_transform, run_calibration
 from simgrasp.sim.camera import camera_pose_world
-from simgrasp.sim.world import HEAD_CAMERA, build_world
+from simgrasp.sim.robot import HEAD_CAMERA
+
+pytestmark = pytest.mark.sim  # every test here drives MuJoCo
 
 
 def test_kabsch_recovers_a_random_rigid_transform():
@@ -22,7 +26,7 @@ def test_kabsch_recovers_a_random_rigid_transform():
 
 def test_calibration_recovers_true_transform_within_2mm():
     calibration = run_calibration()
-    world = build_world(None)
+    world = build_arm_world(None)
     T_true = camera_pose_world(world.model, world.data, HEAD_CAMERA)
     assert calibration.residual_m < 0.002
     # Every point of the workspace volume maps to within 2 mm of where it truly is.

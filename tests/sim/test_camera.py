@@ -5,13 +5,16 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
+from simgrasp.control import build_arm_world
 from simgrasp.sim.camera import CameraIntrinsics, RGBDCamera, point_cloud, surface_normals
-from simgrasp.sim.world import HEAD_CAMERA, build_world
+from simgrasp.sim.robot import HEAD_CAMERA
+
+pytestmark = pytest.mark.sim  # every test here drives MuJoCo
 
 
 @pytest.fixture(scope="module")
 def empty_frame():
-    world = build_world(None)
+    world = build_arm_world(None)
     size = world.config.image_size_px
     with RGBDCamera(world.model, HEAD_CAMERA, size, size) as camera:
         frame = camera.capture(world.data)
@@ -66,7 +69,7 @@ def test_camera_depression_and_scale(empty_frame):
 
 
 def test_box_top_deprojects_to_its_height(box):
-    world = build_world(box)
+    world = build_arm_world(box)
     world.set_object_pose(np.array([0.6, 0.25, world.table_height_m]), np.array([1.0, 0, 0, 0]))
     size = world.config.image_size_px
     with RGBDCamera(world.model, HEAD_CAMERA, size, size) as camera:

@@ -17,7 +17,7 @@ from simgrasp.sim.candidate_cache import (
     default_cache_dir,
 )
 from simgrasp.sim.grasp_labels import LabelConfig, object_grasp_candidates
-from tests.conftest import box_asset
+from tests.helpers import box_asset
 
 LABELS = LabelConfig(n_samples=200)
 

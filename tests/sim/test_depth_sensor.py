@@ -5,12 +5,12 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
+from simgrasp.bench.trial import ObjectSession, TrialConfig, run_trial, trial_seed
 from simgrasp.errors import UserError
 from simgrasp.policies import make_policy
 from simgrasp.sim.calibration import run_calibration
 from simgrasp.sim.depth_sensor import DepthInput, get_depth_sensor
 from simgrasp.sim.objects import load_library
-from simgrasp.trial import ObjectSession, TrialConfig, run_trial, trial_seed
 
 
 def _plane(depth_m: float, normal=(0.0, 0.0, -1.0), shape=(60, 60)) -> DepthInput:
@@ -44,6 +44,7 @@ def test_unknown_sensor_lists_the_valid_ones():
 @pytest.mark.parametrize(
     ("policy_name", "failure"), [("oracle", "no_depth"), ("pca", "no_candidate")]
 )
+@pytest.mark.sim
 def test_glass_has_no_kinect_depth_and_the_trial_fails_cleanly(policy_name, failure):
     config = TrialConfig(depth_sensor="kinect")
     session = ObjectSession(load_library().get("glass"), config)

@@ -3,17 +3,21 @@
 from __future__ import annotations
 
 import numpy as np
+import pytest
 import trimesh
 
+from simgrasp.control import build_arm_world
 from simgrasp.sim.camera import RGBDCamera
 from simgrasp.sim.grasp_labels import ground_truth_grasps, object_grasp_candidates
-from simgrasp.sim.world import HEAD_CAMERA, build_world
-from tests.conftest import box_asset
+from simgrasp.sim.robot import HEAD_CAMERA
+from tests.helpers import box_asset
+
+pytestmark = pytest.mark.sim  # every test here drives MuJoCo
 
 
 def test_box_grasps_span_its_sides_along_its_axes(tmp_path):
     asset = box_asset(tmp_path, size_m=(0.05, 0.07, 0.04))
-    world = build_world(asset)
+    world = build_arm_world(asset)
     yaw = np.deg2rad(30.0)
     world.set_object_pose(
         np.array([0.6, 0.25, 0.0]), np.array([np.cos(yaw / 2), 0, 0, np.sin(yaw / 2)])

@@ -157,6 +157,7 @@ def test_committed_meshes_are_the_files_the_manifest_names():
         assert record["seed"] == BENCHMARK_SEED
 
 
+@pytest.mark.slow
 def test_rebuilt_library_matches_the_committed_one_as_geometry(tmp_path):
     # Byte equality does not hold across CPUs (flat regions are triangulated differently);
     # the surface, the bounds and the volume do, within MeshTolerance.
@@ -167,6 +168,7 @@ def test_rebuilt_library_matches_the_committed_one_as_geometry(tmp_path):
     assert outside == []
 
 
+@pytest.mark.slow
 def test_build_is_byte_for_byte_deterministic_on_one_machine(tmp_path):
     first, second = tmp_path / "first", tmp_path / "second"
     build_library(first)

@@ -8,7 +8,8 @@ import mujoco
 import numpy as np
 import pytest
 
-from simgrasp.sim.world import (
+from simgrasp.control import build_arm_world
+from simgrasp.sim.robot import (
     ARM_JOINTS,
     FINGERTIP_BEYOND_TCP_M,
     GRIPPER_MAX_OPENING_M,
@@ -18,11 +19,11 @@ from simgrasp.sim.world import (
     SCENES_DIR,
     SIDE_CAMERA,
     TCP_SITE,
-    WorldConfig,
-    build_world,
-    look_at,
 )
-from tests.conftest import box_asset as write_box_asset
+from simgrasp.sim.world import WorldConfig, look_at
+from tests.helpers import box_asset as write_box_asset
+
+pytestmark = pytest.mark.sim  # every test here drives MuJoCo
 
 # --- an independent URDF chain (Rethink's baxter_description, left arm) -----------------
 
@@ -90,7 +91,7 @@ BODIES = [
 
 @pytest.fixture(scope="module")
 def box_world(tmp_path_factory):
-    return build_world(write_box_asset(tmp_path_factory.mktemp("box")))
+    return build_arm_world(write_box_asset(tmp_path_factory.mktemp("box")))
 
 
 # --- scenes -----------------------------------------------------------------------------
@@ -105,7 +106,7 @@ def test_every_scene_compiles(scene: Path):
 
 
 def test_world_without_object_has_named_elements():
-    world = build_world(None)
+    world = build_arm_world(None)
     for camera in (HEAD_CAMERA, SIDE_CAMERA):
         world.model.camera(camera)
     world.model.site(TCP_SITE)
@@ -118,13 +119,13 @@ def test_world_without_object_has_named_elements():
 
 
 def test_joint_limits_match_urdf():
-    world = build_world(None)
+    world = build_arm_world(None)
     for name, (_, _, (lower, upper)) in zip(ARM_JOINTS, URDF_JOINTS, strict=True):
         np.testing.assert_allclose(world.model.joint(name).range, [lower, upper], atol=1e-9)
 
 
 def test_forward_kinematics_matches_urdf_chain():
-    world = build_world(None)
+    world = build_arm_world(None)
     rng = np.random.default_rng(0)
     limits = np.array([lim for _, _, lim in URDF_JOINTS])
     worst = 0.0
@@ -141,7 +142,7 @@ def test_forward_kinematics_matches_urdf_chain():
 
 
 def test_tcp_between_the_pads_with_z_toward_the_fingertips():
-    world = build_world(None)
+    world = build_arm_world(None)
     world.set_arm_qpos(world.arm_qpos(), 0.06)
     T = world.T_world_tcp()
     left, right = (world.data.geom_xpos[world.model.geom(g).id] for g in PAD_GEOMS)
@@ -155,7 +156,7 @@ def test_tcp_between_the_pads_with_z_toward_the_fingertips():
 
 
 def test_gripper_opens_to_its_maximum_and_closes():
-    world = build_world(None)
+    world = build_arm_world(None)
     world.data.ctrl[world.gripper_actuator_id] = GRIPPER_MAX_OPENING_M
     world.step(300)
     assert world.gripper_opening_m() >= 0.10
@@ -165,7 +166,7 @@ def test_gripper_opens_to_its_maximum_and_closes():
 
 
 def test_arm_holds_still_without_oscillation():
-    world = build_world(None)
+    world = build_arm_world(None)
     before = world.T_world_tcp()
     world.step(1000)
     after = world.T_world_tcp()
@@ -178,7 +179,7 @@ def test_arm_holds_still_without_oscillation():
 
 def test_head_camera_looks_at_the_workspace_centre_60_degrees_down_without_roll():
     config = WorldConfig()
-    world = build_world(None, config)
+    world = build_arm_world(None, config)
     T = world.T_world_camera_true(HEAD_CAMERA)
     centre = np.array([*config.workspace_center_m, 0.0])
     forward = -T[:3, 2]  # MuJoCo cameras look along -z

@@ -2,8 +2,8 @@
 
 Each finished trial is appended to ``trials.jsonl`` at once (fsynced), so a run that stops
 midway keeps every trial it finished; ``mode=FolderMode.RESUME`` skips the trials already in
-the folder after checking that they were run with the same inputs (:mod:`simgrasp.run_folder`).
-``summary.json`` and ``table.md`` are derived from the rows by :mod:`simgrasp.report`.
+the folder after checking that they were run with the same inputs (:mod:`.run_folder`).
+``summary.json`` and ``table.md`` are derived from the rows by :mod:`simgrasp.analysis.report`.
 """
 
 from __future__ import annotations
@@ -19,14 +19,14 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import TextIO
 
+from simgrasp.analysis.report import TRIALS_FILE, summarize, write_report
+from simgrasp.bench.run_folder import FolderMode, RunFolder, open_run_folder, run_inputs
+from simgrasp.bench.trial import ObjectSession, TrialConfig, base_row, run_trial, trial_seed
 from simgrasp.errors import RunInterrupted, UserError
-from simgrasp.outcome import Failure
+from simgrasp.grasp.outcome import Failure
 from simgrasp.policies.base import Policy
-from simgrasp.report import TRIALS_FILE, summarize, write_report
-from simgrasp.run_folder import FolderMode, RunFolder, open_run_folder, run_inputs
 from simgrasp.sim.calibration import Calibration, run_calibration
 from simgrasp.sim.objects.asset import ObjectAsset
-from simgrasp.trial import ObjectSession, TrialConfig, base_row, run_trial, trial_seed
 
 
 @dataclass(frozen=True)
@@ -114,7 +114,7 @@ def run_benchmark(
 ) -> dict:
     """Run ``specs`` with ``policy`` into the run folder ``run_dir``; return the summary.
 
-    The folder is opened with :func:`~simgrasp.run_folder.open_run_folder` (locked, its
+    The folder is opened with :func:`~simgrasp.bench.run_folder.open_run_folder` (locked, its
     ``run.json`` written or, with ``mode=RESUME``, checked; finished trials are skipped).
     Trials are run object by object so each object's world is built once. An exception that
     escapes a trial is recorded as a failed row with its message (the traceback goes to

@@ -10,7 +10,8 @@ import numpy as np
 import pytest
 
 from simgrasp.cli.main import build_parser
-from simgrasp.data.scene_variation import (
+from simgrasp.control import build_arm_world
+from simgrasp.datagen.scene_variation import (
     OBJECT_PATTERNS,
     TABLE_PATTERNS,
     ModelAppearance,
@@ -20,8 +21,9 @@ from simgrasp.data.scene_variation import (
     draw_variation,
 )
 from simgrasp.sim.camera import RGBDCamera
-from simgrasp.sim.world import HEAD_CAMERA, WorldConfig, build_world
-from tests.conftest import box_asset
+from simgrasp.sim.robot import HEAD_CAMERA
+from simgrasp.sim.world import WorldConfig
+from tests.helpers import box_asset
 
 build_parser()  # import torch before any EGL context exists (see test_sim_dataset)
 
@@ -36,11 +38,13 @@ PLAIN = SceneVariation(
     depth_sensor="ideal",
 )
 
+pytestmark = pytest.mark.sim  # every test here drives MuJoCo
+
 
 @pytest.fixture(scope="module")
 def scene(tmp_path_factory):
     asset = box_asset(tmp_path_factory.mktemp("box"), size_m=(0.12, 0.12, 0.04))
-    world = build_world(asset, WorldConfig(), add_texture_bank)
+    world = build_arm_world(asset, WorldConfig(), add_texture_bank)
     world.set_object_pose(np.array([0.60, 0.25, world.table_height_m]), np.array([1, 0, 0, 0]))
     camera = RGBDCamera(world.model, HEAD_CAMERA, 320, 320)
     appearance = ModelAppearance(world.model, HEAD_CAMERA)

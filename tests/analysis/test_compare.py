@@ -7,8 +7,8 @@ import json
 import pytest
 import trimesh
 
+from simgrasp.analysis.compare import compare_runs
 from simgrasp.cli.main import main
-from simgrasp.compare import compare_runs
 
 
 def _rows(outcomes: list[bool], category: str = "tools") -> list[dict]:
@@ -39,6 +39,7 @@ def test_no_difference_and_mismatched_trials():
         compare_runs({"A": _rows([True]), "B": _rows([True, False])}, "x")
 
 
+@pytest.mark.sim
 def test_compare_command_runs_identical_trials(tmp_path, capsys):
     meshes = tmp_path / "meshes"
     meshes.mkdir()

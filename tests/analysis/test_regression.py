@@ -6,8 +6,8 @@ import math
 
 import pytest
 
+from simgrasp.analysis.regression import judge, minimum_successes
 from simgrasp.errors import UserError
-from simgrasp.regression import judge, minimum_successes
 
 
 def test_tolerance_is_the_binomial_lower_bound():

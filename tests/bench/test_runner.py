@@ -8,11 +8,13 @@ from dataclasses import replace
 import numpy as np
 import pytest
 
-from simgrasp.benchmark import run_benchmark, trial_list
-from simgrasp.grasp import Detections
+from simgrasp.analysis.report import SUMMARY_FILE, read_trials, summarize
+from simgrasp.bench.runner import run_benchmark, trial_list
+from simgrasp.grasp.rectangle import Detections
 from simgrasp.policies import make_policy
-from simgrasp.report import SUMMARY_FILE, read_trials, summarize
 from simgrasp.sim.calibration import run_calibration
+
+pytestmark = pytest.mark.sim  # every test here drives MuJoCo
 
 
 @pytest.fixture(scope="module")

@@ -4,7 +4,7 @@ A run folder holds:
 
 - ``run.json``, written when a run starts: every input that changes rows (the trial list
   with its seeds, each object with the sha256 of its mesh, the policy with its checkpoint's
-  sha256, the full :class:`~simgrasp.trial.TrialConfig`) and, as provenance that does not
+  sha256, the full :class:`~simgrasp.bench.trial.TrialConfig`) and, as provenance that does not
   change the rows' meaning, simgrasp's version, git revision and library versions.
 - ``trials.jsonl``, one row per finished trial, each appended in one write, flushed and
   fsynced, so a crash or ``kill -9`` leaves at most a torn last line, which a resume drops.
@@ -34,9 +34,9 @@ from importlib import metadata
 from pathlib import Path
 
 import simgrasp
+from simgrasp.analysis.report import SUMMARY_FILE, TABLE_FILE, TRIALS_FILE, parse_rows
 from simgrasp.errors import UserError
 from simgrasp.output_paths import writable_folder, write_text_atomically
-from simgrasp.report import SUMMARY_FILE, TABLE_FILE, TRIALS_FILE, parse_rows
 
 RUN_FILE = "run.json"
 LOCK_FILE = ".lock"
@@ -74,10 +74,10 @@ def run_inputs(
     """Everything that changes a run's rows, as JSON-ready values.
 
     Args:
-        specs: the run's :class:`~simgrasp.benchmark.TrialSpec` list.
+        specs: the run's :class:`~simgrasp.bench.runner.TrialSpec` list.
         policy_name: the policy's label in the rows.
         policy_source: the checkpoint file of a learned policy (hashed), else None.
-        config: the run's :class:`~simgrasp.trial.TrialConfig`.
+        config: the run's :class:`~simgrasp.bench.trial.TrialConfig`.
         run_seed: the seed the trial seeds were derived from, if the caller knows it.
     """
     assets = {s.asset.name: s.asset for s in specs}

@@ -10,8 +10,8 @@ from __future__ import annotations
 from collections.abc import Mapping, Sequence
 from itertools import combinations
 
-from simgrasp.report import CATEGORY_ORDER
-from simgrasp.stats import mcnemar_exact, wilson_interval
+from simgrasp.analysis.report import CATEGORY_ORDER
+from simgrasp.analysis.stats import mcnemar_exact, wilson_interval
 
 #: Significance level of the verdicts.
 ALPHA = 0.05

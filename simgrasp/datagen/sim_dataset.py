@@ -1,13 +1,13 @@
 """The simulated grasp dataset: the simulation's answer to Cornell (``simgrasp dataset``).
 
 Image ``i`` of a dataset seeded ``S`` depends only on ``(S, i)`` (:func:`image_rngs`): its
-training object (drawn from the library of :mod:`simgrasp.data.training_objects`), the
+training object (drawn from the library of :mod:`simgrasp.datagen.training_objects`), the
 object's pose (a seeded spawn that settles), its appearance (:mod:`simgrasp.data.
 scene_variation`: object and table colours and textures, lights, a small head-camera jitter,
 the depth sensor ``kinect`` or ``ideal``), and which candidates are tried. The head camera
 renders RGB and depth (320 x 320, as in a benchmark trial, the arm out of view); the view's
 geometric grasp rectangles are verified by the free gripper
-(:mod:`simgrasp.data.label_verification`); held grasps are written as ``cpos``, failed
+(:mod:`simgrasp.datagen.label_verification`); held grasps are written as ``cpos``, failed
 ones as ``cneg``.
 
 Layout of ``DIR``:
@@ -43,25 +43,27 @@ import numpy as np
 import trimesh
 
 from simgrasp import __version__
+from simgrasp.control import build_arm_world
 from simgrasp.data.cornell import sample_stem, write_sample
-from simgrasp.data.free_gripper import FreeGripperWorld
-from simgrasp.data.label_verification import VerificationConfig, verify_grasps
-from simgrasp.data.scene_variation import (
+from simgrasp.datagen.free_gripper import FreeGripperWorld
+from simgrasp.datagen.label_verification import VerificationConfig, verify_grasps
+from simgrasp.datagen.scene_variation import (
     ModelAppearance,
     VariationRanges,
     add_texture_bank,
     draw_variation,
 )
-from simgrasp.data.training_objects import (
+from simgrasp.datagen.training_objects import (
     TrainingLibrary,
     build_training_library,
     plan_library,
 )
 from simgrasp.errors import UserError
 from simgrasp.sim.camera import RGBDCamera
+from simgrasp.sim.depth_sensor import sense
 from simgrasp.sim.grasp_labels import LabelConfig, ground_truth_grasps
-from simgrasp.sim.world import HEAD_CAMERA, WorldConfig, build_world
-from simgrasp.trial import sense
+from simgrasp.sim.robot import HEAD_CAMERA
+from simgrasp.sim.world import WorldConfig
 
 IMAGES_DIR = "images"
 OBJECTS_DIR = "objects"
@@ -146,7 +148,7 @@ class ObjectScene:
         self.record = library.record(name)
         self.asset = library.asset(name)
         self.candidates = library.candidates(name)
-        self.world = build_world(self.asset, config.world, add_texture_bank)
+        self.world = build_arm_world(self.asset, config.world, add_texture_bank)
         size = config.world.image_size_px
         self.camera = RGBDCamera(self.world.model, HEAD_CAMERA, size, size)
         self.appearance = ModelAppearance(self.world.model, HEAD_CAMERA)

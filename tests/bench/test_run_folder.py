@@ -18,14 +18,16 @@ from pathlib import Path
 
 import pytest
 
-from simgrasp.benchmark import RunOrigin, run_benchmark, trial_list
+from simgrasp.analysis.report import SUMMARY_FILE, TRIALS_FILE, read_trials
+from simgrasp.bench.run_folder import RUN_FILE, FolderMode, open_run_folder
+from simgrasp.bench.runner import RunOrigin, run_benchmark, trial_list
+from simgrasp.bench.trial import TrialConfig
 from simgrasp.errors import UserError
 from simgrasp.policies import make_policy
-from simgrasp.report import SUMMARY_FILE, TRIALS_FILE, read_trials
-from simgrasp.run_folder import RUN_FILE, FolderMode, open_run_folder
 from simgrasp.sim.calibration import run_calibration
-from simgrasp.trial import TrialConfig
-from tests.conftest import box_asset
+from tests.helpers import box_asset
+
+pytestmark = pytest.mark.sim  # every test here drives MuJoCo
 
 
 @pytest.fixture(scope="module")

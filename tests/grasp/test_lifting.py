@@ -5,17 +5,20 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from simgrasp.grasp import rectangles_from_corners
-from simgrasp.grasp_point import GraspPointConfig, NoDepthError, grasp_from_rectangle
+from simgrasp.control import build_arm_world
+from simgrasp.grasp.lifting import GraspPointConfig, NoDepthError, grasp_from_rectangle
+from simgrasp.grasp.rectangle import rectangles_from_corners
 from simgrasp.sim.camera import RGBDCamera
-from simgrasp.sim.world import HEAD_CAMERA, build_world
+from simgrasp.sim.robot import HEAD_CAMERA
+
+pytestmark = pytest.mark.sim  # every test here drives MuJoCo
 
 
 @pytest.fixture(scope="module")
 def box_view(tmp_path_factory):
-    from tests.conftest import box_asset
+    from tests.helpers import box_asset
 
-    world = build_world(box_asset(tmp_path_factory.mktemp("box")))
+    world = build_arm_world(box_asset(tmp_path_factory.mktemp("box")))
     world.set_object_pose(np.array([0.6, 0.25, world.table_height_m]), np.array([1.0, 0, 0, 0]))
     size = world.config.image_size_px
     with RGBDCamera(world.model, HEAD_CAMERA, size, size) as camera:

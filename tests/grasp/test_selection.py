@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from simgrasp.selection import estimate_object_centre, select_grasp
+from simgrasp.grasp.selection import estimate_object_centre, select_grasp
 
 
 def test_estimated_centre_is_the_midpoint_of_min_and_max():

@@ -22,24 +22,26 @@ import imageio.v2 as imageio
 import mujoco
 import numpy as np
 
+from simgrasp.analysis.media import VideoRecorder, draw_grasps
+from simgrasp.control import build_arm_world
 from simgrasp.control.execution import ExecutionConfig, execute_grasp
-from simgrasp.grasp import Detections, GraspRectangle, rectangle_metric
-from simgrasp.grasp_point import GraspPointConfig, NoDepthError, grasp_from_rectangle
-from simgrasp.media import VideoRecorder, draw_grasps
-from simgrasp.outcome import Failure
+from simgrasp.grasp.lifting import GraspPointConfig, NoDepthError, grasp_from_rectangle
+from simgrasp.grasp.outcome import Failure
+from simgrasp.grasp.rectangle import Detections, GraspRectangle, rectangle_metric
+from simgrasp.grasp.selection import CANDIDATE_SCORE, select_grasp
 from simgrasp.policies.base import Policy, View
-from simgrasp.selection import CANDIDATE_SCORE, select_grasp
 from simgrasp.sim.calibration import Calibration
-from simgrasp.sim.camera import CameraFrame, RGBDCamera, point_cloud, surface_normals
+from simgrasp.sim.camera import RGBDCamera
 from simgrasp.sim.candidate_cache import cached_object_grasp_candidates, default_cache_dir
-from simgrasp.sim.depth_sensor import DepthInput, get_depth_sensor
+from simgrasp.sim.depth_sensor import sense
 from simgrasp.sim.grasp_labels import (
     LabelConfig,
     ObjectGraspCandidates,
     ground_truth_rectangles,
 )
 from simgrasp.sim.objects.asset import ObjectAsset
-from simgrasp.sim.world import HEAD_CAMERA, SIDE_CAMERA, World, WorldConfig, build_world
+from simgrasp.sim.robot import HEAD_CAMERA, SIDE_CAMERA
+from simgrasp.sim.world import WorldConfig
 
 
 def trial_seed(run_seed: int, object_name: str, trial: int) -> int:
@@ -70,16 +72,6 @@ class TrialConfig:
     execution: ExecutionConfig = field(default_factory=ExecutionConfig)
 
 
-def sense(frame: CameraFrame, world: World, sensor: str, rng: np.random.Generator) -> np.ndarray:
-    """The depth ``(H, W)`` [m] the sensor model reports for a rendered frame."""
-    points = point_cloud(frame.depth_m, frame.intrinsics)
-    transparent = np.zeros(frame.depth_m.shape, dtype=bool)
-    if world.asset is not None and world.asset.transparent:
-        transparent = np.isin(frame.geom_ids, list(world.object_geom_ids))
-    depth_input = DepthInput(frame.depth_m, surface_normals(points), points, transparent)
-    return get_depth_sensor(sensor)(depth_input, rng)
-
-
 class ObjectSession:
     """The world, camera and ground-truth candidates of one object, reused across its trials.
 
@@ -91,7 +83,7 @@ class ObjectSession:
         self, asset: ObjectAsset, config: TrialConfig, media_dir: Path | None = None
     ) -> None:
         self.asset = asset
-        self.world = build_world(asset, config.world)
+        self.world = build_arm_world(asset, config.world)
         size = config.world.image_size_px
         self.camera = RGBDCamera(self.world.model, HEAD_CAMERA, size, size)
         self.media_dir = media_dir

@@ -28,10 +28,10 @@ import mujoco
 import numpy as np
 
 from simgrasp.control.execution import ExecutionConfig, grasp_succeeded, usable_grasp_depth_m
-from simgrasp.grasp_pose import GraspPose
-from simgrasp.outcome import Failure
+from simgrasp.grasp.outcome import Failure
+from simgrasp.grasp.pose import GraspPose
 from simgrasp.sim.objects.asset import ObjectAsset
-from simgrasp.sim.world import (
+from simgrasp.sim.robot import (
     GRIPPER_ACTUATOR,
     GRIPPER_MAX_OPENING_M,
     OBJECT_BODY,
@@ -39,6 +39,8 @@ from simgrasp.sim.world import (
     TABLE_GEOMS,
     TABLE_XML,
     TCP_SITE,
+)
+from simgrasp.sim.world import (
     WorldConfig,
     add_object,
     attach_arm_body,

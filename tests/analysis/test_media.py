@@ -4,11 +4,14 @@ from __future__ import annotations
 
 import imageio.v2 as imageio
 import numpy as np
+import pytest
 
-from simgrasp.benchmark import run_benchmark, trial_list
-from simgrasp.media import OPENING_RGB, PLATE_RGB, draw_grasps
-from simgrasp.plots import plot_summary
+from simgrasp.analysis.media import OPENING_RGB, PLATE_RGB, draw_grasps
+from simgrasp.analysis.plots import plot_summary
+from simgrasp.bench.runner import run_benchmark, trial_list
 from simgrasp.policies import make_policy
+
+pytestmark = pytest.mark.sim  # every test here drives MuJoCo
 
 
 def test_edges_are_drawn_in_their_colours():

@@ -22,8 +22,8 @@ from dataclasses import dataclass
 import cv2
 import numpy as np
 
-from simgrasp.grasp import jaw_axis, rectangle_corners
-from simgrasp.grasp_pose import GraspPose
+from simgrasp.grasp.pose import GraspPose
+from simgrasp.grasp.rectangle import jaw_axis, rectangle_corners
 from simgrasp.sim.camera import CameraIntrinsics, point_cloud, surface_normals
 
 

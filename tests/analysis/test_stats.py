@@ -6,7 +6,7 @@ import math
 
 import pytest
 
-from simgrasp.stats import mcnemar_exact, wilson_interval
+from simgrasp.analysis.stats import mcnemar_exact, wilson_interval
 
 
 def test_wilson_interval_known_values():

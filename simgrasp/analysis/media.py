@@ -14,7 +14,7 @@ import imageio.v2 as imageio
 import mujoco
 import numpy as np
 
-from simgrasp.grasp import rectangle_corners
+from simgrasp.grasp.rectangle import rectangle_corners
 
 #: RGB colours: finger plates (h edges) red, opening edges (w edges) yellow.
 PLATE_RGB = (230, 30, 30)

@@ -17,7 +17,7 @@ from pathlib import Path
 
 from simgrasp.errors import UserError
 
-BASELINES_DIR = Path(__file__).resolve().parents[1] / "results" / "baselines"
+BASELINES_DIR = Path(__file__).resolve().parents[2] / "results" / "baselines"
 #: One-sided z of the tolerated drop (1 % false-alarm rate).
 Z_TOLERANCE = 2.33
 #: The smallest tolerated drop, in trials.

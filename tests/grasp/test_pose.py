@@ -6,7 +6,7 @@ import numpy as np
 import pytest
 from scipy.spatial.transform import Rotation
 
-from simgrasp.grasp_pose import GraspPose
+from simgrasp.grasp.pose import GraspPose
 
 DOWN = np.array([0.0, 0.0, -1.0])
 

@@ -4,7 +4,7 @@ import numpy as np
 import pytest
 from shapely.geometry import Polygon
 
-from simgrasp.grasp import (
+from simgrasp.grasp.rectangle import (
     GraspRectangle,
     angle_difference_deg,
     rectangle_corners,

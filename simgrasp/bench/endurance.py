@@ -17,15 +17,15 @@ from pathlib import Path
 
 import numpy as np
 
-from simgrasp.benchmark import Progress, RunOrigin, run_benchmark, trial_list
-from simgrasp.outcome import Failure
+from simgrasp.analysis.report import TRIALS_FILE
+from simgrasp.bench.run_folder import FolderMode
+from simgrasp.bench.runner import Progress, RunOrigin, run_benchmark, trial_list
+from simgrasp.bench.trial import TrialConfig
+from simgrasp.grasp.outcome import Failure
 from simgrasp.output_paths import write_text_atomically
 from simgrasp.policies import make_policy
 from simgrasp.policies.registry import policy_label, policy_source
-from simgrasp.report import TRIALS_FILE
-from simgrasp.run_folder import FolderMode
 from simgrasp.sim.objects.asset import ObjectAsset
-from simgrasp.trial import TrialConfig
 
 #: Failures that are errors of the software, not outcomes of a grasp.
 ERROR_FAILURES = frozenset({Failure.PHYSICS_ERROR, Failure.POLICY_ERROR, Failure.OBJECT_ERROR})

@@ -12,10 +12,11 @@ import numpy as np
 import pytest
 
 from simgrasp.cli.main import build_parser, main
+from simgrasp.control import build_arm_world
 from simgrasp.data.cornell import CornellDataset, read_rectangles, sample_stem
-from simgrasp.data.free_gripper import FreeGripperWorld
-from simgrasp.data.label_verification import VerificationConfig
-from simgrasp.data.sim_dataset import (
+from simgrasp.datagen.free_gripper import FreeGripperWorld
+from simgrasp.datagen.label_verification import VerificationConfig
+from simgrasp.datagen.sim_dataset import (
     IMAGE_FILES,
     IMAGES_DIR,
     OBJECTS_DIR,
@@ -25,7 +26,7 @@ from simgrasp.data.sim_dataset import (
     held_out_splits,
     image_rngs,
 )
-from simgrasp.data.training_objects import (
+from simgrasp.datagen.training_objects import (
     GENERIC_FAMILIES,
     TRAINING_FAMILIES,
     TRAINING_MANIFEST,
@@ -36,12 +37,11 @@ from simgrasp.data.training_objects import (
     plan_library,
 )
 from simgrasp.errors import UserError
-from simgrasp.grasp_pose import GraspPose
-from simgrasp.outcome import Failure
+from simgrasp.grasp.outcome import Failure
+from simgrasp.grasp.pose import GraspPose
 from simgrasp.sim.objects.generators import BENCHMARK_SEED, GENERATORS
 from simgrasp.sim.objects.manifest import read_manifest
-from simgrasp.sim.world import build_world
-from tests.conftest import box_asset
+from tests.helpers import box_asset
 
 # Import every command module (torch among them) now, before a test opens a renderer:
 # importing torch after an EGL context exists crashes this machine's Mesa.
@@ -51,6 +51,8 @@ build_parser()
 TINY = dataclasses.replace(
     DatasetConfig(), n_objects=2, verification=VerificationConfig(max_candidates=6)
 )
+
+pytestmark = pytest.mark.sim  # every test here drives MuJoCo
 TINY_IMAGES, TINY_SEED = 3, 7
 
 
@@ -106,7 +108,7 @@ def test_familiar_instances_differ_from_the_benchmark_params(one_per_family):
 def long_box(tmp_path_factory):
     """A 16 x 4 x 4 cm, 150 g box at rest, and a free gripper world for it."""
     asset = box_asset(tmp_path_factory.mktemp("box"), size_m=(0.16, 0.04, 0.04), mass_kg=0.15)
-    world = build_world(asset)
+    world = build_arm_world(asset)
     position, quat = world.spawn_object(np.random.default_rng(0))
     return asset, position, quat, FreeGripperWorld(asset)
 

@@ -1,0 +1,28 @@
+"""Helpers shared by the tests: small real objects written to a folder."""
+
+from __future__ import annotations
+
+from pathlib import Path
+
+import trimesh
+
+from simgrasp.sim.objects.asset import ObjectAsset
+
+
+def box_asset(folder: Path, size_m=(0.05, 0.05, 0.05), mass_kg: float = 0.2) -> ObjectAsset:
+    """A box resting on its face, in the object-frame convention (footprint centred, z >= 0)."""
+    mesh = trimesh.creation.box(extents=size_m)
+    mesh.apply_translation([0.0, 0.0, size_m[2] / 2])
+    path = folder / "box.obj"
+    mesh.export(path)
+    return ObjectAsset(
+        name="test_box",
+        category="containers",
+        split="custom",
+        mass_kg=mass_kg,
+        friction=0.8,
+        visual_mesh=path,
+        collision_meshes=(path,),
+        size_m=tuple(float(s) for s in size_m),
+        rgba=(0.8, 0.3, 0.2, 1.0),
+    )
