@@ -36,6 +36,7 @@ import numpy as np
 import trimesh
 
 from simgrasp.errors import UserError
+from simgrasp.registry import Registry
 from simgrasp.sim.candidate_cache import load_candidates, save_candidates
 from simgrasp.sim.grasp_labels import LabelConfig, ObjectGraspCandidates, object_grasp_candidates
 from simgrasp.sim.objects.asset import ObjectAsset
@@ -281,20 +282,17 @@ GENERIC_FAMILIES: dict[str, TrainingFamily] = {
 }
 
 #: Every training family: the familiar generators (registry order), then the generic shapes.
-TRAINING_FAMILIES: dict[str, TrainingFamily] = {
-    **{name: _familiar_family(name) for name, g in GENERATORS.items() if g.split == "familiar"},
-    **GENERIC_FAMILIES,
-}
+TRAINING_FAMILIES: Registry[TrainingFamily] = Registry("training family", "training families")
+for _family in [
+    *(_familiar_family(name) for name, g in GENERATORS.items() if g.split == "familiar"),
+    *GENERIC_FAMILIES.values(),
+]:
+    TRAINING_FAMILIES.register(_family.name, _family)
 
 
 def get_family(name: str) -> TrainingFamily:
     """The training family ``name``; a UserError lists the valid names otherwise."""
-    try:
-        return TRAINING_FAMILIES[name]
-    except KeyError:
-        raise UserError(
-            f"unknown training family {name!r}; valid: {', '.join(TRAINING_FAMILIES)}"
-        ) from None
+    return TRAINING_FAMILIES.lookup(name)
 
 
 # --- instances --------------------------------------------------------------------------------

@@ -22,6 +22,7 @@ from torch import nn
 
 from simgrasp.detector.safe_load import UnsafeFileError, load_tensors
 from simgrasp.errors import UserError
+from simgrasp.registry import Registry
 
 #: Feature levels and their strides [px].
 FEATURE_STRIDES = {"c4": 16, "c5": 32}
@@ -47,11 +48,11 @@ class BackboneSpec:
     channels: dict[str, int]
 
 
-BACKBONES: dict[str, BackboneSpec] = {}
+BACKBONES: Registry[BackboneSpec] = Registry("backbone")
 
 
 def _register(name: str, build: Callable[[], nn.Module], cut, channels: dict[str, int]) -> None:
-    BACKBONES[name] = BackboneSpec(name, build, cut, channels)
+    BACKBONES.register(name, BackboneSpec(name, build, cut, channels))
 
 
 def _cut_resnet(model: nn.Module, feature: str) -> nn.Module:
@@ -77,13 +78,12 @@ _register("mobilenet_v3_large", tvm.mobilenet_v3_large, _slicer(13, 17), {"c4": 
 
 def check_backbone(name: str, feature: str) -> BackboneSpec:
     """The spec of ``name``; :class:`UserError` listing valid names/features otherwise."""
-    if name not in BACKBONES:
-        raise UserError(f"unknown backbone {name!r}; valid backbones: {', '.join(BACKBONES)}")
+    spec = BACKBONES.lookup(name)
     if feature not in FEATURE_STRIDES:
         raise UserError(
             f"unknown feature {feature!r}; valid features: {', '.join(FEATURE_STRIDES)}"
         )
-    return BACKBONES[name]
+    return spec
 
 
 def build_backbone(name: str, feature: str, pretrained: Path | None = None) -> nn.Module:

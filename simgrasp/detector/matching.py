@@ -31,6 +31,7 @@ import numpy as np
 
 from simgrasp.detector.anchors import AnchorGrid, angle_bin
 from simgrasp.grasp.rectangle import angle_difference_deg, rotated_iou_pairs
+from simgrasp.registry import Registry
 
 #: IoU an anchor needs with a ground truth to be positive under Jaccard Matching.
 JACCARD_THRESHOLD = 0.5
@@ -131,4 +132,6 @@ def _half_extents(rects: np.ndarray) -> np.ndarray:
 Matcher = Callable[[AnchorGrid, np.ndarray, np.ndarray, int], Match]
 
 #: The registry the training loop, the benchmark and the CLI draw their choices from.
-MATCHERS: dict[str, Matcher] = {"angle": angle_matching, "jaccard": jaccard_matching}
+MATCHERS: Registry[Matcher] = Registry("matching", "matchings")
+MATCHERS.register("angle", angle_matching)
+MATCHERS.register("jaccard", jaccard_matching)

@@ -73,8 +73,7 @@ class TrainConfig:
     batch_norm_momentum: float = 0.1
 
     def __post_init__(self) -> None:
-        if self.matching not in MATCHERS:
-            raise UserError(f"unknown matching {self.matching!r}; valid: {', '.join(MATCHERS)}")
+        MATCHERS.lookup(self.matching)  # a UserError lists the valid ones
         if self.epochs < 1 or self.batch_size < 1:
             raise UserError("epochs and batch size must be at least 1")
 

@@ -11,24 +11,18 @@ from pathlib import Path
 
 from simgrasp.errors import UserError
 from simgrasp.policies.base import Policy
+from simgrasp.registry import Registry
 
 #: The detector checkpoint simgrasp ships and runs when no ``--policy`` is given.
 DEFAULT_CHECKPOINT = Path(__file__).resolve().parents[2] / "policies" / "default.pt"
 
 PolicyFactory = Callable[[], Policy]
-_FACTORIES: dict[str, PolicyFactory] = {}
+_FACTORIES: Registry[PolicyFactory] = Registry("policy", "policies")
 
 
 def register_policy(name: str) -> Callable[[PolicyFactory], PolicyFactory]:
     """Decorator registering a zero-argument factory under ``name``."""
-
-    def decorator(factory: PolicyFactory) -> PolicyFactory:
-        if name in _FACTORIES:
-            raise ValueError(f"policy {name!r} registered twice")
-        _FACTORIES[name] = factory
-        return factory
-
-    return decorator
+    return _FACTORIES.add(name)
 
 
 def policy_names() -> tuple[str, ...]:

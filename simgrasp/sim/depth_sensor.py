@@ -12,7 +12,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from simgrasp.errors import UserError
+from simgrasp.registry import Registry
 from simgrasp.sim.camera import CameraFrame, point_cloud, surface_normals
 from simgrasp.sim.world import World
 
@@ -35,28 +35,15 @@ class DepthInput:
 
 
 DepthModel = Callable[[DepthInput, np.random.Generator], np.ndarray]
-DEPTH_SENSORS: dict[str, DepthModel] = {}
-
-
-def register_depth_sensor(name: str) -> Callable[[DepthModel], DepthModel]:
-    def decorator(model: DepthModel) -> DepthModel:
-        DEPTH_SENSORS[name] = model
-        return model
-
-    return decorator
+DEPTH_SENSORS: Registry[DepthModel] = Registry("depth sensor")
 
 
 def get_depth_sensor(name: str) -> DepthModel:
     """The depth model called ``name``; a :class:`UserError` lists the valid names."""
-    try:
-        return DEPTH_SENSORS[name]
-    except KeyError:
-        raise UserError(
-            f"unknown depth sensor {name!r}; valid: {', '.join(sorted(DEPTH_SENSORS))}"
-        ) from None
+    return DEPTH_SENSORS.lookup(name)
 
 
-@register_depth_sensor("ideal")
+@DEPTH_SENSORS.add("ideal")
 def ideal_depth(frame: DepthInput, rng: np.random.Generator) -> np.ndarray:
     """Exact depth, everything visible returns (the glass too)."""
     del rng
@@ -72,7 +59,7 @@ KINECT_NOISE_Z0_M = 0.4
 KINECT_MAX_INCIDENCE_DEG = 78.0
 
 
-@register_depth_sensor("kinect")
+@DEPTH_SENSORS.add("kinect")
 def kinect_depth(frame: DepthInput, rng: np.random.Generator) -> np.ndarray:
     """Noise growing with distance, no depth at grazing angles and on transparent objects."""
     depth = frame.depth_m.astype(np.float64)

@@ -15,7 +15,7 @@ from typing import Any
 
 import numpy as np
 
-from simgrasp.errors import UserError
+from simgrasp.registry import Registry
 from simgrasp.sim.objects.shapes import Solid, rest_stably, to_object_frame
 
 #: The paper's four object categories, in its table's order.
@@ -66,29 +66,21 @@ class ObjectGenerator:
         return float(self.density_kg_m3 * solid.visual.volume)
 
 
-GENERATORS: dict[str, ObjectGenerator] = {}
+GENERATORS: Registry[ObjectGenerator] = Registry("object generator")
 
 
 def register(generator: ObjectGenerator) -> ObjectGenerator:
     """Add ``generator`` to :data:`GENERATORS`; names must be unique."""
-    if generator.name in GENERATORS:
-        raise ValueError(f"object generator {generator.name!r} is registered twice")
     if generator.category not in CATEGORIES:
         raise ValueError(f"category {generator.category!r} is not one of {CATEGORIES}")
     if generator.split not in ("familiar", "unseen"):
         raise ValueError(f"split {generator.split!r} is not 'familiar' or 'unseen'")
-    GENERATORS[generator.name] = generator
-    return generator
+    return GENERATORS.register(generator.name, generator)
 
 
 def get_generator(name: str) -> ObjectGenerator:
     """The generator registered as ``name``; a UserError lists the valid names otherwise."""
-    try:
-        return GENERATORS[name]
-    except KeyError:
-        raise UserError(
-            f"unknown object generator {name!r}; valid names: {', '.join(sorted(GENERATORS))}"
-        ) from None
+    return GENERATORS.lookup(name)
 
 
 def vary(rng: np.random.Generator, value: float, spread: float) -> float:
