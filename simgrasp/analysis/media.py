@@ -68,7 +68,14 @@ class VideoRecorder:
 
     def save(self, path: Path) -> None:
         if self.frames:
-            imageio.mimwrite(path, self.frames, fps=self.fps, macro_block_size=8)
+            imageio.mimwrite(
+                path,
+                # imageio's stub asks for an invariant List[ArrayLike]; its docs: any sequence
+                # of arrays, which a list[np.ndarray] is.
+                self.frames,  # type: ignore[arg-type]
+                fps=self.fps,
+                macro_block_size=8,
+            )
         self.frames = []
 
     def close(self) -> None:

@@ -16,8 +16,9 @@ from dataclasses import asdict, dataclass
 from pathlib import Path
 
 from simgrasp.errors import UserError
+from simgrasp.resources import shipped_dir
 
-BASELINES_DIR = Path(__file__).resolve().parents[2] / "results" / "baselines"
+BASELINES_DIR = shipped_dir("results/baselines")
 #: One-sided z of the tolerated drop (1 % false-alarm rate).
 Z_TOLERANCE = 2.33
 #: The smallest tolerated drop, in trials.

@@ -202,7 +202,7 @@ def format_table(summary: dict) -> str:
 
     out = [f"| {header} |", f"| {divider} |"]
     for category in categories:
-        blocks = {}
+        blocks: dict[str, list[tuple[str, str, str, str]]] = {}
         for split in splits:
             rows = columns[split]
             label = category.capitalize()

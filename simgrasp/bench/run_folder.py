@@ -111,7 +111,7 @@ def run_inputs(
 
 def provenance() -> dict:
     """What made the rows: simgrasp's version and git revision, Python, library versions."""
-    versions = {}
+    versions: dict[str, str | None] = {}
     for package in _PROVENANCE_PACKAGES:
         try:
             versions[package] = metadata.version(package)

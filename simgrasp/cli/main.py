@@ -12,6 +12,7 @@ import argparse
 import importlib
 import sys
 from collections.abc import Sequence
+from typing import NoReturn
 
 import simgrasp  # noqa: F401 - sets the MUJOCO_GL default before MuJoCo is imported
 from simgrasp.errors import RunInterrupted, UserError, opengl_backend_error
@@ -27,7 +28,7 @@ COMMAND_MODULES: tuple[str, ...] = (
 class _Parser(argparse.ArgumentParser):
     """An argument parser whose usage errors exit with code 2 and one line of text."""
 
-    def error(self, message: str) -> None:  # noqa: D401 - argparse API
+    def error(self, message: str) -> NoReturn:  # noqa: D401 - argparse API
         self.exit(2, f"{self.prog}: error: {message}\n")
 
 

@@ -27,6 +27,7 @@ from __future__ import annotations
 import time
 from collections.abc import Callable
 from dataclasses import dataclass, field
+from typing import Any, Protocol
 
 import mujoco
 import numpy as np
@@ -49,6 +50,18 @@ Recorder = Callable[[World, str], None]
 #: half the opening, and across it. Used to keep the fingertips clear of the table.
 _FINGER_OUTER_M = 0.012
 _FINGER_HALF_WIDTH_M = 0.010
+
+
+class JudgedWorld(Protocol):
+    """What :func:`grasp_succeeded` and :func:`usable_grasp_depth_m` ask of a world: the
+    arm's :class:`~simgrasp.sim.world.World` or the free gripper's
+    :class:`~simgrasp.datagen.free_gripper.FreeGripperWorld`."""
+
+    table_height_m: float
+
+    def object_pose(self) -> tuple[np.ndarray, np.ndarray]: ...
+
+    def object_touches_pads(self) -> tuple[bool, bool]: ...
 
 
 @dataclass(frozen=True)
@@ -138,7 +151,7 @@ class ExecutionResult:
     sim_time_s: float = 0.0
     detail: str = ""
 
-    def as_dict(self) -> dict[str, object]:
+    def as_dict(self) -> dict[str, Any]:
         """JSON-ready form (failure as its string value, floats rounded)."""
         return {
             "success": self.success,
@@ -170,7 +183,7 @@ def pads_squeeze(world: World, jaw_axis_world: np.ndarray) -> bool:
     return bool(np.any(np.abs(normals @ jaw_axis_world) >= np.cos(SQUEEZE_CONE_RAD)))
 
 
-def grasp_succeeded(world: World, rest_height_m: float, min_lift_m: float) -> bool:
+def grasp_succeeded(world: JudgedWorld, rest_height_m: float, min_lift_m: float) -> bool:
     """THE success judgement: the object is at least ``min_lift_m`` above its rest height
     ``rest_height_m`` [m] and touches both finger pads."""
     height_m = float(world.object_pose()[0][2])
@@ -178,7 +191,7 @@ def grasp_succeeded(world: World, rest_height_m: float, min_lift_m: float) -> bo
 
 
 def usable_grasp_depth_m(
-    world: World, T_world_grasp: np.ndarray, opening_m: float, config: ExecutionConfig
+    world: JudgedWorld, T_world_grasp: np.ndarray, opening_m: float, config: ExecutionConfig
 ) -> float:
     """The depth [m] to push the TCP beyond the grasp point along the approach: the
     configured depth, reduced so that every fingertip corner stays ``fingertip_clearance_m``

@@ -21,6 +21,10 @@ class CartesianSegment:
     T_world_end: np.ndarray
 
     def __post_init__(self) -> None:
+        # Derived attributes, declared here rather than in the class body so that they are
+        # not dataclass fields (constructor arguments, repr, equality).
+        self._start_rotation: Rotation
+        self._rotvec_start_end: np.ndarray
         start = Rotation.from_matrix(self.T_world_start[:3, :3])
         end = Rotation.from_matrix(self.T_world_end[:3, :3])
         object.__setattr__(self, "_start_rotation", start)

@@ -183,10 +183,11 @@ class FreeGripperWorld:
     def object_touches_pads(self) -> tuple[bool, bool]:
         """Whether the object touches the (left, right) finger pad."""
         pairs = self._contacts()
-        return tuple(
+        left, right = (
             any((pad in pair) and bool(self._object_geoms & set(pair)) for pair in pairs)
             for pad in self._pad_geoms
         )
+        return left, right
 
     def hand_touches_table(self) -> bool:
         return any(

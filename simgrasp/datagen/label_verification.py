@@ -68,7 +68,7 @@ def candidate_grasp(grasps: ViewGrasps, index: int, opening_margin_m: float) -> 
     """The top-down grasp (world frame) that candidate ``index`` of a view stands for."""
     return GraspPose(
         grasps.top_m[index],
-        DOWN,
+        np.asarray(DOWN),
         grasps.jaw_axis[index],
         float(grasps.width_m[index]) + opening_margin_m,
     )
@@ -85,7 +85,9 @@ def verify_grasps(
     """Try up to ``config.max_candidates`` of ``grasps`` (drawn with ``rng``) on the object
     at rest in the given pose, each from the same start, and split them by outcome."""
     n_tried = min(len(grasps), config.max_candidates)
-    chosen = np.sort(rng.choice(len(grasps), size=n_tried, replace=False)) if n_tried else []
+    chosen: np.ndarray | list[int] = (
+        np.sort(rng.choice(len(grasps), size=n_tried, replace=False)) if n_tried else []
+    )
     held = np.zeros(n_tried, dtype=bool)
     failures: Counter[str] = Counter()
     sim_time_s = 0.0

@@ -175,7 +175,20 @@ class SceneVariation:
 
 
 def _hsv_rgba(h: float, s: float, v: float) -> tuple[float, float, float, float]:
-    return (*(float(c) for c in colorsys.hsv_to_rgb(h, s, v)), 1.0)
+    r, g, b = colorsys.hsv_to_rgb(h, s, v)
+    return (float(r), float(g), float(b), 1.0)
+
+
+def _pair(values: np.ndarray) -> tuple[float, float]:
+    """A ``(2,)`` array as a tuple of two floats."""
+    x, y = values
+    return (float(x), float(y))
+
+
+def _triple(values: np.ndarray) -> tuple[float, float, float]:
+    """A ``(3,)`` array as a tuple of three floats."""
+    x, y, z = values
+    return (float(x), float(y), float(z))
 
 
 def _draw_pattern(
@@ -216,11 +229,11 @@ def draw_variation(
     return SceneVariation(
         object_rgba=object_rgba,
         table_rgba=table_rgba,
-        key_light_shift_m=tuple(float(x) for x in rng.uniform(-1, 1, 2) * ranges.key_light_shift_m),
-        light_scale=tuple(float(x) for x in rng.uniform(*ranges.light_scale, 2)),
+        key_light_shift_m=_pair(rng.uniform(-1, 1, 2) * ranges.key_light_shift_m),
+        light_scale=_pair(rng.uniform(*ranges.light_scale, 2)),
         headlight_ambient=float(rng.uniform(*ranges.headlight_ambient)),
-        camera_shift_m=tuple(float(x) for x in rng.uniform(-1, 1, 3) * ranges.camera_shift_m),
-        camera_rotation_vector_rad=tuple(float(x) for x in axis * tilt_rad),
+        camera_shift_m=_triple(rng.uniform(-1, 1, 3) * ranges.camera_shift_m),
+        camera_rotation_vector_rad=_triple(axis * tilt_rad),
         depth_sensor="kinect" if rng.random() < ranges.kinect_probability else "ideal",
         table_pattern=_draw_pattern(rng, TABLE_PATTERNS, ranges.table_texture_probability),
         object_pattern=_draw_pattern(rng, OBJECT_PATTERNS, ranges.object_texture_probability),

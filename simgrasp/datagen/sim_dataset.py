@@ -169,7 +169,7 @@ def generate_image(
     clock = time.perf_counter()
     rngs = image_rngs(seed, image_id)
     world = scene.world
-    variation = draw_variation(rngs.appearance, tuple(scene.asset.rgba), config.variation)
+    variation = draw_variation(rngs.appearance, scene.asset.rgba, config.variation)
     scene.appearance.apply(variation)
     world.reset()
     position, quat = world.spawn_object(rngs.pose)
@@ -382,6 +382,7 @@ def generate_dataset(
         n_todo = sum(len(v) for v in todo.values())
         log(f"dataset: {n_images - n_todo} of {n_images} images already done, {n_todo} to go")
 
+        results: Iterable[list[dict]]
         if pool is not None:
             pool.close()
             pool = context.Pool(

@@ -212,7 +212,8 @@ def _make_cylinder(rng: np.random.Generator, p: GenericCylinderParams) -> Solid:
 
 def _draw_convex_blob(rng: np.random.Generator) -> ConvexBlobParams:
     axes = np.sort(rng.uniform([0.012, 0.012, 0.01], [0.07, 0.04, 0.04]))[::-1]
-    return ConvexBlobParams(tuple(float(a) for a in axes), int(rng.integers(10, 40)))
+    semi_axes_m = (float(axes[0]), float(axes[1]), float(axes[2]))
+    return ConvexBlobParams(semi_axes_m, int(rng.integers(10, 40)))
 
 
 def _make_convex_blob(rng: np.random.Generator, p: ConvexBlobParams) -> Solid:
@@ -234,7 +235,8 @@ def _draw_nonconvex_blob(rng: np.random.Generator) -> NonConvexBlobParams:
         centre = anchor + along * length * 0.4
         kind = "box" if rng.random() < 0.5 else "capsule"
         size = (length, width, height if kind == "box" else width)
-        pieces.append(PieceSpec(kind, tuple(float(c) for c in centre), heading, size))
+        centre_m = (float(centre[0]), float(centre[1]), float(centre[2]))
+        pieces.append(PieceSpec(kind, centre_m, heading, size))
         anchor = centre + along * length * 0.4
     return NonConvexBlobParams(tuple(pieces))
 

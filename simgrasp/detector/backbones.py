@@ -15,6 +15,7 @@ from __future__ import annotations
 from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
+from typing import cast
 
 import torch
 import torchvision.models as tvm
@@ -56,14 +57,18 @@ def _register(name: str, build: Callable[[], nn.Module], cut, channels: dict[str
 
 
 def _cut_resnet(model: nn.Module, feature: str) -> nn.Module:
-    layers = [model.conv1, model.bn1, model.relu, model.maxpool, model.layer1, model.layer2]
-    layers += [model.layer3] if feature == "c4" else [model.layer3, model.layer4]
-    return nn.Sequential(*layers)
+    # torch types nn.Module attribute access as ``Tensor | Module``; these are submodules.
+    names = ["conv1", "bn1", "relu", "maxpool", "layer1", "layer2"]
+    names += ["layer3"] if feature == "c4" else ["layer3", "layer4"]
+    return nn.Sequential(*(cast(nn.Module, getattr(model, name)) for name in names))
 
 
 def _slicer(c4_end: int, c5_end: int) -> Callable[[nn.Module, str], nn.Module]:
     def cut(model: nn.Module, feature: str) -> nn.Module:
-        return model.features[: c4_end if feature == "c4" else c5_end]
+        # torch types nn.Module attribute access as ``Tensor | Module``; ``features`` of
+        # VGG and MobileNetV3 is an nn.Sequential.
+        features = cast(nn.Sequential, model.features)
+        return features[: c4_end if feature == "c4" else c5_end]
 
     return cut
 

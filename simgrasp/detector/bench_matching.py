@@ -54,7 +54,10 @@ def matching_table(
             grid = DetectorConfig(feature=feature, k=k).anchor_grid((320, 320))
             anchors = grid.rects()
             for name, matcher in MATCHERS.items():
-                times, angles, ious, positives = [], [], [], 0
+                times: list[float] = []
+                angles: list[np.ndarray] = []
+                ious: list[np.ndarray] = []
+                positives = 0
                 for gt_rects, gt_image in batches:
                     tic = time.perf_counter()
                     match = matcher(grid, gt_rects, gt_image, batch_size)
@@ -64,14 +67,14 @@ def matching_table(
                     angles.append(angle_difference_deg(gt[:, 4], anchors[anchor, 4]))
                     ious.append(rotated_iou_pairs(gt, anchors[anchor]))
                     positives += len(anchor)
-                angles, ious = np.concatenate(angles), np.concatenate(ious)
+                all_angles, all_ious = np.concatenate(angles), np.concatenate(ious)
                 table.append(
                     MatchingStats(
                         name,
                         k,
                         feature,
-                        float(angles.mean()) if len(angles) else float("nan"),
-                        float(ious.mean()) if len(ious) else float("nan"),
+                        float(all_angles.mean()) if len(all_angles) else float("nan"),
+                        float(all_ious.mean()) if len(all_ious) else float("nan"),
                         positives / (batch_size * num_batches),
                         float(np.median(times)),
                     )

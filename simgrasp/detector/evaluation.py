@@ -72,7 +72,10 @@ def evaluation_row(
 
 
 def evaluate(
-    detector: Detector, dataset: CornellDataset, indices: Sequence[int], batch_size: int = 8
+    detector: Detector,
+    dataset: CornellDataset,
+    indices: Sequence[int] | np.ndarray,
+    batch_size: int = 8,
 ) -> list[EvaluationRow]:
     """Top-1 rows for ``dataset[indices]`` (each image centre-cropped by the detector)."""
     rows = []

@@ -110,11 +110,13 @@ class Detector:
             top = min(self.pre_nms_top_n, scores.shape[1])
             top_scores, top_index = scores.topk(top, dim=1)
             top_offsets = torch.gather(offsets_pred, 1, top_index[..., None].expand(-1, -1, 5))
-        top_scores = top_scores.double().cpu().numpy()
-        top_index = top_index.cpu().numpy()
-        top_offsets = top_offsets.double().cpu().numpy()
+        top_scores_np = top_scores.double().cpu().numpy()
+        top_index_np = top_index.cpu().numpy()
+        top_offsets_np = top_offsets.double().cpu().numpy()
         return [
-            self._decode(top_scores[i], top_index[i], top_offsets[i], offsets[i], score_threshold)
+            self._decode(
+                top_scores_np[i], top_index_np[i], top_offsets_np[i], offsets[i], score_threshold
+            )
             for i in range(len(images))
         ]
 

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 from pathlib import Path
 
+import numpy as np
 import torch
 from torch import nn
 
@@ -20,6 +21,11 @@ class GraspNet(nn.Module):
     input normalisation of the config is applied inside.
     """
 
+    # Buffers registered in __init__; declared so that they are typed as tensors (nn.Module
+    # types the attributes it looks up as ``Tensor | Module``).
+    pixel_mean: torch.Tensor
+    pixel_std: torch.Tensor
+
     def __init__(self, config: DetectorConfig, pretrained: Path | None = None) -> None:
         super().__init__()
         self.config = config
@@ -29,12 +35,13 @@ class GraspNet(nn.Module):
         self.regressor = nn.Conv2d(channels, 5 * config.k, kernel_size=3, padding=1)
         for head in (self.classifier, self.regressor):
             nn.init.normal_(head.weight, std=0.01)
+            assert head.bias is not None  # nn.Conv2d's default bias=True
             nn.init.zeros_(head.bias)
         self.register_buffer("pixel_mean", torch.tensor(config.pixel_mean).view(1, 3, 1, 1))
         self.register_buffer("pixel_std", torch.tensor(config.pixel_std).view(1, 3, 1, 1))
 
     def forward(self, images: torch.Tensor) -> tuple[torch.Tensor, torch.Tensor]:
-        grid = self.config.anchor_grid(tuple(images.shape[-2:]))
+        grid = self.config.anchor_grid((images.shape[-2], images.shape[-1]))
         features = self.backbone((images - self.pixel_mean) / self.pixel_std)
         if tuple(features.shape[-2:]) != grid.grid_hw:
             raise ValueError(
@@ -47,7 +54,9 @@ class GraspNet(nn.Module):
         return cls_logits, offsets
 
 
-def images_to_tensor(images: torch.Tensor | list, device: torch.device) -> torch.Tensor:
+def images_to_tensor(
+    images: torch.Tensor | np.ndarray | list, device: torch.device
+) -> torch.Tensor:
     """``(B, H, W, 3) uint8`` detector inputs (numpy or torch) -> ``(B, 3, H, W) float32``."""
     batch = torch.as_tensor(images).to(device)
     return batch.permute(0, 3, 1, 2).float()

@@ -160,7 +160,7 @@ def _resume(path: Path, model_config: DetectorConfig) -> Checkpoint:
 
 def train(
     dataset: CornellDataset,
-    indices: Sequence[int],
+    indices: Sequence[int] | np.ndarray,
     model_config: DetectorConfig,
     train_config: TrainConfig,
     out: Path,
@@ -199,10 +199,12 @@ def train(
     start_epoch, step = 0, 0
     if resume is not None:
         state = _resume(Path(resume), model_config)
+        training_state = state.training_state
+        assert training_state is not None  # _resume raised otherwise
         model.load_state_dict(state.model_state)
-        optimizer.load_state_dict(state.training_state["optimizer"])
-        scheduler.load_state_dict(state.training_state["scheduler"])
-        start_epoch, step = state.training_state["epoch"], state.training_state["step"]
+        optimizer.load_state_dict(training_state["optimizer"])
+        scheduler.load_state_dict(training_state["scheduler"])
+        start_epoch, step = training_state["epoch"], training_state["step"]
     if init is not None:
         model.load_state_dict(
             _matching_checkpoint(Path(init), model_config, "start from").model_state

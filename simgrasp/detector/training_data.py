@@ -26,7 +26,7 @@ class TrainingImages:
     def __init__(
         self,
         dataset: CornellDataset,
-        indices: Sequence[int],
+        indices: Sequence[int] | np.ndarray,
         input_mode: str,
         crop_size_px: int,
         augmentation: AugmentConfig | None,
@@ -62,7 +62,7 @@ class TrainingImages:
         return crop, moved[inside]
 
     def batch(
-        self, positions: Sequence[int], rng: np.random.Generator
+        self, positions: Sequence[int] | np.ndarray, rng: np.random.Generator
     ) -> tuple[np.ndarray, np.ndarray, np.ndarray]:
         """``(images (B, S, S, 3) uint8, gt_rects (G, 5), gt_image (G,))`` for a matcher."""
         examples = [self.example(int(p), rng) for p in positions]

@@ -96,10 +96,15 @@ def rectangle_corners(rects: np.ndarray) -> np.ndarray:
 
 
 def grasp_corners_3d(
-    centre: np.ndarray, jaw: np.ndarray, plate: np.ndarray, width_m: np.ndarray, plate_m: float
+    centre: np.ndarray,
+    jaw: np.ndarray,
+    plate: np.ndarray,
+    width_m: np.ndarray | float,
+    plate_m: float,
 ) -> np.ndarray:
     """Corners ``(N, 4, 3)`` [m] of 3D grasp rectangles, ordered like p0..p3: ``centre``,
-    unit ``jaw`` and ``plate`` axes ``(N, 3)``, jaw opening ``width_m (N,)``, plate size.
+    unit ``jaw`` and ``plate`` axes ``(N, 3)``, jaw opening ``width_m (N,)`` (or one float
+    for all), plate size.
 
     Projected into an image and passed to :func:`rectangles_from_corners`, they give the
     grasp's image rectangle (w along the jaw, h along the plate).

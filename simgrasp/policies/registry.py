@@ -12,9 +12,10 @@ from pathlib import Path
 from simgrasp.errors import UserError
 from simgrasp.policies.base import Policy
 from simgrasp.registry import Registry
+from simgrasp.resources import shipped_dir
 
 #: The detector checkpoint simgrasp ships and runs when no ``--policy`` is given.
-DEFAULT_CHECKPOINT = Path(__file__).resolve().parents[2] / "policies" / "default.pt"
+DEFAULT_CHECKPOINT = shipped_dir("policies") / "default.pt"
 
 PolicyFactory = Callable[[], Policy]
 _FACTORIES: Registry[PolicyFactory] = Registry("policy", "policies")

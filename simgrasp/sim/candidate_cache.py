@@ -22,6 +22,7 @@ import os
 import tempfile
 import zipfile
 from pathlib import Path
+from typing import cast
 
 import numpy as np
 import trimesh
@@ -68,6 +69,7 @@ def candidates_key(mesh_path: Path, seed: int, config: LabelConfig) -> str:
     }
     digest.update(json.dumps(settings, sort_keys=True).encode())
     for module in _SOURCES:
+        assert module.__file__ is not None  # modules of this package, loaded from files
         digest.update(Path(module.__file__).read_bytes())
     return digest.hexdigest()
 
@@ -90,7 +92,8 @@ def cached_object_grasp_candidates(
                 return load_candidates(entry)
             except (OSError, ValueError, KeyError, TypeError, zipfile.BadZipFile):
                 pass  # damaged: recompute and overwrite below
-    mesh = trimesh.load(str(mesh_path), force="mesh")
+    # trimesh types load() as Geometry; force="mesh" makes it a Trimesh.
+    mesh = cast(trimesh.Trimesh, trimesh.load(str(mesh_path), force="mesh"))
     candidates = object_grasp_candidates(mesh, np.random.default_rng(seed), config)
     if entry is not None:
         _write_atomically(candidates, entry)

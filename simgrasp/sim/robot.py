@@ -1,5 +1,5 @@
 """The robot and scene's names, paths and fixed numbers: a leaf that world, IK, calibration
-and the free gripper import, and that imports nothing of simgrasp.
+and the free gripper import, and that imports nothing of simgrasp but where its files are.
 
 Like mujoco_playground's ``aloha_constants.py``: every MJCF name the code looks up is here,
 once, beside the files that define it.
@@ -8,11 +8,12 @@ once, beside the files that define it.
 from __future__ import annotations
 
 from dataclasses import dataclass
-from pathlib import Path
 
 import numpy as np
 
-SCENES_DIR = Path(__file__).resolve().parents[2] / "scenes"
+from simgrasp.resources import shipped_dir
+
+SCENES_DIR = shipped_dir("scenes")
 ARM_XML = SCENES_DIR / "baxter_left_arm.xml"
 TABLE_XML = SCENES_DIR / "table_workspace.xml"
 

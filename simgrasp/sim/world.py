@@ -22,6 +22,7 @@ import warnings
 from collections.abc import Callable, Iterator
 from dataclasses import dataclass
 from pathlib import Path
+from typing import cast
 
 import mujoco
 import numpy as np
@@ -167,7 +168,8 @@ def attach_arm_body(frame: mujoco.MjsFrame, body: str) -> None:
 @functools.lru_cache(maxsize=256)
 def _convex_volume_m3(path: Path) -> float:
     """Volume [m^3] of the convex hull of one collision part (MuJoCo collides hulls)."""
-    mesh = trimesh.load(str(path), force="mesh", process=False)
+    # trimesh types load() as Geometry; force="mesh" makes it a Trimesh.
+    mesh = cast(trimesh.Trimesh, trimesh.load(str(path), force="mesh", process=False))
     return float(mesh.convex_hull.volume)
 
 
@@ -429,6 +431,7 @@ class World:
         footprint (the bounding box of the object frame's x-y extents) stays inside the
         workspace square; released ``spawn_drop_m`` above the table."""
         self._require_object()
+        assert self.asset is not None  # _require_object raised otherwise
         yaw_rad = float(rng.uniform(-np.pi, np.pi))
         half_x, half_y = 0.5 * self.asset.size_m[0], 0.5 * self.asset.size_m[1]
         c, s = abs(np.cos(yaw_rad)), abs(np.sin(yaw_rad))

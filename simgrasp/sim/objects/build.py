@@ -56,6 +56,7 @@ def build_object(generator: ObjectGenerator, out_dir: Path) -> dict:
     visual_name, collision_names, sha = write_object_meshes(solid.visual, parts, directory)
     written = load_mesh(directory / visual_name)  # sizes from the rounded file, not the solid
     lo, hi = written.bounds
+    extent_m = hi - lo
     asset = ObjectAsset(
         name=generator.name,
         category=generator.category,
@@ -64,7 +65,7 @@ def build_object(generator: ObjectGenerator, out_dir: Path) -> dict:
         friction=generator.friction,
         visual_mesh=directory / visual_name,
         collision_meshes=tuple(directory / n for n in collision_names),
-        size_m=tuple(float(v) for v in hi - lo),
+        size_m=(float(extent_m[0]), float(extent_m[1]), float(extent_m[2])),
         rgba=generator.rgba,
         transparent=generator.transparent,
     )

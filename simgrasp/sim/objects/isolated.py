@@ -24,6 +24,7 @@ class IsolatedStepError(RuntimeError):
 
 
 def _child(connection, function: Callable[..., Any], args: tuple) -> None:
+    result: tuple[str, Any] | tuple[str, str, str]
     try:
         result = ("ok", function(*args))
     except BaseException as error:  # noqa: BLE001 - everything goes back to the parent

@@ -11,10 +11,11 @@ import json
 from pathlib import Path
 
 from simgrasp.errors import UserError
+from simgrasp.resources import shipped_dir
 from simgrasp.sim.objects.asset import ObjectAsset
 
 #: The library's asset folder, found from this file (the repository's ``assets/objects``).
-LIBRARY_DIR = Path(__file__).resolve().parents[3] / "assets" / "objects"
+LIBRARY_DIR = shipped_dir("assets") / "objects"
 MANIFEST_NAME = "manifest.json"
 #: Bumped when the record layout changes.
 MANIFEST_VERSION = 1
@@ -57,10 +58,20 @@ def asset_from_record(record: dict, directory: Path) -> ObjectAsset:
         friction=float(record["friction"]),
         visual_mesh=directory / record["visual_mesh"],
         collision_meshes=tuple(directory / p for p in record["collision_meshes"]),
-        size_m=tuple(float(v) for v in record["size_m"]),
-        rgba=tuple(float(v) for v in record["rgba"]),
+        size_m=_floats3(record["size_m"]),
+        rgba=_floats4(record["rgba"]),
         transparent=bool(record["transparent"]),
     )
+
+
+def _floats3(values: list) -> tuple[float, float, float]:
+    x, y, z = (float(v) for v in values)
+    return x, y, z
+
+
+def _floats4(values: list) -> tuple[float, float, float, float]:
+    r, g, b, a = (float(v) for v in values)
+    return r, g, b, a
 
 
 def record_from_asset(asset: ObjectAsset, directory: Path, **provenance) -> dict:

@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import hashlib
 from pathlib import Path
+from typing import cast
 
 import numpy as np
 import trimesh
@@ -34,7 +35,8 @@ def mesh_sha256(mesh: trimesh.Trimesh) -> str:
 
 def load_mesh(path: Path) -> trimesh.Trimesh:
     """Read one mesh file (OBJ or STL) as a single triangle mesh, vertices merged."""
-    return trimesh.load(path, force="mesh", process=True)
+    # trimesh types load() as Geometry; force="mesh" makes it a Trimesh.
+    return cast(trimesh.Trimesh, trimesh.load(path, force="mesh", process=True))
 
 
 def write_object_meshes(

@@ -29,6 +29,7 @@ import time
 from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
+from typing import cast
 
 import numpy as np
 import trimesh
@@ -154,7 +155,8 @@ def _checked_mesh(file: Path, max_opening_m: float) -> tuple[trimesh.Trimesh | N
     its warnings."""
     notes: list[str] = []
     try:
-        unprocessed = trimesh.load(file, force="mesh", process=False)
+        # trimesh types load() as Geometry; force="mesh" makes it a Trimesh.
+        unprocessed = cast(trimesh.Trimesh, trimesh.load(file, force="mesh", process=False))
         mesh = load_mesh(file)
     except Exception as error:  # any loader failure (format, parse, IO) means "unreadable"
         # trimesh reports undecodable bytes as a missing text-encoding module: say what it is.
