@@ -13,6 +13,7 @@ from collections import Counter, defaultdict
 from collections.abc import Iterable, Sequence
 from pathlib import Path
 
+from simgrasp.analysis.record import TrialRecord
 from simgrasp.errors import UserError
 from simgrasp.output_paths import write_text_atomically
 
@@ -77,6 +78,11 @@ def read_trials(run_dir: Path) -> list[dict]:
         )
     if not rows:
         raise UserError(f"{path} holds no trials")
+    for number, row in enumerate(rows, start=1):
+        try:
+            TrialRecord.from_json(row)
+        except UserError as error:
+            raise UserError(f"{path}: row {number}: {error}") from None
     counts = Counter((r["object"], r["trial"]) for r in rows)
     repeated = [f"{o} #{t}" for (o, t), n in counts.items() if n > 1]
     if repeated:

@@ -2,7 +2,8 @@
 
 ``simgrasp endurance`` runs every object of the library with each policy in turn (one run
 folder per policy) and samples the process's resident memory after every trial. A crash is
-a row whose failure is an error (``physics_error``, ``policy_error``, ``object_error``) or an
+a row whose failure is an error (``physics_error``, ``policy_error``, ``object_error``,
+``trial_error``) or an
 exception that ends the run; memory is flat when the resident set grows by less than
 ``flat_growth_mb`` between the end of the first object and the end of the run.
 """
@@ -28,7 +29,9 @@ from simgrasp.policies.registry import policy_label, policy_source
 from simgrasp.sim.objects.asset import ObjectAsset
 
 #: Failures that are errors of the software, not outcomes of a grasp.
-ERROR_FAILURES = frozenset({Failure.PHYSICS_ERROR, Failure.POLICY_ERROR, Failure.OBJECT_ERROR})
+ERROR_FAILURES = frozenset(
+    {Failure.PHYSICS_ERROR, Failure.POLICY_ERROR, Failure.OBJECT_ERROR, Failure.TRIAL_ERROR}
+)
 
 
 def resident_memory_mb() -> float:

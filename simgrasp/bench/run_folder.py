@@ -35,10 +35,10 @@ from pathlib import Path
 
 import simgrasp
 from simgrasp.analysis.report import SUMMARY_FILE, TABLE_FILE, TRIALS_FILE, parse_rows
+from simgrasp.analysis.run_reader import RUN_FILE
 from simgrasp.errors import UserError
 from simgrasp.output_paths import writable_folder, write_text_atomically
 
-RUN_FILE = "run.json"
 LOCK_FILE = ".lock"
 #: Bumped when run.json's layout changes.
 RUN_FORMAT = 1

@@ -19,9 +19,10 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import TextIO
 
+from simgrasp.analysis.record import TrialRecord
 from simgrasp.analysis.report import TRIALS_FILE, summarize, write_report
 from simgrasp.bench.run_folder import FolderMode, RunFolder, open_run_folder, run_inputs
-from simgrasp.bench.trial import ObjectSession, TrialConfig, base_row, run_trial, trial_seed
+from simgrasp.bench.trial import ObjectSession, TrialConfig, run_trial, trial_header, trial_seed
 from simgrasp.errors import RunInterrupted, UserError
 from simgrasp.grasp.outcome import Failure
 from simgrasp.policies.base import Policy
@@ -131,9 +132,10 @@ def run_benchmark(
         calibration = calibration or run_calibration(config.world)
         started = time.perf_counter()
         with _signals_end_the_run() as stop_signal:
-            for row in _run_trials(
+            for record in _run_trials(
                 pending, policy_name, policy, config, calibration, folder.path, save_media
             ):
+                row = record.to_json()
                 folder.append(row)
                 if progress is not None:
                     successes = sum(bool(r["success"]) for r in folder.rows)
@@ -160,8 +162,12 @@ def _run_trials(
     calibration: Calibration,
     run_dir: Path,
     save_media: bool,
-) -> Iterator[dict]:
-    """The row of each pending trial, in order; an object's world is built once."""
+) -> Iterator[TrialRecord]:
+    """The record of each pending trial, in order; an object's world is built once.
+
+    This is the run's one error boundary: an exception that escapes a trial becomes that
+    trial's ``trial_error`` row (an object whose world cannot be built, ``object_error``
+    rows), its traceback goes to ``errors.log``, and the run goes on."""
     session: ObjectSession | None = None
     session_error: Exception | None = None
     try:
@@ -188,9 +194,7 @@ def _run_trials(
                 )
             except Exception as error:  # noqa: BLE001 - recorded, the run goes on
                 _log_error(run_dir, spec)
-                yield _error_row(
-                    spec, policy_name, config, calibration, Failure.PHYSICS_ERROR, error
-                )
+                yield _error_row(spec, policy_name, config, calibration, Failure.TRIAL_ERROR, error)
     finally:
         if session is not None:
             session.close()
@@ -247,8 +251,6 @@ def _error_row(
     calibration: Calibration,
     failure: Failure,
     error: Exception | None,
-) -> dict:
-    row = base_row(spec.asset, spec.trial, spec.seed, policy_name, config, calibration)
-    row["failure"] = failure.value
-    row["error"] = f"{type(error).__name__}: {error}"
-    return row
+) -> TrialRecord:
+    header = trial_header(spec.asset, spec.trial, spec.seed, policy_name, config, calibration)
+    return TrialRecord(**header, failure=failure, error=f"{type(error).__name__}: {error}")

@@ -12,7 +12,6 @@ reset completely before each trial, so it is the same whichever trials ran befor
 
 from __future__ import annotations
 
-import time
 import zlib
 from dataclasses import dataclass, field
 from pathlib import Path
@@ -23,12 +22,14 @@ import mujoco
 import numpy as np
 
 from simgrasp.analysis.media import VideoRecorder, draw_grasps
+from simgrasp.analysis.record import TrialRecord
 from simgrasp.control import build_arm_world
 from simgrasp.control.execution import ExecutionConfig, execute_grasp
 from simgrasp.grasp.lifting import GraspPointConfig, NoDepthError, grasp_from_rectangle
 from simgrasp.grasp.outcome import Failure
 from simgrasp.grasp.rectangle import Detections, GraspRectangle, rectangle_metric
 from simgrasp.grasp.selection import CANDIDATE_SCORE, select_grasp
+from simgrasp.phase_timer import PhaseTimer
 from simgrasp.policies.base import Policy, View
 from simgrasp.sim.calibration import Calibration
 from simgrasp.sim.camera import RGBDCamera
@@ -107,7 +108,7 @@ def _rounded(values: np.ndarray, digits: int = 6) -> list[float]:
     return [round(float(v), digits) for v in np.asarray(values).ravel()]
 
 
-def base_row(
+def trial_header(
     asset: ObjectAsset,
     trial: int,
     seed: int,
@@ -115,7 +116,7 @@ def base_row(
     config: TrialConfig,
     calibration: Calibration,
 ) -> dict[str, Any]:
-    """The fields every trial row has, filled for a trial that has not succeeded (yet)."""
+    """The :class:`TrialRecord` fields that say which trial this is, known before it runs."""
     return {
         "object": asset.name,
         "category": asset.category,
@@ -125,13 +126,6 @@ def base_row(
         "policy": policy_name,
         "depth_sensor": config.depth_sensor,
         "calibration_residual_mm": round(1000 * calibration.residual_m, 4),
-        "success": False,
-        "detection_ok": None,
-        "failure": None,
-        "grasp": None,
-        "score": None,
-        "n_ground_truth": 0,
-        "timings": {},
     }
 
 
@@ -143,26 +137,22 @@ def run_trial(
     policy: Policy,
     calibration: Calibration,
     config: TrialConfig,
-) -> dict[str, Any]:
-    """Run one trial and return its row (see the README for the fields)."""
+) -> TrialRecord:
+    """Run one trial and return its record."""
     asset, world = session.asset, session.world
     spawn_rng, sensor_rng, policy_rng = (
         np.random.default_rng(s) for s in np.random.SeedSequence(seed).spawn(3)
     )
-    row = base_row(asset, trial, seed, policy_name, config, calibration)
-    timings: dict[str, float] = {}
-    clock = time.perf_counter()
+    row: dict[str, Any] = trial_header(asset, trial, seed, policy_name, config, calibration)
+    timer = PhaseTimer()
 
-    def lap(phase: str) -> None:
-        nonlocal clock
-        now = time.perf_counter()
-        timings[phase] = round(now - clock, 6)
-        clock = now
+    def finish(failure: Failure | None, **outcome: Any) -> TrialRecord:
+        return TrialRecord(**row, **outcome, failure=failure, timings=_with_total(timer.rounded()))
 
     world.reset()
     position, quat = world.spawn_object(spawn_rng)
     row["object_pose"] = {"position_m": _rounded(position), "quat_wxyz": _rounded(quat)}
-    lap("settle")
+    timer.lap("settle")
 
     frame = session.camera.capture(world.data)
     depth_m = sense(frame, world, config.depth_sensor, sensor_rng)
@@ -170,20 +160,21 @@ def run_trial(
         session.candidates, world.T_world_object(), world.table_height_m, frame, config.labels
     )
     row["n_ground_truth"] = int(len(gt_rects))
-    lap("render")
+    timer.lap("render")
 
     view = View(frame.rgb, depth_m, frame.intrinsics, gt_rects, gt_scores)
     try:
         detections: Detections = policy(view, policy_rng)
     except Exception as error:  # noqa: BLE001 - the policy's fault, recorded in its row
-        row["error"] = f"{type(error).__name__}: {error}"
-        return _finish(row, Failure.POLICY_ERROR, timings)
-    lap("policy")
+        return finish(Failure.POLICY_ERROR, error=f"{type(error).__name__}: {error}")
+    timer.lap("policy")
     if not (np.all(np.isfinite(detections.rects)) and np.all(np.isfinite(detections.scores))):
-        row["error"] = "the policy returned a rectangle or score that is not finite"
-        return _finish(row, Failure.POLICY_ERROR, timings)
+        return finish(
+            Failure.POLICY_ERROR,
+            error="the policy returned a rectangle or score that is not finite",
+        )
     if len(detections) == 0:
-        return _finish(row, Failure.NO_CANDIDATE, timings)
+        return finish(Failure.NO_CANDIDATE)
 
     chosen = select_grasp(detections.rects, detections.scores)
     rect = detections.rects[chosen]
@@ -204,37 +195,32 @@ def run_trial(
             rect, depth_m, frame.intrinsics, config.grasp_point, up_camera
         )
     except NoDepthError:
-        return _finish(row, Failure.NO_DEPTH, timings)
+        return finish(Failure.NO_DEPTH)
     if not grasp_camera.is_finite():
-        return _finish(row, Failure.NO_GRASP_POSE, timings)
+        return finish(Failure.NO_GRASP_POSE)
     grasp_robot = (
         grasp_camera.transformed(calibration.T_robot_camera)
         .with_level_jaw(DOWN)
         .with_tilt_limit(DOWN, np.deg2rad(config.max_approach_tilt_deg))
     )
     if not grasp_robot.is_finite():
-        return _finish(row, Failure.NO_GRASP_POSE, timings)
+        return finish(Failure.NO_GRASP_POSE)
     row["grasp_pose_robot"] = grasp_robot.as_dict()
-    lap("grasp_point")
+    timer.lap("grasp_point")
 
     try:
         result = execute_grasp(world, grasp_robot, config.execution, recorder=session.video)
     except (mujoco.FatalError, FloatingPointError, ValueError) as error:
-        row["error"] = f"{type(error).__name__}: {error}"
-        return _finish(row, Failure.PHYSICS_ERROR, timings)
+        return finish(Failure.PHYSICS_ERROR, error=f"{type(error).__name__}: {error}")
     if session.video is not None:
         session.video.save(session.media_path(trial, ".mp4"))
     execution = result.as_dict()
-    row["success"] = bool(execution.pop("success"))
+    execution.pop("success")
     execution.pop("failure")
-    timings.update({f"execute_{k}": v for k, v in execution.pop("phase_timings_s").items()})
-    row["execution"] = execution
-    return _finish(row, result.failure, timings)
+    for phase, seconds in execution.pop("phase_timings_s").items():
+        timer.seconds[f"execute_{phase}"] = seconds
+    return finish(result.failure, success=result.success, execution=execution)
 
 
-def _finish(row: dict[str, Any], failure: Failure | None, timings: dict[str, float]) -> dict:
-    row["failure"] = None if failure is None else failure.value
-    row["success"] = bool(row["success"]) and failure is None
-    timings["total"] = round(sum(timings.values()), 6)
-    row["timings"] = timings
-    return row
+def _with_total(timings: dict[str, float]) -> dict[str, float]:
+    return {**timings, "total": round(sum(timings.values()), 6)}

@@ -24,7 +24,6 @@ along the jaw axis: the fingers came down on the object rather than beside it),
 
 from __future__ import annotations
 
-import time
 from collections.abc import Callable
 from dataclasses import dataclass, field
 from typing import Any, Protocol
@@ -36,6 +35,7 @@ from simgrasp.control.ik import ArmIK, IKConfig, IKResult
 from simgrasp.control.trajectory import CartesianSegment, smoothstep
 from simgrasp.grasp.outcome import Failure
 from simgrasp.grasp.pose import GraspPose
+from simgrasp.phase_timer import PhaseTimer
 from simgrasp.sim.robot import FINGERTIP_BEYOND_TCP_M, GRIPPER_MAX_OPENING_M
 from simgrasp.sim.world import World
 
@@ -327,7 +327,6 @@ def execute_grasp(
     The world should hold a settled object; the arm starts wherever it is (normally the
     ready pose of :meth:`World.reset`) and first moves to the ready pose in joint space.
     """
-    timings: dict[str, float] = {}
     ik_pos: dict[str, float] = {}
     ik_rot: dict[str, float] = {}
     sim_start_s = world.time_s
@@ -338,13 +337,8 @@ def execute_grasp(
     depth_m = 0.0
     failure: Failure | None = None
     detail = "lifted and held"
-    clock = time.perf_counter()
-
-    def end_phase(name: str) -> None:
-        nonlocal clock
-        now = time.perf_counter()
-        timings[name] = timings.get(name, 0.0) + now - clock
-        clock = now
+    timer = PhaseTimer()
+    end_phase = timer.lap
 
     try:
         # plan: the grasp pose (both jaw yaws) from the ready pose, then its pregrasp
@@ -426,7 +420,7 @@ def execute_grasp(
     return ExecutionResult(
         success=failure is None,
         failure=failure,
-        phase_timings_s=timings,
+        phase_timings_s=timer.seconds,
         ik_position_error_m=ik_pos,
         ik_orientation_error_rad=ik_rot,
         jaw_flipped=flipped,

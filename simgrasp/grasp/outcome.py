@@ -19,3 +19,4 @@ class Failure(str, Enum):
     POLICY_ERROR = "policy_error"  # the policy raised, or returned non-finite numbers
     NO_GRASP_POSE = "no_grasp_pose"  # the chosen rectangle gave no finite 3D grasp pose
     OBJECT_ERROR = "object_error"  # the object could not be built into a world (bad mesh)
+    TRIAL_ERROR = "trial_error"  # an unexpected exception in the trial itself (a bug)

@@ -7,6 +7,7 @@ import pytest
 
 from simgrasp.bench.trial import ObjectSession, TrialConfig, run_trial, trial_seed
 from simgrasp.errors import UserError
+from simgrasp.grasp.outcome import Failure
 from simgrasp.policies import make_policy
 from simgrasp.sim.calibration import run_calibration
 from simgrasp.sim.depth_sensor import DepthInput, get_depth_sensor
@@ -56,5 +57,5 @@ def test_glass_has_no_kinect_depth_and_the_trial_fails_cleanly(policy_name, fail
     ]
     session.close()
     # The oracle proposes grasps that have no depth; pca segments nothing (no policy error).
-    assert [row["failure"] for row in rows] == [failure] * 3
-    assert all(row["n_ground_truth"] > 0 for row in rows)
+    assert [row.failure for row in rows] == [Failure(failure)] * 3
+    assert all(row.n_ground_truth > 0 for row in rows)
