@@ -55,7 +55,7 @@ _FINGER_HALF_WIDTH_M = 0.010
 class JudgedWorld(Protocol):
     """What :func:`grasp_succeeded` and :func:`usable_grasp_depth_m` ask of a world: the
     arm's :class:`~simgrasp.sim.world.World` or the free gripper's
-    :class:`~simgrasp.datagen.free_gripper.FreeGripperWorld`."""
+    :class:`~simgrasp.control.free_gripper.FreeGripperWorld`."""
 
     table_height_m: float
 

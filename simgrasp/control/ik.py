@@ -22,7 +22,8 @@ import numpy as np
 
 from simgrasp.sim.objects.asset import ObjectAsset
 from simgrasp.sim.robot import ARM_JOINTS, ARM_XML, TCP_SITE, ArmRestPoses
-from simgrasp.sim.world import World, WorldConfig, build_world, scene_table_height_m
+from simgrasp.sim.scene import build_world, scene_table_height_m
+from simgrasp.sim.world import World, WorldConfig
 
 
 @dataclass(frozen=True)
@@ -287,5 +288,5 @@ def build_arm_world(
     config: WorldConfig = WorldConfig(),
     before_compile: Callable[[mujoco.MjSpec], None] | None = None,
 ) -> World:
-    """:func:`simgrasp.sim.world.build_world` with the arm's rest poses solved here."""
+    """:func:`simgrasp.sim.scene.build_world` with the arm's rest poses solved here."""
     return build_world(obj, arm_rest_poses(config), config, before_compile)

@@ -1,8 +1,8 @@
 """Simulated dataset generation: training objects that are never benchmark objects
 (:mod:`.training_objects`), per-image scene variation (:mod:`.scene_variation`), labels
-verified by a free-floating gripper (:mod:`.free_gripper`, :mod:`.label_verification`), and
-the ``simgrasp dataset`` command's engine (:mod:`.sim_dataset`), which writes the Cornell
-layout of :mod:`simgrasp.data`."""
+verified by the free-floating gripper of :mod:`simgrasp.control.free_gripper`
+(:mod:`.label_verification`), and the ``simgrasp dataset`` command's engine
+(:mod:`.sim_dataset`), which writes the Cornell layout of :mod:`simgrasp.data`."""
 
 from simgrasp.datagen.sim_dataset import DatasetConfig, SplitConfig, generate_dataset
 from simgrasp.datagen.training_objects import TRAINING_FAMILIES, build_training_library

@@ -3,7 +3,7 @@
 The candidates are a view's geometric ground truth (:func:`~simgrasp.sim.grasp_labels.
 ground_truth_grasps`): antipodal pairs with finger clearance, seen from the camera. Up to
 ``max_candidates`` of them, drawn at random, are each tried by the free gripper
-(:class:`~simgrasp.datagen.free_gripper.FreeGripperWorld`) from straight above, at the
+(:class:`~simgrasp.control.free_gripper.FreeGripperWorld`) from straight above, at the
 rectangle's centre point, the jaw along its axis, opened to its width plus the trial's
 ``opening_margin_m``. A candidate that lifts and holds the object is a positive (Cornell's
 ``cpos``), any other a negative (``cneg``). Candidates not tried are not written.
@@ -16,7 +16,7 @@ from dataclasses import dataclass, field
 
 import numpy as np
 
-from simgrasp.datagen.free_gripper import FreeGraspConfig, FreeGripperWorld
+from simgrasp.control.free_gripper import FreeGraspConfig, FreeGripperWorld
 from simgrasp.grasp.lifting import GraspPointConfig
 from simgrasp.grasp.pose import GraspPose
 from simgrasp.sim.grasp_labels import ViewGrasps

@@ -44,8 +44,8 @@ import trimesh
 
 from simgrasp import __version__
 from simgrasp.control import build_arm_world
+from simgrasp.control.free_gripper import FreeGripperWorld
 from simgrasp.data.cornell import sample_stem, write_sample
-from simgrasp.datagen.free_gripper import FreeGripperWorld
 from simgrasp.datagen.label_verification import VerificationConfig, verify_grasps
 from simgrasp.datagen.scene_variation import (
     ModelAppearance,

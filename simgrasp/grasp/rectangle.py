@@ -277,5 +277,25 @@ class Detections:
         object.__setattr__(self, "rects", rects[order])
         object.__setattr__(self, "scores", scores[order])
 
+    @classmethod
+    def empty(cls) -> Detections:
+        """No grasp at all (a policy that found nothing)."""
+        return cls(np.zeros((0, 5)), np.zeros(0))
+
     def __len__(self) -> int:
         return len(self.scores)
+
+    def __getitem__(self, index: int | slice | np.ndarray) -> Detections:
+        """The detections at ``index``: an int, a slice, an index array or a boolean mask
+        ``(N,)``; always a :class:`Detections` (re-sorted by score)."""
+        if isinstance(index, (int, np.integer)):
+            index = slice(int(index), int(index) + 1 if int(index) != -1 else None)
+        return Detections(self.rects[index], self.scores[index])
+
+    def above(self, score: float) -> Detections:
+        """The detections scoring strictly more than ``score``."""
+        return self[self.scores > score]
+
+    def top(self, k: int) -> Detections:
+        """The ``k`` best-scoring detections (fewer if there are fewer)."""
+        return self[:k]

@@ -70,16 +70,16 @@ def pca_grasp(view: View, rng: np.random.Generator, config: PcaConfig = PcaConfi
     points = point_cloud(view.depth_m, view.intrinsics)
     valid = np.all(np.isfinite(points), axis=-1)
     if valid.sum() < 100:
-        return Detections(np.zeros((0, 5)), np.zeros(0))
+        return Detections.empty()
     normal, offset = fit_table_plane(points[valid], rng, config)
     height = np.where(valid, points @ normal - offset, -np.inf)
     above = (height > config.min_height_m).astype(np.uint8)
     count, labels, stats, _ = cv2.connectedComponentsWithStats(above, connectivity=8)
     if count < 2:
-        return Detections(np.zeros((0, 5)), np.zeros(0))
+        return Detections.empty()
     largest = 1 + int(np.argmax(stats[1:, cv2.CC_STAT_AREA]))
     if stats[largest, cv2.CC_STAT_AREA] < config.min_blob_px:
-        return Detections(np.zeros((0, 5)), np.zeros(0))
+        return Detections.empty()
     blob = labels == largest
     object_points = points[blob]
     object_heights = height[blob]

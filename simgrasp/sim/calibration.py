@@ -18,7 +18,8 @@ import numpy as np
 
 from simgrasp.sim.camera import CameraFrame, RGBDCamera
 from simgrasp.sim.robot import HEAD_CAMERA, TABLE_XML
-from simgrasp.sim.world import WorldConfig, add_cameras
+from simgrasp.sim.scene import add_cameras
+from simgrasp.sim.world import WorldConfig
 
 #: Edge length L [m] of the calibration pattern (the paper used about 15 cm).
 CALIBRATION_EDGE_M = 0.15

@@ -1,12 +1,10 @@
-"""The simulated grasp world: table, Baxter-like left arm, cameras and one object.
+"""The runtime grasp world: a compiled table, Baxter-like left arm, cameras and one object,
+with the queries a trial needs (poses, contacts, settling).
 
-Composition (``mujoco.MjSpec``): ``scenes/table_workspace.xml`` is the root; the torso and
-left arm of ``scenes/baxter_left_arm.xml`` are attached to its world body at the origin;
-the head and side cameras and the object (a free body named ``object``) are added in code.
-Parsing and attaching happen once per process; each :func:`build_world` copies that cached
-spec, adds the object and compiles (a few milliseconds), so building one world per trial is
-cheap. A :class:`World` can also be reused across trials of the same object: call
-:meth:`World.reset` and :meth:`World.spawn_object` again.
+:mod:`simgrasp.sim.scene` composes and compiles it (:func:`~simgrasp.sim.scene.build_world`);
+a :class:`World` can be reused across trials of the same object: call :meth:`World.reset` and
+:meth:`World.spawn_object` again. It is given the arm's rest poses by its builder and imports
+nothing of the control layer.
 
 Frames and units: metres, radians, seconds. The world frame is Baxter's torso frame (x
 forward, y to the robot's left, z up); the table top is the plane z = ``table_height_m``.
@@ -16,24 +14,15 @@ camera looks along its -z axis, image right is +x and image up is +y.
 
 from __future__ import annotations
 
-import contextlib
-import functools
-import warnings
-from collections.abc import Callable, Iterator
 from dataclasses import dataclass
-from pathlib import Path
-from typing import cast
 
 import mujoco
 import numpy as np
-import trimesh
 
 from simgrasp.sim.objects.asset import ObjectAsset
 from simgrasp.sim.robot import (
     ARM_ACTUATORS,
     ARM_JOINTS,
-    ARM_XML,
-    COLLISION_GROUP,
     FINGER_JOINTS,
     GRIPPER_ACTUATOR,
     GRIPPER_MAX_OPENING_M,
@@ -41,11 +30,8 @@ from simgrasp.sim.robot import (
     OBJECT_BODY,
     PAD_GEOMS,
     ROBOT_ROOT_BODY,
-    SIDE_CAMERA,
     TABLE_GEOMS,
-    TABLE_XML,
     TCP_SITE,
-    VISUAL_GROUP,
     ArmRestPoses,
 )
 
@@ -125,140 +111,6 @@ def look_at(eye_m: np.ndarray, target_m: np.ndarray) -> np.ndarray:
     T[:3, :3] = np.column_stack([right, up, -forward])
     T[:3, 3] = eye
     return T
-
-
-def _quat_from_matrix(R: np.ndarray) -> np.ndarray:
-    quat = np.zeros(4)
-    mujoco.mju_mat2Quat(quat, np.ascontiguousarray(R, dtype=np.float64).reshape(9))
-    return quat
-
-
-@functools.lru_cache(maxsize=1)
-def _robot_on_table_spec() -> mujoco.MjSpec:
-    """The table scene with the arm attached at the origin; parsed once, copied per world."""
-    table = mujoco.MjSpec.from_file(str(TABLE_XML))
-    with attachment_warnings_silenced():
-        attach_arm_body(table.worldbody.add_frame(), ROBOT_ROOT_BODY)
-        table.compile()  # resolve the attachment once, so copies compile quickly
-    return table
-
-
-@contextlib.contextmanager
-def attachment_warnings_silenced() -> Iterator[None]:
-    """Silence MuJoCo's warning that a spec attached with an empty prefix may not save back
-    to XML: our composed specs are compiled, never saved."""
-    previous_handler = mujoco.get_mju_user_warning()
-    mujoco.set_mju_user_warning(lambda message: None)
-    try:
-        with warnings.catch_warnings():
-            warnings.simplefilter("ignore", UserWarning)
-            yield
-    finally:
-        mujoco.set_mju_user_warning(previous_handler)
-
-
-def attach_arm_body(frame: mujoco.MjsFrame, body: str) -> None:
-    """Attach ``body`` of ``scenes/baxter_left_arm.xml`` (and its subtree) to ``frame``,
-    keeping its names (``tcp``, ``left_pad``...): an empty prefix. Call it inside
-    :func:`attachment_warnings_silenced`."""
-    arm = mujoco.MjSpec.from_file(str(ARM_XML))
-    frame.attach_body(arm.body(body), "", "")
-
-
-@functools.lru_cache(maxsize=256)
-def _convex_volume_m3(path: Path) -> float:
-    """Volume [m^3] of the convex hull of one collision part (MuJoCo collides hulls)."""
-    # trimesh types load() as Geometry; force="mesh" makes it a Trimesh.
-    mesh = cast(trimesh.Trimesh, trimesh.load(str(path), force="mesh", process=False))
-    return float(mesh.convex_hull.volume)
-
-
-def add_cameras(spec: mujoco.MjSpec, config: WorldConfig) -> None:
-    T_world_head = config.T_world_head_camera()
-    spec.worldbody.add_camera(
-        name=HEAD_CAMERA,
-        pos=T_world_head[:3, 3],
-        quat=_quat_from_matrix(T_world_head[:3, :3]),
-        fovy=config.head_camera_fovy_deg,
-        resolution=[config.image_size_px, config.image_size_px],
-    )
-    target = config.workspace_center_world_m() + np.array([0.0, 0.0, 0.08])
-    T_world_side = look_at(np.asarray(config.side_camera_position_m), target)
-    spec.worldbody.add_camera(
-        name=SIDE_CAMERA,
-        pos=T_world_side[:3, 3],
-        quat=_quat_from_matrix(T_world_side[:3, :3]),
-        fovy=45.0,
-    )
-
-
-def add_object(spec: mujoco.MjSpec, obj: ObjectAsset) -> None:
-    """A free body with one visual mesh and one collision geom per convex part.
-
-    The asset's mass is split over the parts in proportion to their convex volumes.
-    """
-    body = spec.worldbody.add_body(name=OBJECT_BODY, pos=[0.0, 0.0, 0.5])
-    body.add_freejoint(name=f"{OBJECT_BODY}_free")
-    spec.add_mesh(name=f"{OBJECT_BODY}_visual", file=str(obj.visual_mesh))
-    body.add_geom(
-        name=f"{OBJECT_BODY}_visual",
-        type=mujoco.mjtGeom.mjGEOM_MESH,
-        meshname=f"{OBJECT_BODY}_visual",
-        contype=0,
-        conaffinity=0,
-        group=VISUAL_GROUP,
-        mass=0.0,
-        rgba=list(obj.rgba),
-    )
-    volumes_m3 = np.array([_convex_volume_m3(Path(p)) for p in obj.collision_meshes])
-    masses_kg = obj.mass_kg * volumes_m3 / volumes_m3.sum()
-    for i, (path, mass_kg) in enumerate(zip(obj.collision_meshes, masses_kg, strict=True)):
-        name = f"{OBJECT_BODY}_part_{i}"
-        spec.add_mesh(name=name, file=str(path))
-        body.add_geom(
-            name=name,
-            type=mujoco.mjtGeom.mjGEOM_MESH,
-            meshname=name,
-            contype=1,
-            conaffinity=1,
-            group=COLLISION_GROUP,
-            mass=float(mass_kg),
-            friction=[obj.friction, 0.005, 0.0001],
-            rgba=[0.5, 0.5, 0.5, 0.0],
-        )
-
-
-def scene_table_height_m() -> float:
-    """The height of the table top in the scene file [m] (world frame)."""
-    table_top = _robot_on_table_spec().geom("table_top")
-    return float(table_top.pos[2] + table_top.size[2])
-
-
-def build_world(
-    obj: ObjectAsset | None,
-    rest_poses: ArmRestPoses,
-    config: WorldConfig = WorldConfig(),
-    before_compile: Callable[[mujoco.MjSpec], None] | None = None,
-) -> World:
-    """Compile the table, the arm (in its camera-clear pose) and, if given, the object.
-
-    ``rest_poses`` are the arm's ready and clear configurations for ``config`` (solved by
-    the IK layer: :func:`simgrasp.control.build_arm_world` builds a world with them). The
-    object starts out of the way (0.5 m above the origin); place it with
-    :meth:`World.spawn_object` or :meth:`World.set_object_pose`. ``before_compile`` may add
-    to the spec last (the dataset's texture materials).
-    """
-    spec = _robot_on_table_spec().copy()
-    spec.option.timestep = config.timestep_s
-    add_cameras(spec, config)
-    if obj is not None:
-        add_object(spec, obj)
-    if before_compile is not None:
-        before_compile(spec)
-    model = spec.compile()
-    world = World(model, mujoco.MjData(model), config, obj, rest_poses)
-    world.reset()
-    return world
 
 
 class World:

@@ -13,8 +13,8 @@ import pytest
 
 from simgrasp.cli.main import build_parser, main
 from simgrasp.control import build_arm_world
+from simgrasp.control.free_gripper import FreeGripperWorld
 from simgrasp.data.cornell import CornellDataset, read_rectangles, sample_stem
-from simgrasp.datagen.free_gripper import FreeGripperWorld
 from simgrasp.datagen.label_verification import VerificationConfig
 from simgrasp.datagen.sim_dataset import (
     IMAGE_FILES,

@@ -111,3 +111,20 @@ def test_grasp_rectangle_wraps_and_round_trips():
     g = GraspRectangle.from_array(np.array([1.0, 2.0, 3.0, 4.0, 100.0]))
     assert g.theta_deg == pytest.approx(-80.0)
     np.testing.assert_allclose(GraspRectangle.from_array(g.to_array()).to_array(), g.to_array())
+
+
+def test_detections_select_like_a_container_and_stay_sorted():
+    rects = np.array([[10.0 * i, 0.0, 20.0, 10.0, 0.0] for i in range(4)])
+    scores = np.array([0.2, 0.9, 0.6, 0.4])
+    detections = Detections(rects, scores)
+    np.testing.assert_array_equal(detections.scores, [0.9, 0.6, 0.4, 0.2])
+    np.testing.assert_array_equal(detections.rects[:, 0], [10.0, 20.0, 30.0, 0.0])
+    assert len(detections.above(0.5)) == 2 and detections.above(0.95).scores.size == 0
+    np.testing.assert_array_equal(detections.top(3).scores, [0.9, 0.6, 0.4])
+    assert len(detections.top(10)) == 4
+    np.testing.assert_array_equal(detections[1].rects, [[20.0, 0.0, 20.0, 10.0, 0.0]])
+    np.testing.assert_array_equal(detections[-1].scores, [0.2])
+    mask = np.array([True, False, True, False])
+    np.testing.assert_array_equal(detections[mask].scores, [0.9, 0.4])
+    np.testing.assert_array_equal(detections[np.array([3, 0])].scores, [0.9, 0.2])
+    assert len(Detections.empty()) == 0 and Detections.empty().rects.shape == (0, 5)

@@ -1,7 +1,7 @@
 """A free-floating copy of the robot's gripper, for labelling grasps by simulated trials.
 
 The scene (``mujoco.MjSpec``): ``scenes/table_workspace.xml``, the object (as
-:func:`simgrasp.sim.world.build_world` adds it) and the ``left_hand`` subtree of
+:func:`simgrasp.sim.scene.build_world` adds it) and the ``left_hand`` subtree of
 ``scenes/baxter_left_arm.xml`` (palm, fingers, pads, the ``gripper`` actuator, the opening
 tendon and the finger coupling) on a free joint, welded to a mocap body that is moved along
 the grasp's path. No arm: a trial costs a few hundred physics steps of a small model.
@@ -40,12 +40,8 @@ from simgrasp.sim.robot import (
     TABLE_XML,
     TCP_SITE,
 )
-from simgrasp.sim.world import (
-    WorldConfig,
-    add_object,
-    attach_arm_body,
-    attachment_warnings_silenced,
-)
+from simgrasp.sim.scene import add_object, attach_arm_body, attachment_warnings_silenced
+from simgrasp.sim.world import WorldConfig
 
 #: The gripper's root body in ``baxter_left_arm.xml``.
 HAND_BODY = "left_hand"
