@@ -5,6 +5,7 @@ import pytest
 from shapely.geometry import Polygon
 
 from simgrasp.grasp.rectangle import (
+    Detections,
     GraspRectangle,
     angle_difference_deg,
     rectangle_corners,
