@@ -10,6 +10,7 @@ from __future__ import annotations
 from collections.abc import Mapping, Sequence
 from itertools import combinations
 
+from simgrasp.analysis.record import TrialRecord
 from simgrasp.analysis.report import CATEGORY_ORDER
 from simgrasp.analysis.stats import mcnemar_exact, wilson_interval
 
@@ -17,12 +18,12 @@ from simgrasp.analysis.stats import mcnemar_exact, wilson_interval
 ALPHA = 0.05
 
 
-def _outcomes(rows: Sequence[dict]) -> dict[tuple[str, int], dict]:
-    return {(row["object"], int(row["trial"])): row for row in rows}
+def _outcomes(rows: Sequence[TrialRecord]) -> dict[tuple[str, int], TrialRecord]:
+    return {row.key: row for row in rows}
 
 
-def _rate(rows: Sequence[dict]) -> dict:
-    successes = sum(bool(r["success"]) for r in rows)
+def _rate(rows: Sequence[TrialRecord]) -> dict:
+    successes = sum(r.success for r in rows)
     low, high = wilson_interval(successes, len(rows))
     return {
         "successes": successes,
@@ -32,7 +33,7 @@ def _rate(rows: Sequence[dict]) -> dict:
     }
 
 
-def compare_runs(runs: Mapping[str, Sequence[dict]], scope: str) -> dict:
+def compare_runs(runs: Mapping[str, Sequence[TrialRecord]], scope: str) -> dict:
     """The comparison of ``runs`` (policy name -> its trial rows) on the same trial list.
 
     ``scope`` names the trial set in verdicts (e.g. "unseen objects"). Raises ValueError if
@@ -46,20 +47,20 @@ def compare_runs(runs: Mapping[str, Sequence[dict]], scope: str) -> dict:
             raise ValueError(f"{name} ran other trials than {names[0]}; cannot pair them")
 
     categories = sorted(
-        {row["category"] for rows in runs.values() for row in rows},
+        {row.category for rows in runs.values() for row in rows},
         key=lambda c: (CATEGORY_ORDER.index(c) if c in CATEGORY_ORDER else 99, c),
     )
     policies = {}
     for name, rows in runs.items():
         policies[name] = {
             **_rate(rows),
-            "categories": {c: _rate([r for r in rows if r["category"] == c]) for c in categories},
+            "categories": {c: _rate([r for r in rows if r.category == c]) for c in categories},
         }
 
     pairs = []
     for a, b in combinations(names, 2):
-        only_a = sum(keyed[a][k]["success"] and not keyed[b][k]["success"] for k in keys)
-        only_b = sum(keyed[b][k]["success"] and not keyed[a][k]["success"] for k in keys)
+        only_a = sum(keyed[a][k].success and not keyed[b][k].success for k in keys)
+        only_b = sum(keyed[b][k].success and not keyed[a][k].success for k in keys)
         p = mcnemar_exact(only_a, only_b)
         pairs.append(
             {

@@ -60,8 +60,8 @@ def parse_rows(data: bytes, path: Path) -> tuple[list[dict], int | None]:
     return rows, None
 
 
-def read_trials(run_dir: Path) -> list[dict]:
-    """The rows of ``run_dir/trials.jsonl``.
+def read_trials(run_dir: Path) -> list[TrialRecord]:
+    """The trials of ``run_dir/trials.jsonl``, each row checked against :class:`TrialRecord`.
 
     Raises:
         UserError: the file is missing, empty, damaged or torn (its run stopped while
@@ -78,12 +78,13 @@ def read_trials(run_dir: Path) -> list[dict]:
         )
     if not rows:
         raise UserError(f"{path} holds no trials")
+    records = []
     for number, row in enumerate(rows, start=1):
         try:
-            TrialRecord.from_json(row)
+            records.append(TrialRecord.from_json(row))
         except UserError as error:
             raise UserError(f"{path}: row {number}: {error}") from None
-    counts = Counter((r["object"], r["trial"]) for r in rows)
+    counts = Counter(r.key for r in records)
     repeated = [f"{o} #{t}" for (o, t), n in counts.items() if n > 1]
     if repeated:
         raise UserError(
@@ -91,18 +92,18 @@ def read_trials(run_dir: Path) -> list[dict]:
             f"{', ...' if len(repeated) > 5 else ''}): two runs wrote into one folder; re-run "
             "it with --overwrite"
         )
-    return rows
+    return records
 
 
 def _rate(numerator: int, denominator: int) -> float | None:
     return None if denominator == 0 else numerator / denominator
 
 
-def _tally(rows: Sequence[dict]) -> dict:
+def _tally(rows: Sequence[TrialRecord]) -> dict:
     trials = len(rows)
-    successes = sum(bool(r["success"]) for r in rows)
-    judged = [r for r in rows if r.get("detection_ok") is not None]
-    detections = sum(bool(r["detection_ok"]) for r in judged)
+    successes = sum(r.success for r in rows)
+    judged = [r for r in rows if r.detection_ok is not None]
+    detections = sum(bool(r.detection_ok) for r in judged)
     return {
         "trials": trials,
         "successes": successes,
@@ -118,13 +119,13 @@ def _category_key(category: str) -> tuple[int, str]:
     return order, category
 
 
-def summarize(rows: Sequence[dict]) -> dict:
+def summarize(rows: Sequence[TrialRecord]) -> dict:
     """The run summary: tallies per object, category and split, failures, mean timings."""
-    by_split: dict[str, dict[str, dict[str, list[dict]]]] = defaultdict(
+    by_split: dict[str, dict[str, dict[str, list[TrialRecord]]]] = defaultdict(
         lambda: defaultdict(lambda: defaultdict(list))
     )
     for row in rows:
-        by_split[row["split"]][row["category"]][row["object"]].append(row)
+        by_split[row.split][row.category][row.object].append(row)
 
     splits = {}
     for split in sorted(by_split, key=lambda s: SPLIT_ORDER.index(s)):
@@ -141,13 +142,11 @@ def summarize(rows: Sequence[dict]) -> dict:
 
     phases: dict[str, list[float]] = defaultdict(list)
     for row in rows:
-        for phase, seconds in row.get("timings", {}).items():
+        for phase, seconds in row.timings.items():
             phases[phase].append(float(seconds))
-    failures = Counter(row["failure"] for row in rows if row["failure"] is not None)
-    runs = sorted({(r["policy"], r.get("depth_sensor", "ideal")) for r in rows})
-    residuals = sorted(
-        {r["calibration_residual_mm"] for r in rows if "calibration_residual_mm" in r}
-    )
+    failures = Counter(row.failure.value for row in rows if row.failure is not None)
+    runs = sorted({(r.policy, r.depth_sensor) for r in rows})
+    residuals = sorted({r.calibration_residual_mm for r in rows})
     return {
         "policies": sorted({policy for policy, _ in runs}),
         "depth_sensors": sorted({sensor for _, sensor in runs}),
@@ -261,7 +260,7 @@ def format_overview(summary: dict) -> str:
     return "\n".join(lines) + "\n"
 
 
-def write_report(run_dir: Path, rows: Iterable[dict]) -> dict:
+def write_report(run_dir: Path, rows: Iterable[TrialRecord]) -> dict:
     """Write ``summary.json`` and ``table.md`` for ``rows`` into ``run_dir``; return the summary."""
     summary = summarize(list(rows))
     run_dir = Path(run_dir)

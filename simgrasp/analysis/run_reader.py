@@ -59,7 +59,7 @@ def read_run(run_dir: Path | str) -> RunResults:
         UserError: the folder has no readable ``trials.jsonl`` (see :func:`read_trials`).
     """
     directory = Path(run_dir)
-    records = tuple(TrialRecord.from_json(row) for row in read_trials(directory))
+    records = tuple(read_trials(directory))
     run_file = directory / RUN_FILE
     inputs = json.loads(run_file.read_text())["inputs"] if run_file.is_file() else None
     return RunResults(directory, records, inputs)

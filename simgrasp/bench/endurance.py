@@ -18,7 +18,7 @@ from pathlib import Path
 
 import numpy as np
 
-from simgrasp.analysis.report import TRIALS_FILE
+from simgrasp.analysis.report import read_trials
 from simgrasp.bench.run_folder import FolderMode
 from simgrasp.bench.runner import Progress, RunOrigin, run_benchmark, trial_list
 from simgrasp.bench.trial import TrialConfig
@@ -91,7 +91,7 @@ def run_endurance(
             samples.append(resident_memory_mb())
             if progress.done % 50 == 0 or progress.done == progress.total:
                 log(
-                    f"{progress.row['policy']}: {progress.done}/{progress.total} trials, "
+                    f"{progress.row.policy}: {progress.done}/{progress.total} trials, "
                     f"{samples[-1]:.0f} MB resident, {time.perf_counter() - started:.0f} s"
                 )
 
@@ -105,9 +105,9 @@ def run_endurance(
             mode=FolderMode.OVERWRITE,
             origin=RunOrigin(seed=seed, policy_source=policy_source(spec)),
         )
-        rows = [json.loads(line) for line in (out_dir / label / TRIALS_FILE).open()]
-        errors[label] = sum(r["failure"] in {f.value for f in ERROR_FAILURES} for r in rows)
-        successes[label] = sum(bool(r["success"]) for r in rows)
+        records = read_trials(out_dir / label)
+        errors[label] = sum(r.failure in ERROR_FAILURES for r in records)
+        successes[label] = sum(r.success for r in records)
         after_first = samples[trials_per_object - 1 :]
         memory[label] = (round(after_first[0], 1), round(after_first[-1], 1))
         slope = np.polyfit(np.arange(len(after_first)), after_first, 1)[0]

@@ -71,14 +71,14 @@ class Progress:
         done: trials finished, including those kept from before a resume.
         total: trials in the run.
         successes: successes among the ``done`` trials.
-        row: the row of the trial just finished.
+        row: the record of the trial just finished.
         elapsed_s: wall time since this process started the run [s].
     """
 
     done: int
     total: int
     successes: int
-    row: dict
+    row: TrialRecord
     elapsed_s: float
 
 
@@ -90,9 +90,10 @@ def print_progress(stream: TextIO | None = None) -> ProgressFn:
     (to ``stream``, default: the standard error of the moment)."""
 
     def report(p: Progress) -> None:
-        outcome = "success" if p.row["success"] else p.row["failure"]
+        failure = p.row.failure
+        outcome = "success" if failure is None else failure.value
         print(
-            f"[{p.done:>4}/{p.total}] {p.row['object']:<18} #{p.row['trial']:<3} {outcome:<18} "
+            f"[{p.done:>4}/{p.total}] {p.row.object:<18} #{p.row.trial:<3} {outcome:<18} "
             f"running success {100 * p.successes / p.done:5.1f}%  ({p.elapsed_s:6.1f} s)",
             file=stream or sys.stderr,
             flush=True,
@@ -140,7 +141,7 @@ def run_benchmark(
                 if progress is not None:
                     successes = sum(bool(r["success"]) for r in folder.rows)
                     elapsed = time.perf_counter() - started
-                    progress(Progress(len(folder.rows), len(specs), successes, row, elapsed))
+                    progress(Progress(len(folder.rows), len(specs), successes, record, elapsed))
                 if stop_signal() is not None:
                     break
         summary = _write_report(folder)
@@ -235,7 +236,7 @@ def _write_report(folder: RunFolder) -> dict:
     if not folder.rows:
         return summarize([])
     try:
-        return write_report(folder.path, folder.rows)
+        return write_report(folder.path, [TrialRecord.from_json(r) for r in folder.rows])
     except OSError as error:
         raise UserError(
             f"cannot write the report in {folder.path} ({error.strerror or error}); the "

@@ -8,12 +8,23 @@ import pytest
 import trimesh
 
 from simgrasp.analysis.compare import compare_runs
+from simgrasp.analysis.record import TrialRecord
 from simgrasp.cli.main import main
 
 
-def _rows(outcomes: list[bool], category: str = "tools") -> list[dict]:
+def _rows(outcomes: list[bool], category: str = "tools") -> list[TrialRecord]:
     return [
-        {"object": "wrench", "category": category, "trial": i, "success": ok}
+        TrialRecord(
+            object="wrench",
+            category=category,
+            split="unseen",
+            trial=i,
+            seed=i,
+            policy="p",
+            depth_sensor="ideal",
+            calibration_residual_mm=0.1,
+            success=ok,
+        )
         for i, ok in enumerate(outcomes)
     ]
 

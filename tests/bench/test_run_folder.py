@@ -45,8 +45,8 @@ def reference(tmp_path_factory, calibration):
     return box, specs, _without_timings(read_trials(folder / "run"))
 
 
-def _without_timings(rows: list[dict]) -> list[dict]:
-    return [{k: v for k, v in row.items() if k != "timings"} for row in rows]
+def _without_timings(records) -> list[dict]:
+    return [{k: v for k, v in r.to_json().items() if k != "timings"} for r in records]
 
 
 def _run(specs, run_dir, calibration, mode=FolderMode.NEW, config=TrialConfig(), **origin):

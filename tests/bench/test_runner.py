@@ -10,6 +10,7 @@ import pytest
 
 from simgrasp.analysis.report import SUMMARY_FILE, read_trials, summarize
 from simgrasp.bench.runner import run_benchmark, trial_list
+from simgrasp.grasp.outcome import Failure
 from simgrasp.grasp.rectangle import Detections
 from simgrasp.policies import make_policy
 from simgrasp.sim.calibration import run_calibration
@@ -22,8 +23,8 @@ def calibration():
     return run_calibration()
 
 
-def _without_timings(rows: list[dict]) -> list[dict]:
-    return [{k: v for k, v in row.items() if k != "timings"} for row in rows]
+def _without_timings(records) -> list[dict]:
+    return [{k: v for k, v in r.to_json().items() if k != "timings"} for r in records]
 
 
 def test_oracle_run_is_deterministic_and_recomputable(box, tmp_path, calibration):
@@ -40,11 +41,11 @@ def test_oracle_run_is_deterministic_and_recomputable(box, tmp_path, calibration
     assert written == json.loads(json.dumps(first))
 
     # The oracle grasps a box: lifted at least 10 cm whenever it counts as a success.
-    assert sum(row["success"] for row in rows_a) >= 2
+    assert sum(row.success for row in rows_a) >= 2
     for row in rows_a:
-        if row["success"]:
-            assert row["execution"]["lift_m"] >= 0.10
-            assert row["detection_ok"] is True
+        if row.success:
+            assert row.execution is not None and row.execution["lift_m"] >= 0.10
+            assert row.detection_ok is True
 
 
 def test_trial_does_not_depend_on_the_trials_before_it(box, tmp_path, calibration):
@@ -69,9 +70,9 @@ def test_an_object_that_cannot_be_built_gets_object_error_rows_and_the_run_goes_
         specs, "oracle", make_policy("oracle"), tmp_path / "run", calibration=calibration
     )
     rows = read_trials(tmp_path / "run")
-    assert [(r["object"], r["failure"]) for r in rows[:2]] == [("triangle", "object_error")] * 2
-    assert all(r["error"] for r in rows[:2])
-    assert [r["object"] for r in rows[2:]] == ["test_box", "test_box"]
+    assert [(r.object, r.failure) for r in rows[:2]] == [("triangle", Failure.OBJECT_ERROR)] * 2
+    assert all(r.error for r in rows[:2])
+    assert [r.object for r in rows[2:]] == ["test_box", "test_box"]
     assert summary["overall"]["trials"] == 4 and summary["overall"]["successes"] >= 1
     assert "triangle #0" in (tmp_path / "run" / "errors.log").read_text()
 
@@ -102,5 +103,5 @@ def test_a_policy_that_raises_or_returns_nan_is_a_policy_error_and_the_run_goes_
     specs = trial_list([box], trials=2, run_seed=0)
     run_benchmark(specs, "custom", policy, tmp_path / "run", calibration=calibration)
     rows = read_trials(tmp_path / "run")
-    assert [r["failure"] for r in rows] == [failure, failure]
-    assert [r.get("error") for r in rows] == [error, error]
+    assert [r.failure for r in rows] == [Failure(failure)] * 2
+    assert [r.error for r in rows] == [error, error]
