@@ -316,6 +316,114 @@ def _standoff(T_world_grasp: np.ndarray, standoff_m: float) -> np.ndarray:
     return T
 
 
+@dataclass(frozen=True)
+class _GraspPlan:
+    """The planned TCP poses of one grasp and the IK solutions that reach them (world frame).
+
+    Attributes:
+        T_world_grasp, T_world_pregrasp: ``(4, 4)`` TCP targets; the pregrasp stands
+            ``standoff_m`` back along the approach.
+        grasp_ik, pregrasp_ik: the IK solutions from the ready pose.
+        flipped: the grasp is executed yawed by 180 degrees (the IK preferred it).
+        depth_m: how far the TCP goes beyond the grasp point along the approach [m].
+    """
+
+    T_world_grasp: np.ndarray
+    T_world_pregrasp: np.ndarray
+    grasp_ik: IKResult
+    pregrasp_ik: IKResult
+    flipped: bool
+    depth_m: float
+
+    def check_reachable(self, config: ExecutionConfig) -> None:
+        """Raise ``_Abort(UNREACHABLE)`` if either pose's IK error is above tolerance."""
+        for name, result in (("pregrasp", self.pregrasp_ik), ("grasp", self.grasp_ik)):
+            if not result.within(config.position_tolerance_m, config.orientation_tolerance_rad):
+                raise _Abort(
+                    Failure.UNREACHABLE,
+                    f"IK cannot reach the {name} pose (error "
+                    f"{result.position_error_m * 1e3:.1f} mm, "
+                    f"{np.rad2deg(result.orientation_error_rad):.1f} deg)",
+                )
+
+
+def _plan_grasp(
+    ex: _Executor, grasp: GraspPose, opening_m: float, config: ExecutionConfig
+) -> _GraspPlan:
+    """The grasp pose (both jaw yaws) solved from the ready pose, then its pregrasp."""
+    depth_m = usable_grasp_depth_m(ex.world, _T_world_tcp(grasp, 0.0), opening_m, config)
+    T_world_grasp = _T_world_tcp(grasp, depth_m)
+    grasp_ik, flipped = ex.ik.solve_either_yaw(T_world_grasp, ex.ready_qpos)
+    if flipped:
+        T_world_grasp = _T_world_tcp(grasp.flipped(), depth_m)
+    T_world_pregrasp = _standoff(T_world_grasp, config.standoff_m)
+    pregrasp_ik = ex.ik.solve(T_world_pregrasp, ex.ready_qpos)
+    return _GraspPlan(T_world_grasp, T_world_pregrasp, grasp_ik, pregrasp_ik, flipped, depth_m)
+
+
+def _reach(
+    ex: _Executor, plan: _GraspPlan, opening_m: float, config: ExecutionConfig, timer: PhaseTimer
+) -> IKResult:
+    """Ready -> pregrasp (gripper opened to ``opening_m``) -> approach; returns the IK result
+    at the grasp pose."""
+    ex.phase = "ready"
+    ex.move_joints(ex.ready_qpos)
+    timer.lap("ready")
+
+    ex.phase = "pregrasp"
+    ex.world.data.ctrl[ex.world.gripper_actuator_id] = opening_m
+    ex.move_cartesian(plan.T_world_pregrasp, config.move_speed_m_s)
+    timer.lap("pregrasp")
+
+    ex.phase = "approach"
+    reached = ex.move_cartesian(plan.T_world_grasp, config.approach_speed_m_s)
+    timer.lap("approach")
+    return reached
+
+
+def _close(ex: _Executor, plan: _GraspPlan, opening_m: float, timer: PhaseTimer) -> bool:
+    """Close the gripper; whether the pads squeeze the object along the jaw axis
+    (``_Abort(EMPTY_GRASP)`` if they do not both touch it)."""
+    world = ex.world
+    ex.phase = "close"
+    ex.watch_push = False  # closing may move the object onto the jaw centre
+    ex.close_gripper(opening_m)
+    timer.lap("close")
+    if not all(world.object_touches_pads()):
+        left, right = world.object_touches_pads()
+        raise _Abort(
+            Failure.EMPTY_GRASP,
+            f"the fingers closed to {world.gripper_opening_m() * 1e3:.0f} mm without "
+            f"holding the object (left pad {left}, right pad {right})",
+        )
+    return pads_squeeze(world, plan.T_world_grasp[:3, 0])
+
+
+def _lift_and_judge(
+    ex: _Executor, rest_height_m: float, squeezed: bool, config: ExecutionConfig, timer: PhaseTimer
+) -> tuple[Failure | None, str]:
+    """Lift ``lift_m``, hold ``hold_s``, and judge: the failure (None on success) and a line."""
+    world = ex.world
+    ex.phase = "lift"
+    ex.watch_table = False  # the held object may touch the table as it leaves it
+    T_world_lifted = ex.ik.T_world_tcp(ex.q_cmd)
+    T_world_lifted[2, 3] += config.lift_m
+    ex.move_cartesian(T_world_lifted, config.lift_speed_m_s)
+    timer.lap("lift")
+
+    ex.phase = "hold"
+    ex.wait(config.hold_s)
+    timer.lap("hold")
+    if grasp_succeeded(world, rest_height_m, config.success_lift_m):
+        return None, "lifted and held"
+    height_m = float(world.object_pose()[0][2])
+    how = "held after closing" if squeezed else "touched from above by the pads"
+    return Failure.SLIPPED if squeezed else Failure.LANDED_ON_TOP, (
+        f"the object was {how} but ended {(height_m - rest_height_m) * 1e3:.0f} mm above its "
+        f"rest height, pads touching {world.object_touches_pads()}"
+    )
+
+
 def execute_grasp(
     world: World,
     grasp: GraspPose,
@@ -333,87 +441,27 @@ def execute_grasp(
     rest_height_m = float(world.object_pose()[0][2])
     opening_m = float(np.clip(grasp.opening_m, config.min_opening_m, GRIPPER_MAX_OPENING_M))
     ex = _Executor(world, config, recorder)
-    flipped = False
-    depth_m = 0.0
+    plan: _GraspPlan | None = None
     failure: Failure | None = None
-    detail = "lifted and held"
+    detail = ""
     timer = PhaseTimer()
-    end_phase = timer.lap
-
     try:
-        # plan: the grasp pose (both jaw yaws) from the ready pose, then its pregrasp
-        depth_m = usable_grasp_depth_m(world, _T_world_tcp(grasp, 0.0), opening_m, config)
-        T_world_grasp = _T_world_tcp(grasp, depth_m)
-        grasp_ik, flipped = ex.ik.solve_either_yaw(T_world_grasp, ex.ready_qpos)
-        if flipped:
-            T_world_grasp = _T_world_tcp(grasp.flipped(), depth_m)
-        T_world_pregrasp = _standoff(T_world_grasp, config.standoff_m)
-        pregrasp_ik = ex.ik.solve(T_world_pregrasp, ex.ready_qpos)
-        for name, result in (("pregrasp", pregrasp_ik), ("grasp", grasp_ik)):
+        plan = _plan_grasp(ex, grasp, opening_m, config)
+        for name, result in (("pregrasp", plan.pregrasp_ik), ("grasp", plan.grasp_ik)):
             ik_pos[name] = result.position_error_m
             ik_rot[name] = result.orientation_error_rad
-        end_phase("plan")
-        for name, result in (("pregrasp", pregrasp_ik), ("grasp", grasp_ik)):
-            if not result.within(config.position_tolerance_m, config.orientation_tolerance_rad):
-                raise _Abort(
-                    Failure.UNREACHABLE,
-                    f"IK cannot reach the {name} pose (error "
-                    f"{result.position_error_m * 1e3:.1f} mm, "
-                    f"{np.rad2deg(result.orientation_error_rad):.1f} deg)",
-                )
-
-        ex.phase = "ready"
-        ex.move_joints(ex.ready_qpos)
-        end_phase("ready")
-
-        ex.phase = "pregrasp"
-        world.data.ctrl[world.gripper_actuator_id] = opening_m
-        ex.move_cartesian(T_world_pregrasp, config.move_speed_m_s)
-        end_phase("pregrasp")
-
-        ex.phase = "approach"
-        reached = ex.move_cartesian(T_world_grasp, config.approach_speed_m_s)
+        timer.lap("plan")
+        plan.check_reachable(config)
+        reached = _reach(ex, plan, opening_m, config, timer)
         ik_pos["approach"] = reached.position_error_m
         ik_rot["approach"] = reached.orientation_error_rad
-        end_phase("approach")
-
-        ex.phase = "close"
-        ex.watch_push = False  # closing may move the object onto the jaw centre
-        ex.close_gripper(opening_m)
-        end_phase("close")
-        if not all(world.object_touches_pads()):
-            left, right = world.object_touches_pads()
-            raise _Abort(
-                Failure.EMPTY_GRASP,
-                f"the fingers closed to {world.gripper_opening_m() * 1e3:.0f} mm without "
-                f"holding the object (left pad {left}, right pad {right})",
-            )
-        squeezed = pads_squeeze(world, T_world_grasp[:3, 0])
-
-        ex.phase = "lift"
-        ex.watch_table = False  # the held object may touch the table as it leaves it
-        T_world_lifted = ex.ik.T_world_tcp(ex.q_cmd)
-        T_world_lifted[2, 3] += config.lift_m
-        ex.move_cartesian(T_world_lifted, config.lift_speed_m_s)
-        end_phase("lift")
-
-        ex.phase = "hold"
-        ex.wait(config.hold_s)
-        end_phase("hold")
-        if not grasp_succeeded(world, rest_height_m, config.success_lift_m):
-            height_m = float(world.object_pose()[0][2])
-            failure = Failure.SLIPPED if squeezed else Failure.LANDED_ON_TOP
-            how = "held after closing" if squeezed else "touched from above by the pads"
-            detail = (
-                f"the object was {how} but ended "
-                f"{(height_m - rest_height_m) * 1e3:.0f} mm above its rest height, pads "
-                f"touching {world.object_touches_pads()}"
-            )
+        squeezed = _close(ex, plan, opening_m, timer)
+        failure, detail = _lift_and_judge(ex, rest_height_m, squeezed, config, timer)
     except _Abort as abort:
-        end_phase(ex.phase)
+        timer.lap(ex.phase)
         failure, detail = abort.failure, abort.detail
     except (mujoco.FatalError, ValueError, FloatingPointError) as error:
-        end_phase(ex.phase)
+        timer.lap(ex.phase)
         failure, detail = Failure.PHYSICS_ERROR, f"{type(error).__name__}: {error}"
 
     final_height_m = float(world.object_pose()[0][2])
@@ -423,8 +471,8 @@ def execute_grasp(
         phase_timings_s=timer.seconds,
         ik_position_error_m=ik_pos,
         ik_orientation_error_rad=ik_rot,
-        jaw_flipped=flipped,
-        grasp_depth_m=depth_m,
+        jaw_flipped=plan is not None and plan.flipped,
+        grasp_depth_m=plan.depth_m if plan is not None else 0.0,
         object_rest_height_m=rest_height_m,
         object_final_height_m=final_height_m,
         lift_m=final_height_m - rest_height_m,
