@@ -27,12 +27,13 @@ from simgrasp.control import build_arm_world
 from simgrasp.control.execution import ExecutionConfig, execute_grasp
 from simgrasp.grasp.lifting import GraspPointConfig, NoDepthError, grasp_from_rectangle
 from simgrasp.grasp.outcome import Failure
+from simgrasp.grasp.pose import GraspPose
 from simgrasp.grasp.rectangle import Detections, GraspRectangle, rectangle_metric
 from simgrasp.grasp.selection import CANDIDATE_SCORE, select_grasp
 from simgrasp.phase_timer import PhaseTimer
 from simgrasp.policies.base import Policy, View
 from simgrasp.sim.calibration import Calibration
-from simgrasp.sim.camera import RGBDCamera
+from simgrasp.sim.camera import CameraIntrinsics, RGBDCamera
 from simgrasp.sim.candidate_cache import cached_object_grasp_candidates, default_cache_dir
 from simgrasp.sim.depth_sensor import sense
 from simgrasp.sim.grasp_labels import (
@@ -182,29 +183,11 @@ def run_trial(
     row["score"] = round(float(detections.scores[chosen]), 6)
     row["detection_ok"] = bool(rectangle_metric(rect, gt_rects)) if len(gt_rects) else None
     if session.media_dir is not None:
-        shown = np.flatnonzero(detections.scores > CANDIDATE_SCORE)
-        shown = np.union1d(shown, [chosen])
-        drawn = draw_grasps(
-            frame.rgb, detections.rects[shown], int(np.flatnonzero(shown == chosen)[0])
-        )
-        imageio.imwrite(session.media_path(trial, "_grasps.png"), drawn)
+        _save_grasp_picture(session, trial, frame.rgb, detections, chosen)
 
-    try:
-        up_camera = -calibration.T_robot_camera[:3, :3].T @ DOWN
-        grasp_camera = grasp_from_rectangle(
-            rect, depth_m, frame.intrinsics, config.grasp_point, up_camera
-        )
-    except NoDepthError:
-        return finish(Failure.NO_DEPTH)
-    if not grasp_camera.is_finite():
-        return finish(Failure.NO_GRASP_POSE)
-    grasp_robot = (
-        grasp_camera.transformed(calibration.T_robot_camera)
-        .with_level_jaw(DOWN)
-        .with_tilt_limit(DOWN, np.deg2rad(config.max_approach_tilt_deg))
-    )
-    if not grasp_robot.is_finite():
-        return finish(Failure.NO_GRASP_POSE)
+    grasp_robot = robot_grasp(rect, depth_m, frame.intrinsics, calibration, config)
+    if isinstance(grasp_robot, Failure):
+        return finish(grasp_robot)
     row["grasp_pose_robot"] = grasp_robot.as_dict()
     timer.lap("grasp_point")
 
@@ -220,6 +203,43 @@ def run_trial(
     for phase, seconds in execution.pop("phase_timings_s").items():
         timer.seconds[f"execute_{phase}"] = seconds
     return finish(result.failure, success=result.success, execution=execution)
+
+
+def robot_grasp(
+    rect: np.ndarray,
+    depth_m: np.ndarray,
+    intrinsics: CameraIntrinsics,
+    calibration: Calibration,
+    config: TrialConfig,
+) -> GraspPose | Failure:
+    """The rectangle ``rect`` (5,) lifted to a 3D grasp in the robot frame through the
+    *estimated* calibration, its jaw levelled and its approach limited to
+    ``max_approach_tilt_deg`` from straight down; or why it cannot be (``no_depth``,
+    ``no_grasp_pose``)."""
+    up_camera = -calibration.T_robot_camera[:3, :3].T @ DOWN
+    try:
+        grasp_camera = grasp_from_rectangle(
+            rect, depth_m, intrinsics, config.grasp_point, up_camera
+        )
+    except NoDepthError:
+        return Failure.NO_DEPTH
+    if not grasp_camera.is_finite():
+        return Failure.NO_GRASP_POSE
+    grasp = (
+        grasp_camera.transformed(calibration.T_robot_camera)
+        .with_level_jaw(DOWN)
+        .with_tilt_limit(DOWN, np.deg2rad(config.max_approach_tilt_deg))
+    )
+    return grasp if grasp.is_finite() else Failure.NO_GRASP_POSE
+
+
+def _save_grasp_picture(
+    session: ObjectSession, trial: int, rgb: np.ndarray, detections: Detections, chosen: int
+) -> None:
+    """The view with its candidates (score > 0.5) and the chosen rectangle drawn."""
+    shown = np.union1d(np.flatnonzero(detections.scores > CANDIDATE_SCORE), [chosen])
+    drawn = draw_grasps(rgb, detections.rects[shown], int(np.flatnonzero(shown == chosen)[0]))
+    imageio.imwrite(session.media_path(trial, "_grasps.png"), drawn)
 
 
 def _with_total(timings: dict[str, float]) -> dict[str, float]:
