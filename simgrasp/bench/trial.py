@@ -18,7 +18,6 @@ from pathlib import Path
 from typing import Any
 
 import imageio.v2 as imageio
-import mujoco
 import numpy as np
 
 from simgrasp.analysis.media import VideoRecorder, draw_grasps
@@ -191,10 +190,9 @@ def run_trial(
     row["grasp_pose_robot"] = grasp_robot.as_dict()
     timer.lap("grasp_point")
 
-    try:
-        result = execute_grasp(world, grasp_robot, config.execution, recorder=session.video)
-    except (mujoco.FatalError, FloatingPointError, ValueError) as error:
-        return finish(Failure.PHYSICS_ERROR, error=f"{type(error).__name__}: {error}")
+    # execute_grasp turns a simulator error into ``physics_error``; anything else escapes to
+    # the runner's one error boundary (``trial_error``).
+    result = execute_grasp(world, grasp_robot, config.execution, recorder=session.video)
     if session.video is not None:
         session.video.save(session.media_path(trial, ".mp4"))
     execution = result.as_dict()
