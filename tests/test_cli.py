@@ -3,6 +3,8 @@
 from __future__ import annotations
 
 import json
+import subprocess
+import sys
 
 import pytest
 import trimesh
@@ -90,8 +92,6 @@ def test_run_on_user_meshes_writes_the_run_folder(capsys, tmp_path):
 @pytest.mark.parametrize("backend", ["bogus", "osmesa"])
 def test_broken_opengl_backend_is_one_line(backend):
     import os
-    import subprocess
-    import sys
 
     env = {**os.environ, "MUJOCO_GL": backend, "PYOPENGL_PLATFORM": backend}
     done = subprocess.run(

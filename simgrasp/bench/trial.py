@@ -22,7 +22,7 @@ import numpy as np
 
 from simgrasp.analysis.media import VideoRecorder, draw_grasps
 from simgrasp.analysis.record import TrialRecord
-from simgrasp.control import build_arm_world
+from simgrasp.control.arm_scene import ArmScene
 from simgrasp.control.execution import ExecutionConfig, execute_grasp
 from simgrasp.grasp.lifting import GraspPointConfig, NoDepthError, grasp_from_rectangle
 from simgrasp.grasp.outcome import Failure
@@ -32,7 +32,7 @@ from simgrasp.grasp.selection import CANDIDATE_SCORE, select_grasp
 from simgrasp.phase_timer import PhaseTimer
 from simgrasp.policies.base import Policy, View
 from simgrasp.sim.calibration import Calibration
-from simgrasp.sim.camera import CameraIntrinsics, RGBDCamera
+from simgrasp.sim.camera import CameraIntrinsics
 from simgrasp.sim.candidate_cache import cached_object_grasp_candidates, default_cache_dir
 from simgrasp.sim.depth_sensor import sense
 from simgrasp.sim.grasp_labels import (
@@ -41,7 +41,7 @@ from simgrasp.sim.grasp_labels import (
     ground_truth_rectangles,
 )
 from simgrasp.sim.objects.asset import ObjectAsset
-from simgrasp.sim.robot import HEAD_CAMERA, SIDE_CAMERA
+from simgrasp.sim.robot import SIDE_CAMERA
 from simgrasp.sim.world import WorldConfig
 
 
@@ -73,8 +73,9 @@ class TrialConfig:
     execution: ExecutionConfig = field(default_factory=ExecutionConfig)
 
 
-class ObjectSession:
-    """The world, camera and ground-truth candidates of one object, reused across its trials.
+class ObjectSession(ArmScene):
+    """An object's :class:`~simgrasp.control.arm_scene.ArmScene` and its ground-truth grasp
+    candidates, reused across its trials.
 
     With ``media_dir``, each trial also saves its view with the grasps drawn
     (``<object>_<trial>_grasps.png``) and a side-camera video (``<object>_<trial>.mp4``).
@@ -83,10 +84,7 @@ class ObjectSession:
     def __init__(
         self, asset: ObjectAsset, config: TrialConfig, media_dir: Path | None = None
     ) -> None:
-        self.asset = asset
-        self.world = build_arm_world(asset, config.world)
-        size = config.world.image_size_px
-        self.camera = RGBDCamera(self.world.model, HEAD_CAMERA, size, size)
+        super().__init__(asset, config.world)
         self.media_dir = media_dir
         self.video = VideoRecorder(self.world.model, SIDE_CAMERA) if media_dir else None
         self.candidates: ObjectGraspCandidates = cached_object_grasp_candidates(
@@ -99,7 +97,7 @@ class ObjectSession:
         return self.media_dir / f"{self.asset.name}_{trial:03d}{suffix}"
 
     def close(self) -> None:
-        self.camera.close()
+        super().close()
         if self.video is not None:
             self.video.close()
 

@@ -10,6 +10,8 @@ from __future__ import annotations
 
 import argparse
 import importlib
+import os
+import signal
 import sys
 from collections.abc import Sequence
 from typing import NoReturn
@@ -69,6 +71,9 @@ def main(argv: Sequence[str] | None = None) -> int:
     except RunInterrupted as stop:
         print(f"simgrasp {args.command}: {stop}", file=sys.stderr)
         return 128 + stop.signal_number
+    except BrokenPipeError:  # the reader went away (`simgrasp objects | head`): stop quietly
+        os.dup2(os.open(os.devnull, os.O_WRONLY), sys.stdout.fileno())
+        return 128 + signal.SIGPIPE
     except KeyboardInterrupt:
         print(f"simgrasp {args.command}: interrupted", file=sys.stderr)
         return 130

@@ -43,7 +43,7 @@ import numpy as np
 import trimesh
 
 from simgrasp import __version__
-from simgrasp.control import build_arm_world
+from simgrasp.control.arm_scene import ArmScene
 from simgrasp.control.free_gripper import FreeGripperWorld
 from simgrasp.data.cornell import sample_stem, write_sample
 from simgrasp.datagen.label_verification import VerificationConfig, verify_grasps
@@ -59,7 +59,6 @@ from simgrasp.datagen.training_objects import (
     plan_library,
 )
 from simgrasp.errors import UserError
-from simgrasp.sim.camera import RGBDCamera
 from simgrasp.sim.depth_sensor import sense
 from simgrasp.sim.grasp_labels import LabelConfig, ground_truth_grasps
 from simgrasp.sim.robot import HEAD_CAMERA
@@ -139,23 +138,18 @@ def image_done(images_dir: Path, image_id: int) -> bool:
     return all((images_dir / f"{stem}{suffix}").is_file() for suffix in IMAGE_FILES)
 
 
-class ObjectScene:
-    """One training object's render world, camera, free gripper and grasp candidates,
-    reused for all its images."""
+class ObjectScene(ArmScene):
+    """One training object's :class:`~simgrasp.control.arm_scene.ArmScene` (with the texture
+    bank), its appearance controls, free gripper and grasp candidates, reused for all its
+    images."""
 
     def __init__(self, library: TrainingLibrary, name: str, config: DatasetConfig) -> None:
+        super().__init__(library.asset(name), config.world, add_texture_bank)
         self.name = name
         self.record = library.record(name)
-        self.asset = library.asset(name)
         self.candidates = library.candidates(name)
-        self.world = build_arm_world(self.asset, config.world, add_texture_bank)
-        size = config.world.image_size_px
-        self.camera = RGBDCamera(self.world.model, HEAD_CAMERA, size, size)
         self.appearance = ModelAppearance(self.world.model, HEAD_CAMERA)
         self.gripper = FreeGripperWorld(self.asset, config.world, config.verification.grasp)
-
-    def close(self) -> None:
-        self.camera.close()
 
 
 def _rounded(values: Iterable[float]) -> list[float]:
