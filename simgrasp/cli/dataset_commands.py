@@ -6,20 +6,8 @@ import argparse
 import dataclasses
 from pathlib import Path
 
+from simgrasp.cli.arguments import positive_int
 from simgrasp.output_paths import writable_folder
-
-
-def _count(minimum: int):
-    def parse(text: str) -> int:
-        try:
-            value = int(text)
-        except ValueError:
-            raise argparse.ArgumentTypeError(f"expected a whole number, got {text!r}") from None
-        if value < minimum:
-            raise argparse.ArgumentTypeError(f"must be at least {minimum}, got {value}")
-        return value
-
-    return parse
 
 
 def _fraction(text: str) -> float:
@@ -46,18 +34,20 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         "Re-running with the same settings skips finished images.",
     )
     parser.add_argument("--out", type=Path, required=True, help="output folder DIR")
-    parser.add_argument("--images", type=_count(1), required=True, help="number of images")
+    parser.add_argument("--images", type=positive_int, required=True, help="number of images")
     parser.add_argument("--seed", type=int, default=0, help="dataset seed (default 0)")
-    parser.add_argument("--workers", type=_count(1), default=1, help="worker processes (default 1)")
+    parser.add_argument(
+        "--workers", type=positive_int, default=1, help="worker processes (default 1)"
+    )
     parser.add_argument(
         "--objects",
-        type=_count(1),
+        type=positive_int,
         default=defaults.n_objects,
         help=f"training object instances (default {defaults.n_objects})",
     )
     parser.add_argument(
         "--candidates",
-        type=_count(1),
+        type=positive_int,
         default=defaults.verification.max_candidates,
         help="most grasp candidates verified per image "
         f"(default {defaults.verification.max_candidates})",

@@ -41,7 +41,7 @@ from simgrasp.sim.robot import (
     TCP_SITE,
 )
 from simgrasp.sim.scene import add_object, attach_arm_body, attachment_warnings_silenced
-from simgrasp.sim.world import WorldConfig
+from simgrasp.sim.world import WorldConfig, body_in_subtree, pose_matrix
 
 #: The gripper's root body in ``baxter_left_arm.xml``.
 HAND_BODY = "left_hand"
@@ -156,9 +156,9 @@ class FreeGripperWorld:
         self._gripper = model.actuator(GRIPPER_ACTUATOR).id
         self._mocap = int(model.body(MOCAP_BODY).mocapid[0])
         tcp = model.site(TCP_SITE)
-        self._T_hand_tcp = _transform(tcp.pos, tcp.quat)
+        self._T_hand_tcp = pose_matrix(tcp.pos, tcp.quat)
         hand_id = model.body(HAND_BODY).id
-        hand_bodies = {b for b in range(model.nbody) if _in_subtree(model, b, hand_id)}
+        hand_bodies = {b for b in range(model.nbody) if body_in_subtree(model, b, hand_id)}
         object_id = model.body(OBJECT_BODY).id
         self._hand_geoms = frozenset(
             g for g in range(model.ngeom) if int(model.geom_bodyid[g]) in hand_bodies
@@ -300,20 +300,3 @@ class _Failed(Exception):
     def __init__(self, failure: Failure) -> None:
         super().__init__(failure.value)
         self.failure = failure
-
-
-def _transform(position: np.ndarray, quat_wxyz: np.ndarray) -> np.ndarray:
-    R = np.zeros(9)
-    mujoco.mju_quat2Mat(R, np.asarray(quat_wxyz, dtype=np.float64))
-    T = np.eye(4)
-    T[:3, :3] = R.reshape(3, 3)
-    T[:3, 3] = position
-    return T
-
-
-def _in_subtree(model: mujoco.MjModel, body: int, root: int) -> bool:
-    while body > 0:
-        if body == root:
-            return True
-        body = int(model.body_parentid[body])
-    return False

@@ -30,7 +30,6 @@ import dataclasses
 import json
 import multiprocessing
 import platform
-import subprocess
 import time
 from collections import Counter, defaultdict
 from collections.abc import Callable, Iterable
@@ -59,6 +58,8 @@ from simgrasp.datagen.training_objects import (
     plan_library,
 )
 from simgrasp.errors import UserError
+from simgrasp.output_paths import write_text_atomically
+from simgrasp.provenance import git_revision
 from simgrasp.sim.depth_sensor import sense
 from simgrasp.sim.grasp_labels import LabelConfig, ground_truth_grasps
 from simgrasp.sim.robot import HEAD_CAMERA
@@ -204,9 +205,8 @@ def generate_image(
         "wall_s": round(time.perf_counter() - clock, 4),
     }
     path = images_dir / f"{sample_stem(image_id)}info.json"
-    partial = path.with_suffix(".partial")
-    partial.write_text(json.dumps(info) + "\n")
-    partial.replace(path)  # written last and whole: its presence marks the image finished
+    # Written last and whole: its presence marks the image finished.
+    write_text_atomically(path, json.dumps(info) + "\n")
     return info
 
 
@@ -250,26 +250,10 @@ def settings_record(seed: int, config: DatasetConfig) -> dict:
     return {"seed": int(seed), "config": json.loads(json.dumps(dataclasses.asdict(config)))}
 
 
-def _git_revision() -> str:
-    """``git describe --always --dirty`` of the checkout this package runs from, or
-    ``"unknown"`` (an installed package without git)."""
-    try:
-        result = subprocess.run(
-            ["git", "describe", "--always", "--dirty"],
-            cwd=Path(__file__).resolve().parent,
-            capture_output=True,
-            text=True,
-            timeout=10,
-        )
-    except (OSError, subprocess.SubprocessError):
-        return "unknown"
-    return result.stdout.strip() or "unknown"
-
-
 def software_versions() -> dict[str, str]:
     return {
         "simgrasp": __version__,
-        "git": _git_revision(),
+        "git": git_revision() or "unknown",
         "python": platform.python_version(),
         "mujoco": mujoco.__version__,
         "numpy": np.__version__,

@@ -146,7 +146,7 @@ class World:
         self.pad_geom_ids = tuple(model.geom(g).id for g in PAD_GEOMS)
         self.table_geom_ids = frozenset(model.geom(g).id for g in TABLE_GEOMS)
         root = model.body(ROBOT_ROOT_BODY).id
-        robot_bodies = {b for b in range(model.nbody) if _is_in_subtree(model, b, root)}
+        robot_bodies = {b for b in range(model.nbody) if body_in_subtree(model, b, root)}
         self.robot_geom_ids = frozenset(
             g for g in range(model.ngeom) if int(model.geom_bodyid[g]) in robot_bodies
         )
@@ -255,13 +255,7 @@ class World:
 
     def T_world_object(self) -> np.ndarray:
         """``(4, 4)`` pose of the object frame in the world."""
-        position, quat = self.object_pose()
-        R = np.zeros(9)
-        mujoco.mju_quat2Mat(R, quat)
-        T = np.eye(4)
-        T[:3, :3] = R.reshape(3, 3)
-        T[:3, 3] = position
-        return T
+        return pose_matrix(*self.object_pose())
 
     def object_speed(self) -> tuple[float, float]:
         """The object's linear [m/s] and angular [rad/s] speed."""
@@ -377,7 +371,20 @@ class World:
         return False
 
 
-def _is_in_subtree(model: mujoco.MjModel, body: int, root: int) -> bool:
+def pose_matrix(position_m: np.ndarray, quat_wxyz: np.ndarray) -> np.ndarray:
+    """``(4, 4)`` homogeneous transform of a position ``(3,)`` [m] and a unit quaternion
+    ``(w, x, y, z)``."""
+    R = np.zeros(9)
+    mujoco.mju_quat2Mat(R, np.asarray(quat_wxyz, dtype=np.float64))
+    T = np.eye(4)
+    T[:3, :3] = R.reshape(3, 3)
+    T[:3, 3] = position_m
+    return T
+
+
+def body_in_subtree(model: mujoco.MjModel, body: int, root: int) -> bool:
+    """Whether body id ``body`` is ``root`` or one of its descendants (every body is in the
+    world body's subtree, id 0)."""
     while body > 0:
         if body == root:
             return True
