@@ -60,6 +60,18 @@ def parse_rows(data: bytes, path: Path) -> tuple[list[dict], int | None]:
     return rows, None
 
 
+def records_from_rows(rows: Sequence[dict], path: Path) -> list[TrialRecord]:
+    """The :class:`TrialRecord` of each row of ``path``; a :class:`UserError` names the row
+    that is not one."""
+    records = []
+    for number, row in enumerate(rows, start=1):
+        try:
+            records.append(TrialRecord.from_json(row))
+        except UserError as error:
+            raise UserError(f"{path}: row {number}: {error}") from None
+    return records
+
+
 def read_trials(run_dir: Path) -> list[TrialRecord]:
     """The trials of ``run_dir/trials.jsonl``, each row checked against :class:`TrialRecord`.
 
@@ -78,12 +90,7 @@ def read_trials(run_dir: Path) -> list[TrialRecord]:
         )
     if not rows:
         raise UserError(f"{path} holds no trials")
-    records = []
-    for number, row in enumerate(rows, start=1):
-        try:
-            records.append(TrialRecord.from_json(row))
-        except UserError as error:
-            raise UserError(f"{path}: row {number}: {error}") from None
+    records = records_from_rows(rows, path)
     counts = Counter(r.key for r in records)
     repeated = [f"{o} #{t}" for (o, t), n in counts.items() if n > 1]
     if repeated:

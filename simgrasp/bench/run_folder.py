@@ -24,7 +24,6 @@ import hashlib
 import json
 import os
 import platform
-import subprocess
 import sys
 from collections.abc import Iterator, Sequence
 from contextlib import contextmanager
@@ -34,10 +33,18 @@ from importlib import metadata
 from pathlib import Path
 
 import simgrasp
-from simgrasp.analysis.report import SUMMARY_FILE, TABLE_FILE, TRIALS_FILE, parse_rows
+from simgrasp.analysis.record import TrialRecord
+from simgrasp.analysis.report import (
+    SUMMARY_FILE,
+    TABLE_FILE,
+    TRIALS_FILE,
+    parse_rows,
+    records_from_rows,
+)
 from simgrasp.analysis.run_reader import RUN_FILE
 from simgrasp.errors import UserError
 from simgrasp.output_paths import writable_folder, write_text_atomically
+from simgrasp.provenance import git_revision
 
 LOCK_FILE = ".lock"
 #: Bumped when run.json's layout changes.
@@ -119,26 +126,11 @@ def provenance() -> dict:
             versions[package] = None
     return {
         "simgrasp": simgrasp.__version__,
-        "git_revision": _git_revision(),
+        "git_revision": git_revision(),
         "python": platform.python_version(),
         "machine": platform.machine(),
         "packages": versions,
     }
-
-
-def _git_revision() -> str | None:
-    root = Path(simgrasp.__file__).resolve().parents[1]
-    try:
-        out = subprocess.run(
-            ["git", "-C", str(root), "describe", "--always", "--dirty", "--abbrev=12"],
-            capture_output=True,
-            text=True,
-            timeout=10,
-            check=True,
-        )
-    except (OSError, subprocess.SubprocessError):
-        return None
-    return out.stdout.strip() or None
 
 
 def input_differences(recorded: dict, requested: dict, prefix: str = "") -> list[str]:
@@ -181,20 +173,21 @@ class RunFolder:
 
     Attributes:
         path: the folder.
-        rows: the rows already in ``trials.jsonl`` when it was opened (kept on resume).
+        rows: the trials in ``trials.jsonl``: those kept when it was opened (on resume), then
+            each appended one.
         resume_hint: the command that continues this run, for messages.
     """
 
-    def __init__(self, path: Path, rows: list[dict], resume_hint: str) -> None:
+    def __init__(self, path: Path, rows: list[TrialRecord], resume_hint: str) -> None:
         self.path = path
         self.rows = rows
         self.resume_hint = resume_hint
         self._trials = (path / TRIALS_FILE).open("ab")
 
-    def append(self, row: dict) -> None:
-        """Append one row durably; on a failed write (a full disk), remove what was written
-        of it and raise a :class:`UserError` that says how to continue."""
-        data = (json.dumps(row) + "\n").encode()
+    def append(self, record: TrialRecord) -> None:
+        """Append one trial's row durably; on a failed write (a full disk), remove what was
+        written of it and raise a :class:`UserError` that says how to continue."""
+        data = (json.dumps(record.to_json()) + "\n").encode()
         start = self._trials.tell()
         try:
             self._trials.write(data)
@@ -207,7 +200,7 @@ class RunFolder:
                 f"{len(self.rows)} trials done are kept; make room, then continue with: "
                 f"{self.resume_hint}"
             ) from None
-        self.rows.append(row)
+        self.rows.append(record)
 
     def _discard_from(self, offset: int) -> None:
         try:
@@ -272,7 +265,7 @@ def _exclusive_lock(path: Path) -> Iterator[None]:
         lock.close()  # closing the descriptor releases the flock
 
 
-def _prepare(path: Path, inputs: dict, mode: FolderMode, resume_hint: str) -> list[dict]:
+def _prepare(path: Path, inputs: dict, mode: FolderMode, resume_hint: str) -> list[TrialRecord]:
     trials_path, run_path = path / TRIALS_FILE, path / RUN_FILE
     has_rows = trials_path.is_file() and trials_path.stat().st_size > 0
     if mode is FolderMode.OVERWRITE:
@@ -318,7 +311,7 @@ def _check_recorded_inputs(run_path: Path, inputs: dict) -> None:
         )
 
 
-def _read_rows_for_resume(trials_path: Path) -> list[dict]:
+def _read_rows_for_resume(trials_path: Path) -> list[TrialRecord]:
     if not trials_path.is_file():
         return []
     rows, torn_offset = parse_rows(trials_path.read_bytes(), trials_path)
@@ -330,4 +323,4 @@ def _read_rows_for_resume(trials_path: Path) -> list[dict]:
             "while writing it); that trial is run again",
             file=sys.stderr,
         )
-    return rows
+    return records_from_rows(rows, trials_path)

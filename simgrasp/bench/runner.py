@@ -128,7 +128,7 @@ def run_benchmark(
     inputs = run_inputs(specs, policy_name, origin.policy_source, config, origin.seed)
     hint = origin.resume_hint or f"the same command with --resume --out {run_dir}"
     with open_run_folder(Path(run_dir), inputs, mode, hint) as folder:
-        done_keys = {(r["object"], r["trial"]) for r in folder.rows}
+        done_keys = {r.key for r in folder.rows}
         pending = [s for s in specs if (s.asset.name, s.trial) not in done_keys]
         calibration = calibration or run_calibration(config.world)
         started = time.perf_counter()
@@ -136,10 +136,9 @@ def run_benchmark(
             for record in _run_trials(
                 pending, policy_name, policy, config, calibration, folder.path, save_media
             ):
-                row = record.to_json()
-                folder.append(row)
+                folder.append(record)
                 if progress is not None:
-                    successes = sum(bool(r["success"]) for r in folder.rows)
+                    successes = sum(r.success for r in folder.rows)
                     elapsed = time.perf_counter() - started
                     progress(Progress(len(folder.rows), len(specs), successes, record, elapsed))
                 if stop_signal() is not None:
@@ -236,7 +235,7 @@ def _write_report(folder: RunFolder) -> dict:
     if not folder.rows:
         return summarize([])
     try:
-        return write_report(folder.path, [TrialRecord.from_json(r) for r in folder.rows])
+        return write_report(folder.path, folder.rows)
     except OSError as error:
         raise UserError(
             f"cannot write the report in {folder.path} ({error.strerror or error}); the "

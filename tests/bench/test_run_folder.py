@@ -18,6 +18,7 @@ from pathlib import Path
 
 import pytest
 
+from simgrasp.analysis.record import TrialRecord
 from simgrasp.analysis.report import SUMMARY_FILE, TRIALS_FILE, read_trials
 from simgrasp.bench.run_folder import RUN_FILE, FolderMode, open_run_folder
 from simgrasp.bench.runner import RunOrigin, run_benchmark, trial_list
@@ -214,13 +215,13 @@ def test_a_failed_write_leaves_no_torn_row_and_says_how_to_resume(reference, tmp
     # the same path as a full disk (ENOSPC).
     _, specs, rows = reference
     run_dir = tmp_path / "run"
-    _run(specs[:1], run_dir, calibration)  # only to learn where trials.jsonl stands
-    _run(specs, run_dir, calibration, mode=FolderMode.OVERWRITE)
+    _run(specs, run_dir, calibration)  # a real first row, to size the limit by
     first = (run_dir / TRIALS_FILE).read_bytes().splitlines(keepends=True)[0]
+    records = [TrialRecord.from_json(row) for row in rows]
     soft, hard = resource.getrlimit(resource.RLIMIT_FSIZE)
     previous = signal.signal(signal.SIGXFSZ, signal.SIG_IGN)
     with open_run_folder(run_dir, {"any": 1}, FolderMode.OVERWRITE, "RESUME-HINT") as folder:
-        folder.append(rows[0])
+        folder.append(records[0])
         resource.setrlimit(resource.RLIMIT_FSIZE, (len(first) + 100, hard))
         try:
             with pytest.raises(
@@ -228,12 +229,12 @@ def test_a_failed_write_leaves_no_torn_row_and_says_how_to_resume(reference, tmp
                 match=r"cannot write .*trials.jsonl.*1 trials done "
                 r"are kept; make room, then continue with: RESUME-HINT",
             ):
-                folder.append(rows[1])
+                folder.append(records[1])
         finally:
             resource.setrlimit(resource.RLIMIT_FSIZE, (soft, hard))
             signal.signal(signal.SIGXFSZ, previous)
     assert [json.loads(line) for line in (run_dir / TRIALS_FILE).read_text().splitlines()] == [
-        rows[0]
+        records[0].to_json()
     ]
 
 
