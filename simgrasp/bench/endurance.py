@@ -83,7 +83,8 @@ def run_endurance(
     successes: dict[str, int] = {}
     memory: dict[str, tuple[float, float]] = {}
     growth: dict[str, float] = {}
-    for spec in policies:
+    built = [(spec, make_policy(spec)) for spec in policies]  # a bad one fails before any trial
+    for spec, policy in built:
         label = policy_label(spec)
         samples: list[float] = []
 
@@ -98,7 +99,7 @@ def run_endurance(
         run_benchmark(
             specs,
             label,
-            make_policy(spec),
+            policy,
             out_dir / label,
             TrialConfig(),
             progress=sample,

@@ -326,12 +326,9 @@ def regress_command(args: argparse.Namespace) -> int:
 
 def endurance_command(args: argparse.Namespace) -> int:
     from simgrasp.bench.endurance import run_endurance
-    from simgrasp.policies import make_policy
     from simgrasp.sim.objects import load_library
 
     out = writable_folder(args.out, "--out")
-    for spec in args.policies:
-        make_policy(spec)  # an unknown policy fails before any trial
     objects = load_library().select("all")
 
     def log(line: str) -> None:
