@@ -10,7 +10,11 @@ from simgrasp.errors import UserError
 
 
 def writable_folder(path: Path, option: str) -> Path:
-    """``path`` as a folder this process can write in, created if missing.
+    """``path`` as a folder this process can create or write in; nothing is created.
+
+    The check probes the folder, or the nearest folder above it that exists, with a
+    temporary file it removes again, so a command refused later (a bad policy, a missing
+    object) leaves no empty folder behind. The work itself creates the folder.
 
     Args:
         path: the folder.
@@ -24,9 +28,9 @@ def writable_folder(path: Path, option: str) -> Path:
     for parent in (path, *path.parents):
         if parent.exists() and not parent.is_dir():
             raise UserError(f"{option} {path}: {parent} is a file, not a folder; give a folder")
+    existing = next(p for p in (path, *path.parents) if p.is_dir())
     try:
-        path.mkdir(parents=True, exist_ok=True)
-        with tempfile.NamedTemporaryFile(dir=path, prefix=".write-test-") as probe:
+        with tempfile.NamedTemporaryFile(dir=existing, prefix=".write-test-") as probe:
             probe.write(b"simgrasp")
             probe.flush()
             os.fsync(probe.fileno())
@@ -39,7 +43,7 @@ def writable_folder(path: Path, option: str) -> Path:
 
 
 def writable_file(path: Path, option: str) -> Path:
-    """``path`` as a file this process can create or replace (its folder is created).
+    """``path`` as a file this process can create or replace (nothing is created).
 
     Raises:
         UserError: ``path`` is a folder, or its folder cannot be written in.
@@ -54,8 +58,9 @@ def writable_file(path: Path, option: str) -> Path:
 
 
 def write_text_atomically(path: Path, text: str) -> None:
-    """Write ``text`` to ``path`` through a temporary file and a rename, so that ``path`` is
-    either its old or its new content, never a part of it."""
+    """Write ``text`` to ``path`` (its folder created) through a temporary file and a rename,
+    so that ``path`` is either its old or its new content, never a part of it."""
+    path.parent.mkdir(parents=True, exist_ok=True)
     partial = path.with_name(f".{path.name}.partial")
     try:
         partial.write_text(text)

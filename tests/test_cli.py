@@ -106,3 +106,12 @@ def test_broken_opengl_backend_is_one_line(backend):
     assert done.returncode == 2
     lines = done.stderr.strip().splitlines()
     assert len(lines) == 1 and "MUJOCO_GL=egl" in lines[0]
+
+
+def test_a_refused_run_leaves_no_folder_behind(capsys, tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    assert main(["run", "--objects", "banana", "--trials", "1", "--policy", "magic"]) == 2
+    out = tmp_path / "never" / "made"
+    assert main(["run", "--objects", "bananna", "--trials", "1", "--out", str(out)]) == 2
+    capsys.readouterr()
+    assert list(tmp_path.iterdir()) == []  # neither results/<run-id> nor the --out folder

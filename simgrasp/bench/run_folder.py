@@ -234,6 +234,7 @@ def open_run_folder(
             damaged line that is not the last.
     """
     path = writable_folder(path, "--out")
+    path.mkdir(parents=True, exist_ok=True)
     with _exclusive_lock(path):
         rows = _prepare(path, inputs, mode, resume_hint)
         folder = RunFolder(path, rows, resume_hint)

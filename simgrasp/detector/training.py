@@ -217,6 +217,8 @@ def train(
     coder = model_config.coder()
     matcher = MATCHERS[train_config.matching]
     steps_per_epoch = math.ceil(len(images) / train_config.batch_size)
+    if log_path is not None:
+        Path(log_path).parent.mkdir(parents=True, exist_ok=True)
     log = Path(log_path).open("a") if log_path is not None else None
 
     def checkpoint(epoch: int) -> Checkpoint:
