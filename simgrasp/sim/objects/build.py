@@ -94,11 +94,13 @@ _MACHINE_DEPENDENT_FIELDS = frozenset({"visual_sha256"})
 
 @dataclass(frozen=True)
 class FileDeviation:
-    """One rebuilt mesh file against its committed twin (``file`` relative to the library)."""
+    """One rebuilt mesh file against its committed twin (``file`` relative to the library);
+    ``same_bytes``: the two files are byte-identical."""
 
     object_name: str
     file: str
     deviation: MeshDeviation
+    same_bytes: bool
 
 
 def compare_libraries(built_dir: Path, committed_dir: Path = LIBRARY_DIR) -> list[FileDeviation]:
@@ -118,7 +120,8 @@ def compare_libraries(built_dir: Path, committed_dir: Path = LIBRARY_DIR) -> lis
             raise ValueError(f"{new['name']}: the rebuilt manifest record differs in {fields}")
         for file in [new["visual_mesh"], *new["collision_meshes"]]:
             deviation = mesh_deviation(load_mesh(built_dir / file), load_mesh(committed_dir / file))
-            deviations.append(FileDeviation(new["name"], file, deviation))
+            same = (built_dir / file).read_bytes() == (committed_dir / file).read_bytes()
+            deviations.append(FileDeviation(new["name"], file, deviation, same))
     return deviations
 
 
@@ -128,17 +131,19 @@ def _check(tolerance: MeshTolerance = MeshTolerance()) -> int:
         build_library(Path(tmp))
         deviations = compare_libraries(Path(tmp))
     for name in dict.fromkeys(d.object_name for d in deviations):
-        d = max(
-            (d for d in deviations if d.object_name == name), key=lambda d: d.deviation.surface_m
-        )
+        own = [d for d in deviations if d.object_name == name]
+        d = max(own, key=lambda d: d.deviation.surface_m)
+        other_bytes = [o.file.split("/")[-1] for o in own if not o.same_bytes]
         print(
             f"{name:18s} surface {1e6 * d.deviation.surface_m:6.2f} um  "
             f"bounds {1e6 * d.deviation.bounds_m:5.2f} um  volume {d.deviation.volume_rel:.1e}  "
-            f"({d.file})"
+            f"({d.file}); other bytes: {', '.join(other_bytes) or 'none'}"
         )
     failed = [d for d in deviations if not tolerance.accepts(d.deviation)]
     for d in failed:
         print(f"{d.object_name}: {d.file} is outside the tolerance {tolerance}", file=sys.stderr)
+    identical = sum(d.same_bytes for d in deviations)
+    print(f"{identical} of {len(deviations)} mesh files byte-identical to the committed ones")
     print(f"{len(deviations) - len(failed)} of {len(deviations)} meshes within {tolerance}")
     return 1 if failed else 0
 

@@ -3,8 +3,8 @@
 The generators are deterministic on one machine, but not byte for byte across CPUs: where a
 mesh has flat regions (a box face, a cut, a coplanar union), the convex-hull and boolean
 back ends (qhull, manifold3d) triangulate them differently when their inputs differ in the
-last bit, and numpy's transcendental functions do differ in the last bit between SIMD
-targets (AVX2, AVX-512). The surface is the same; the triangles and their order are not.
+last bit, which native code that picks its kernels by CPU can make them do. The surface is
+the same; the triangles and their order are not.
 So the committed files under ``assets/objects/`` are the benchmark, and a regenerated mesh is
 checked against them with the tolerances of :class:`MeshTolerance`.
 """
@@ -37,9 +37,10 @@ class MeshDeviation:
 class MeshTolerance:
     """How close a regenerated mesh must be to the committed one.
 
-    The defaults are 10x the largest deviation measured between two x86-64 CPUs (AMD EPYC
-    with AVX2 against the machine that built the library: 0.71 um surface, 1.3e-6 volume) and
-    well below anything a simulated grasp can feel (the files are rounded to 1 um).
+    The defaults are about ten times the largest deviation measured between two x86-64 CPUs
+    (AMD EPYC with AVX2 against the machine that built the library: 0.71 um surface, 14x
+    below the tolerance; 1.3e-6 volume, 7.7x below) and well below anything a simulated
+    grasp can feel (the files are rounded to 1 um).
     """
 
     surface_m: float = 1e-5
