@@ -1,6 +1,6 @@
 """Compare the committed 240-trial runs with their re-runs on another CPU, trial by trial.
 
-    python results/reproducibility/compare_reruns.py > results/reproducibility/compare_reruns.txt
+cd results/reproducibility && python compare_reruns.py > compare_reruns.txt
 """
 
 from pathlib import Path

@@ -4,7 +4,7 @@ Runs the detector on the head-camera view of four library objects (seeded poses)
 torch on 1 thread and once on 2, bypassing the policy's thread pin, and prints the largest
 difference of any rectangle coordinate or score. Output: detector_threads.txt beside it.
 
-    python results/reproducibility/detector_threads.py > results/reproducibility/detector_threads.txt
+    cd results/reproducibility && python detector_threads.py > detector_threads.txt
 """
 
 import numpy as np
