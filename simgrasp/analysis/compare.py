@@ -2,7 +2,9 @@
 
 Every policy's rows are paired by ``(object, trial)`` (same object, pose and seed). Success
 rates get Wilson 95 % intervals; each pair of policies gets an exact McNemar test on the
-discordant pairs, and a one-line verdict.
+discordant pairs, and a one-line verdict. A last line says how small a difference the trial
+count can detect (:func:`~simgrasp.analysis.stats.minimum_detectable_difference` at the pooled
+success rate), so that "no significant difference" is read as "none this large".
 """
 
 from __future__ import annotations
@@ -12,10 +14,16 @@ from itertools import combinations
 
 from simgrasp.analysis.record import TrialRecord
 from simgrasp.analysis.report import CATEGORY_ORDER
-from simgrasp.analysis.stats import mcnemar_exact, wilson_interval
+from simgrasp.analysis.stats import (
+    mcnemar_exact,
+    minimum_detectable_difference,
+    wilson_interval,
+)
 
 #: Significance level of the verdicts.
 ALPHA = 0.05
+#: Power at which the detectable difference is stated.
+POWER = 0.8
 
 
 def _outcomes(rows: Sequence[TrialRecord]) -> dict[tuple[str, int], TrialRecord]:
@@ -72,7 +80,34 @@ def compare_runs(runs: Mapping[str, Sequence[TrialRecord]], scope: str) -> dict:
                 "verdict": verdict(a, b, only_a, only_b, p, scope),
             }
         )
-    return {"scope": scope, "trials": len(keys), "policies": policies, "pairs": pairs}
+    trials = len(keys)
+    pooled = _pooled_rate(runs)
+    return {
+        "scope": scope,
+        "trials": trials,
+        "policies": policies,
+        "pairs": pairs,
+        "pooled_success_rate": pooled,
+        "minimum_detectable_difference": _detectable(trials, pooled),
+    }
+
+
+def _pooled_rate(runs: Mapping[str, Sequence[TrialRecord]]) -> float | None:
+    """Successes / trials over every policy's rows; None without rows."""
+    trials = sum(len(rows) for rows in runs.values())
+    successes = sum(r.success for rows in runs.values() for r in rows)
+    return successes / trials if trials else None
+
+
+def _detectable(trials: int, pooled_rate: float | None) -> float | None:
+    """The minimum detectable difference (a fraction, 4 digits) at :data:`ALPHA` and
+    :data:`POWER`, or None where ``trials`` per policy cannot detect any difference."""
+    if pooled_rate is None:
+        return None
+    try:
+        return round(minimum_detectable_difference(trials, pooled_rate, ALPHA, POWER), 4)
+    except ValueError:  # too few trials for any difference to reach POWER
+        return None
 
 
 def verdict(a: str, b: str, only_a: int, only_b: int, p_value: float, scope: str) -> str:
@@ -103,4 +138,18 @@ def format_comparison(comparison: dict) -> str:
     )
     lines.append("")
     lines.extend(pair["verdict"] for pair in comparison["pairs"])
+    lines.append(_detectable_line(comparison))
     return "\n".join(lines) + "\n"
+
+
+def _detectable_line(comparison: dict) -> str:
+    """What the comparison's trial count can detect, in whole percentage points."""
+    trials, pooled = comparison["trials"], comparison["pooled_success_rate"]
+    difference = comparison["minimum_detectable_difference"]
+    test = f"{100 * POWER:.0f}% power, alpha {ALPHA:g}"
+    if difference is None:
+        return f"with {trials} trials per policy, no difference is likely to be detected ({test})"
+    return (
+        f"with {trials} trials per policy, a difference smaller than {100 * difference:.0f} "
+        f"points (at the pooled rate {100 * pooled:.0f}%) is unlikely to be detected ({test})"
+    )

@@ -1,4 +1,5 @@
-"""Paired comparison of policies: pairing by trial, McNemar on discordant pairs, verdicts."""
+"""Paired comparison of policies: pairing by trial, McNemar on discordant pairs, verdicts,
+and the difference the trial count can detect."""
 
 from __future__ import annotations
 
@@ -7,8 +8,9 @@ import json
 import pytest
 import trimesh
 
-from simgrasp.analysis.compare import compare_runs
+from simgrasp.analysis.compare import compare_runs, format_comparison
 from simgrasp.analysis.record import TrialRecord
+from simgrasp.analysis.stats import minimum_detectable_difference
 from simgrasp.cli.main import main
 
 
@@ -41,6 +43,25 @@ def test_paired_outcomes_and_verdict():
     assert comparison["policies"]["A"]["successes"] == 12
     low, high = comparison["policies"]["B"]["wilson95"]
     assert low < 3 / 20 < high
+
+
+def test_comparison_states_the_difference_it_can_detect():
+    a = [True] * 12 + [False] * 8
+    b = [True] * 3 + [False] * 17
+    comparison = compare_runs({"A": _rows(a), "B": _rows(b)}, "unseen objects")
+    # Pooled over both policies: (12 + 3) / 40 = 0.375; 20 paired trials per policy.
+    assert comparison["pooled_success_rate"] == pytest.approx(0.375)
+    expected = minimum_detectable_difference(20, 0.375, alpha=0.05, power=0.8)
+    assert comparison["minimum_detectable_difference"] == pytest.approx(expected, abs=1e-4)
+    last = format_comparison(comparison).splitlines()[-1]
+    assert last == (
+        f"with 20 trials per policy, a difference smaller than {100 * expected:.0f} points "
+        "(at the pooled rate 38%) is unlikely to be detected (80% power, alpha 0.05)"
+    )
+    # Two trials cannot detect any difference at 80 % power: said so, not a number.
+    tiny = compare_runs({"A": _rows([True, True]), "B": _rows([False, False])}, "x")
+    assert tiny["minimum_detectable_difference"] is None
+    assert "no difference is likely to be detected" in format_comparison(tiny)
 
 
 def test_no_difference_and_mismatched_trials():
