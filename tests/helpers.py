@@ -20,7 +20,7 @@ def box_asset(folder: Path, size_m=(0.05, 0.05, 0.05), mass_kg: float = 0.2) -> 
         category="containers",
         split="custom",
         mass_kg=mass_kg,
-        friction=0.8,
+        material="plastic",
         visual_mesh=path,
         collision_meshes=(path,),
         size_m=tuple(float(s) for s in size_m),

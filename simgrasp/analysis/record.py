@@ -14,7 +14,16 @@ from simgrasp.errors import UserError
 from simgrasp.grasp.outcome import Failure
 
 #: Fields written only when they have a value (a trial that stops early has no grasp pose).
-_OPTIONAL = ("object_pose", "grasp_pose_robot", "execution", "error")
+_OPTIONAL = (
+    "object_pose",
+    "grasp_pose_robot",
+    "execution",
+    "error",
+    "protocol",
+    "calibration_error_mm",
+    "object_friction",
+    "table_height_m",
+)
 
 
 @dataclass(frozen=True)
@@ -26,6 +35,13 @@ class TrialRecord:
         trial: the trial's index for this object; ``seed``: its own seed.
         policy, depth_sensor: what ran it and which depth model it saw.
         calibration_residual_mm: RMS residual of the run's camera calibration [mm].
+        protocol: the protocol it ran under (:mod:`simgrasp.bench.protocol`); None in rows
+            written before protocols existed.
+        calibration_error_mm: RMS misplacement of workspace points by the run's estimated
+            calibration [mm] (None in older rows).
+        object_friction: the sliding friction drawn for the object in this trial.
+        table_height_m: the table height the fingertips were kept clear of [m] (estimated
+            from depth under ``paper``).
         success: the object ended >= 10 cm above its rest height touching both pads.
         detection_ok: the executed rectangle passes the rectangle metric against the view's
             ground truth; None when the view has none, or no rectangle was chosen.
@@ -49,6 +65,10 @@ class TrialRecord:
     policy: str
     depth_sensor: str
     calibration_residual_mm: float
+    protocol: str | None = None
+    calibration_error_mm: float | None = None
+    object_friction: float | None = None
+    table_height_m: float | None = None
     success: bool = False
     detection_ok: bool | None = None
     failure: Failure | None = None

@@ -33,7 +33,7 @@ class RegressionSpec:
     objects: str = "all"
     trials: int = 2
     seed: int = 0
-    depth_sensor: str = "ideal"
+    protocol: str = "paper"
 
 
 @dataclass(frozen=True)

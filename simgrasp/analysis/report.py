@@ -4,6 +4,10 @@ Everything here is a pure function of the rows, so ``simgrasp report RUN_DIR`` r
 same ``summary.json`` and ``table.md`` that ``simgrasp run`` wrote. The table has the form of
 the paper's robot table: per category, each object's Suc./Tr. and Det./Tr., the category
 average, and familiar/unseen totals side by side.
+
+Rates are shown in whole percent with a Wilson 95 % interval beside every average and total
+(``27 / 30 (90%, 74–97%)``): on a few hundred trials a tenth of a percent is noise, and the
+interval says how much the sample can tell.
 """
 
 from __future__ import annotations
@@ -14,6 +18,7 @@ from collections.abc import Iterable, Sequence
 from pathlib import Path
 
 from simgrasp.analysis.record import TrialRecord
+from simgrasp.analysis.stats import wilson_interval
 from simgrasp.errors import UserError
 from simgrasp.output_paths import write_text_atomically
 
@@ -106,6 +111,13 @@ def _rate(numerator: int, denominator: int) -> float | None:
     return None if denominator == 0 else numerator / denominator
 
 
+def _wilson95(numerator: int, denominator: int) -> list[float] | None:
+    """The Wilson 95 % interval ``[low, high]`` (fractions, 4 digits); None for no trials."""
+    if denominator == 0:
+        return None
+    return [round(bound, 4) for bound in wilson_interval(numerator, denominator)]
+
+
 def _tally(rows: Sequence[TrialRecord]) -> dict:
     trials = len(rows)
     successes = sum(r.success for r in rows)
@@ -115,9 +127,11 @@ def _tally(rows: Sequence[TrialRecord]) -> dict:
         "trials": trials,
         "successes": successes,
         "success_rate": _rate(successes, trials),
+        "wilson95": _wilson95(successes, trials),
         "detections": detections,
         "detections_judged": len(judged),
         "detection_rate": _rate(detections, len(judged)),
+        "detection_wilson95": _wilson95(detections, len(judged)),
     }
 
 
@@ -127,7 +141,12 @@ def _category_key(category: str) -> tuple[int, str]:
 
 
 def summarize(rows: Sequence[TrialRecord]) -> dict:
-    """The run summary: tallies per object, category and split, failures, mean timings."""
+    """The run summary: tallies per object, category and split, failures, mean timings.
+
+    Every tally holds counts, rates (fractions) and Wilson 95 % intervals: ``wilson95`` of the
+    success rate over all trials and ``detection_wilson95`` of the detection rate over the
+    judged trials, each ``[low, high]`` rounded to 4 digits, or None without trials.
+    """
     by_split: dict[str, dict[str, dict[str, list[TrialRecord]]]] = defaultdict(
         lambda: defaultdict(lambda: defaultdict(list))
     )
@@ -154,15 +173,37 @@ def summarize(rows: Sequence[TrialRecord]) -> dict:
     failures = Counter(row.failure.value for row in rows if row.failure is not None)
     runs = sorted({(r.policy, r.depth_sensor) for r in rows})
     residuals = sorted({r.calibration_residual_mm for r in rows})
+    errors = sorted({r.calibration_error_mm for r in rows if r.calibration_error_mm is not None})
     return {
         "policies": sorted({policy for policy, _ in runs}),
+        "protocols": sorted({r.protocol or "unrecorded" for r in rows}),
         "depth_sensors": sorted({sensor for _, sensor in runs}),
         "calibration_residual_mm": residuals[0] if len(residuals) == 1 else residuals,
+        "calibration_error_mm": _one_or_all(errors),
+        "views_without_ground_truth": sum(r.n_ground_truth == 0 for r in rows),
         "overall": _tally(rows),
         "splits": splits,
         "failures": dict(sorted(failures.items())),
         "mean_seconds": {phase: round(sum(v) / len(v), 6) for phase, v in sorted(phases.items())},
     }
+
+
+def _one_or_all(values: list[float]) -> float | list[float] | None:
+    """The one value every row shares, the sorted list when they differ, None for none."""
+    if not values:
+        return None
+    return values[0] if len(values) == 1 else values
+
+
+def format_header(summary: dict) -> str:
+    """One line above the table: the protocol, depth sensor and calibration it ran with."""
+    error = summary.get("calibration_error_mm")
+    return (
+        f"protocol {', '.join(summary.get('protocols', ['unrecorded']))}; depth "
+        f"{', '.join(summary['depth_sensors'])}; calibration error "
+        f"{'n/a' if error is None else error} mm RMS over the workspace (residual "
+        f"{summary['calibration_residual_mm']} mm)\n"
+    )
 
 
 def _fraction(tally: dict, key: str, judged: str) -> str:
@@ -171,7 +212,30 @@ def _fraction(tally: dict, key: str, judged: str) -> str:
 
 
 def _percent(rate: float | None) -> str:
-    return "n/a" if rate is None else f"{100 * rate:.1f}%"
+    """A rate (a fraction) in whole percent: ``0.9`` -> ``90%``."""
+    return "n/a" if rate is None else f"{100 * rate:.0f}%"
+
+
+def _with_interval(tally: dict, key: str, judged: str) -> str:
+    """``tally[key]`` of ``tally[judged]`` with its rate and Wilson 95 % interval in whole
+    percent: ``27 / 30 (90%, 74–97%)``; ``n/a`` without trials. The interval is recomputed
+    from the counts, so a summary written before intervals were stored formats the same."""
+    denominator = tally[judged]
+    if denominator == 0:
+        return "n/a"
+    low, high = wilson_interval(tally[key], denominator)
+    return (
+        f"{tally[key]} / {denominator} ({_percent(tally[key] / denominator)}, "
+        f"{100 * low:.0f}–{100 * high:.0f}%)"
+    )
+
+
+def _success_cell(tally: dict) -> str:
+    return _with_interval(tally, "successes", "trials")
+
+
+def _detection_cell(tally: dict) -> str:
+    return _with_interval(tally, "detections", "detections_judged")
 
 
 def _split_column(split: str, summary: dict) -> list[tuple[str, str, str, str]]:
@@ -188,19 +252,16 @@ def _split_column(split: str, summary: dict) -> list[tuple[str, str, str, str]]:
                     _fraction(obj, "detections", "detections_judged"),
                 )
             )
-        lines.append(
-            (
-                "average",
-                "Average(%)",
-                _percent(tally["success_rate"]),
-                _percent(tally["detection_rate"]),
-            )
-        )
+        lines.append(("average", "Average", _success_cell(tally), _detection_cell(tally)))
     return lines
 
 
 def format_table(summary: dict) -> str:
-    """The paper-style robot table as Markdown (splits side by side, categories as blocks)."""
+    """The paper-style robot table as Markdown (splits side by side, categories as blocks).
+
+    Object cells are counts (``k / n``); each category average and split total also gives the
+    rate and its Wilson 95 % interval in whole percent (Det./Tr. over the judged trials).
+    """
     splits = list(summary["splits"])
     header = " || ".join(f"{split.capitalize()} | Suc./Tr. | Det./Tr." for split in splits)
     divider = " || ".join("--- | :---: | :---:" for _ in splits)
@@ -242,8 +303,7 @@ def format_table(summary: dict) -> str:
                     cells.append(" | | ")
             out.append(f"| {' || '.join(cells)} |")
     totals = " || ".join(
-        f"Total(%) | {_percent(summary['splits'][s]['success_rate'])} | "
-        f"{_percent(summary['splits'][s]['detection_rate'])}"
+        f"Total | {_success_cell(summary['splits'][s])} | {_detection_cell(summary['splits'][s])}"
         for s in splits
     )
     out.append(f"| {totals} |")
@@ -251,16 +311,17 @@ def format_table(summary: dict) -> str:
 
 
 def format_overview(summary: dict) -> str:
-    """A few lines under the table: overall rates, failures, timing, calibration."""
+    """A few lines under the table: overall rates with their Wilson 95 % intervals, failures,
+    timing, calibration."""
     overall = summary["overall"]
     lines = [
         f"policy: {', '.join(summary['policies'])}; depth sensor: "
         f"{', '.join(summary['depth_sensors'])}; calibration residual: "
         f"{summary['calibration_residual_mm']} mm",
-        f"overall: success {_percent(overall['success_rate'])} "
-        f"({overall['successes']} / {overall['trials']}), detection "
-        f"{_percent(overall['detection_rate'])}",
+        f"overall: success {_success_cell(overall)}, detection {_detection_cell(overall)}",
         "failures: " + (", ".join(f"{k} {v}" for k, v in summary["failures"].items()) or "none"),
+        f"views without ground truth: {summary.get('views_without_ground_truth', 'n/a')} of "
+        f"{overall['trials']}",
         "mean wall time per trial [s]: "
         + ", ".join(f"{k} {v:.3f}" for k, v in summary["mean_seconds"].items()),
     ]
@@ -273,6 +334,7 @@ def write_report(run_dir: Path, rows: Iterable[TrialRecord]) -> dict:
     run_dir = Path(run_dir)
     write_text_atomically(run_dir / SUMMARY_FILE, json.dumps(summary, indent=2) + "\n")
     write_text_atomically(
-        run_dir / TABLE_FILE, format_table(summary) + "\n" + format_overview(summary)
+        run_dir / TABLE_FILE,
+        format_header(summary) + "\n" + format_table(summary) + "\n" + format_overview(summary),
     )
     return summary

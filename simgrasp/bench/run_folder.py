@@ -96,7 +96,8 @@ def run_inputs(
             "visual_sha256": file_sha256(a.visual_mesh),
             "collision_sha256": [file_sha256(p) for p in a.collision_meshes],
             "mass_kg": a.mass_kg,
-            "friction": a.friction,
+            "material": a.material,
+            "friction_range": list(a.friction_range),
         }
         for a in assets.values()
     ]
@@ -223,9 +224,13 @@ def _reason(error: OSError) -> str:
 
 @contextmanager
 def open_run_folder(
-    path: Path, inputs: dict, mode: FolderMode, resume_hint: str
+    path: Path, inputs: dict, mode: FolderMode, resume_hint: str, calibration: dict | None = None
 ) -> Iterator[RunFolder]:
     """Lock ``path`` for this process, check or write ``run.json``, and yield the folder.
+
+    ``calibration`` (the run's estimated camera calibration, its residual and error) is
+    recorded in a new ``run.json`` beside the inputs; it is a measurement, not compared on
+    resume.
 
     Raises:
         UserError: the folder cannot be written; another process holds it; it holds rows
@@ -236,7 +241,7 @@ def open_run_folder(
     path = writable_folder(path, "--out")
     path.mkdir(parents=True, exist_ok=True)
     with _exclusive_lock(path):
-        rows = _prepare(path, inputs, mode, resume_hint)
+        rows = _prepare(path, inputs, mode, resume_hint, calibration)
         folder = RunFolder(path, rows, resume_hint)
         try:
             yield folder
@@ -266,7 +271,9 @@ def _exclusive_lock(path: Path) -> Iterator[None]:
         lock.close()  # closing the descriptor releases the flock
 
 
-def _prepare(path: Path, inputs: dict, mode: FolderMode, resume_hint: str) -> list[TrialRecord]:
+def _prepare(
+    path: Path, inputs: dict, mode: FolderMode, resume_hint: str, calibration: dict | None
+) -> list[TrialRecord]:
     trials_path, run_path = path / TRIALS_FILE, path / RUN_FILE
     has_rows = trials_path.is_file() and trials_path.stat().st_size > 0
     if mode is FolderMode.OVERWRITE:
@@ -282,7 +289,12 @@ def _prepare(path: Path, inputs: dict, mode: FolderMode, resume_hint: str) -> li
     if mode is FolderMode.RESUME and (has_rows or run_path.is_file()):
         _check_recorded_inputs(run_path, inputs)
         return _read_rows_for_resume(trials_path)
-    record = {"format": RUN_FORMAT, "inputs": inputs, "provenance": provenance()}
+    record = {
+        "format": RUN_FORMAT,
+        "inputs": inputs,
+        "calibration": calibration,
+        "provenance": provenance(),
+    }
     write_text_atomically(run_path, json.dumps(record, indent=1) + "\n")
     trials_path.touch()
     return []

@@ -19,6 +19,8 @@ from dataclasses import dataclass
 from pathlib import Path
 from typing import TextIO
 
+import numpy as np
+
 from simgrasp.analysis.record import TrialRecord
 from simgrasp.analysis.report import TRIALS_FILE, summarize, write_report
 from simgrasp.bench.run_folder import FolderMode, RunFolder, open_run_folder, run_inputs
@@ -102,6 +104,20 @@ def print_progress(stream: TextIO | None = None) -> ProgressFn:
     return report
 
 
+#: Mixed into the run seed for the calibration's sensor noise (its own stream).
+CALIBRATION_STREAM = 0xCA1B
+
+
+def protocol_calibration(config: TrialConfig, run_seed: int) -> Calibration:
+    """The run's camera calibration: the markers seen through the protocol's depth sensor
+    and a noisy image (noise seeded by ``run_seed``), or rendered exactly under a protocol
+    without ``sensed_calibration``."""
+    if not config.protocol.sensed_calibration:
+        return run_calibration(config.world)
+    rng = np.random.default_rng([CALIBRATION_STREAM, int(run_seed)])
+    return run_calibration(config.world, config.depth_sensor, rng)
+
+
 def run_benchmark(
     specs: Sequence[TrialSpec],
     policy_name: str,
@@ -127,10 +143,10 @@ def run_benchmark(
     """
     inputs = run_inputs(specs, policy_name, origin.policy_source, config, origin.seed)
     hint = origin.resume_hint or f"the same command with --resume --out {run_dir}"
-    with open_run_folder(Path(run_dir), inputs, mode, hint) as folder:
+    calibration = calibration or protocol_calibration(config, origin.seed or 0)
+    with open_run_folder(Path(run_dir), inputs, mode, hint, calibration.as_dict()) as folder:
         done_keys = {r.key for r in folder.rows}
         pending = [s for s in specs if (s.asset.name, s.trial) not in done_keys]
-        calibration = calibration or run_calibration(config.world)
         started = time.perf_counter()
         with _signals_end_the_run() as stop_signal:
             for record in _run_trials(

@@ -13,7 +13,7 @@ reset completely before each trial, so it is the same whichever trials ran befor
 from __future__ import annotations
 
 import zlib
-from dataclasses import dataclass, field
+from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Any
 
@@ -22,13 +22,16 @@ import numpy as np
 
 from simgrasp.analysis.media import VideoRecorder, draw_grasps
 from simgrasp.analysis.record import TrialRecord
+from simgrasp.bench.protocol import DEFAULT_PROTOCOL, Protocol, get_protocol
 from simgrasp.control.arm_scene import ArmScene
 from simgrasp.control.execution import ExecutionConfig, execute_grasp
+from simgrasp.control.free_gripper import FreeGraspConfig, FreeGripperWorld
 from simgrasp.grasp.lifting import GraspPointConfig, NoDepthError, grasp_from_rectangle
 from simgrasp.grasp.outcome import Failure
 from simgrasp.grasp.pose import GraspPose
 from simgrasp.grasp.rectangle import Detections, GraspRectangle, rectangle_metric
 from simgrasp.grasp.selection import CANDIDATE_SCORE, select_grasp
+from simgrasp.grasp.table_plane import PlaneFitConfig, TablePlane, estimate_table_plane
 from simgrasp.phase_timer import PhaseTimer
 from simgrasp.policies.base import Policy, View
 from simgrasp.sim.calibration import Calibration
@@ -41,8 +44,9 @@ from simgrasp.sim.grasp_labels import (
     ground_truth_rectangles,
 )
 from simgrasp.sim.objects.asset import ObjectAsset
+from simgrasp.sim.objects.materials import get_material
 from simgrasp.sim.robot import SIDE_CAMERA
-from simgrasp.sim.world import WorldConfig
+from simgrasp.sim.world import World, WorldConfig, set_object_friction
 
 
 def trial_seed(run_seed: int, object_name: str, trial: int) -> int:
@@ -59,18 +63,32 @@ DOWN = np.array([0.0, 0.0, -1.0])
 class TrialConfig:
     """Everything a trial needs besides the object, the policy and the seed.
 
-    The grasp vector (the mean surface normal) is first turned so that the jaw axis is level
-    (both fingertips at one height: a thin object on the table is reached by both), then
-    toward straight down until it is at most ``max_approach_tilt_deg`` from it, as a
-    robot's planner clips it to a cone it executes reliably.
+    ``protocol`` fixes sensing and selection (:mod:`simgrasp.bench.protocol`). The grasp
+    vector (the mean surface normal) is first turned so that the jaw axis is level (both
+    fingertips at one height: a thin object on the table is reached by both), then toward
+    straight down until it is at most ``max_approach_tilt_deg`` from it, as a robot's planner
+    clips it to a cone it executes reliably. ``table_fit`` is the RANSAC fit of the table
+    plane the fingertips keep clear of, when the protocol estimates it from depth.
     """
 
-    depth_sensor: str = "ideal"
+    protocol: Protocol = field(default_factory=lambda: get_protocol(DEFAULT_PROTOCOL))
     max_approach_tilt_deg: float = 15.0
+    table_fit: PlaneFitConfig = field(default_factory=PlaneFitConfig)
     world: WorldConfig = field(default_factory=WorldConfig)
     labels: LabelConfig = field(default_factory=LabelConfig)
     grasp_point: GraspPointConfig = field(default_factory=GraspPointConfig)
     execution: ExecutionConfig = field(default_factory=ExecutionConfig)
+
+    @property
+    def depth_sensor(self) -> str:
+        """The depth model the trial's view is sensed with."""
+        return self.protocol.depth_sensor
+
+
+def object_labels(asset: ObjectAsset, labels: LabelConfig) -> LabelConfig:
+    """``labels`` with the antipodal friction cone no wider than the object's material allows
+    (the low end of its friction range), so a glass's labels assume glass."""
+    return replace(labels, friction_coef=min(labels.friction_coef, asset.friction_range[0]))
 
 
 class ObjectSession(ArmScene):
@@ -86,10 +104,28 @@ class ObjectSession(ArmScene):
     ) -> None:
         super().__init__(asset, config.world)
         self.media_dir = media_dir
+        self._free_gripper: FreeGripperWorld | None = None
         self.video = VideoRecorder(self.world.model, SIDE_CAMERA) if media_dir else None
         self.candidates: ObjectGraspCandidates = cached_object_grasp_candidates(
-            asset.visual_mesh, zlib.crc32(asset.name.encode()), config.labels, default_cache_dir()
+            asset.visual_mesh,
+            zlib.crc32(asset.name.encode()),
+            object_labels(asset, config.labels),
+            default_cache_dir(),
         )
+
+    def free_gripper(self, config: TrialConfig) -> FreeGripperWorld:
+        """The object's free-floating gripper world (built on first use), moving as the
+        arm's execution does (its standoff, speeds, depth, clearance and squeeze)."""
+        if self._free_gripper is None:
+            execution = config.execution
+            grasp_config = FreeGraspConfig(
+                standoff_m=execution.standoff_m,
+                approach_speed_m_s=execution.approach_speed_m_s,
+                close_speed_m_s=execution.close_speed_m_s,
+                execution=execution,
+            )
+            self._free_gripper = FreeGripperWorld(self.asset, config.world, grasp_config)
+        return self._free_gripper
 
     def media_path(self, trial: int, suffix: str) -> Path:
         assert self.media_dir is not None
@@ -122,8 +158,10 @@ def trial_header(
         "trial": trial,
         "seed": seed,
         "policy": policy_name,
+        "protocol": config.protocol.name,
         "depth_sensor": config.depth_sensor,
         "calibration_residual_mm": round(1000 * calibration.residual_m, 4),
+        "calibration_error_mm": round(1000 * calibration.error_m, 4),
     }
 
 
@@ -138,8 +176,8 @@ def run_trial(
 ) -> TrialRecord:
     """Run one trial and return its record."""
     asset, world = session.asset, session.world
-    spawn_rng, sensor_rng, policy_rng = (
-        np.random.default_rng(s) for s in np.random.SeedSequence(seed).spawn(3)
+    spawn_rng, sensor_rng, policy_rng, material_rng, table_rng = (
+        np.random.default_rng(s) for s in np.random.SeedSequence(seed).spawn(5)
     )
     row: dict[str, Any] = trial_header(asset, trial, seed, policy_name, config, calibration)
     timer = PhaseTimer()
@@ -148,6 +186,9 @@ def run_trial(
         return TrialRecord(**row, **outcome, failure=failure, timings=_with_total(timer.rounded()))
 
     world.reset()
+    friction = get_material(asset.material).draw_friction(material_rng)
+    world.set_object_friction(friction)
+    row["object_friction"] = round(friction, 6)
     position, quat = world.spawn_object(spawn_rng)
     row["object_pose"] = {"position_m": _rounded(position), "quat_wxyz": _rounded(quat)}
     timer.lap("settle")
@@ -158,9 +199,21 @@ def run_trial(
         session.candidates, world.T_world_object(), world.table_height_m, frame, config.labels
     )
     row["n_ground_truth"] = int(len(gt_rects))
+    table = believed_table(depth_m, frame.intrinsics, calibration, world, config, table_rng)
     timer.lap("render")
 
-    view = View(frame.rgb, depth_m, frame.intrinsics, gt_rects, gt_scores)
+    def verify(rect: np.ndarray) -> bool:
+        """Privileged (the oracle's): does the free gripper hold the object with the grasp
+        this trial would execute for ``rect``, in the object's true pose and friction?"""
+        grasp = robot_grasp(rect, depth_m, frame.intrinsics, calibration, config)
+        if isinstance(grasp, Failure) or table is None:
+            return False
+        gripper = session.free_gripper(config)
+        set_object_friction(gripper.model, friction)
+        result = gripper.try_grasp(position, quat, grasp, table.height_below_m(grasp.position_m))
+        return result.success
+
+    view = View(frame.rgb, depth_m, frame.intrinsics, gt_rects, gt_scores, verify)
     try:
         detections: Detections = policy(view, policy_rng)
     except Exception as error:  # noqa: BLE001 - the policy's fault, recorded in its row
@@ -174,7 +227,12 @@ def run_trial(
     if len(detections) == 0:
         return finish(Failure.NO_CANDIDATE)
 
-    chosen = select_grasp(detections.rects, detections.scores)
+    chosen = select_grasp(
+        detections.rects, detections.scores, top1_fallback=config.protocol.top1_fallback
+    )
+    if chosen is None:  # none scored above 0.5: the paper executes nothing
+        row["score"] = round(float(detections.scores.max()), 6)
+        return finish(Failure.NO_CANDIDATE)
     rect = detections.rects[chosen]
     row["grasp"] = GraspRectangle.from_array(rect).as_dict()
     row["score"] = round(float(detections.scores[chosen]), 6)
@@ -188,9 +246,16 @@ def run_trial(
     row["grasp_pose_robot"] = grasp_robot.as_dict()
     timer.lap("grasp_point")
 
+    if table is None:
+        return finish(Failure.NO_DEPTH, error="no table plane in the depth image")
+    table_height_m = table.height_below_m(grasp_robot.position_m)
+    row["table_height_m"] = round(table_height_m, 6)
+
     # execute_grasp turns a simulator error into ``physics_error``; anything else escapes to
     # the runner's one error boundary (``trial_error``).
-    result = execute_grasp(world, grasp_robot, config.execution, recorder=session.video)
+    result = execute_grasp(
+        world, grasp_robot, table_height_m, config.execution, recorder=session.video
+    )
     if session.video is not None:
         session.video.save(session.media_path(trial, ".mp4"))
     execution = result.as_dict()
@@ -199,6 +264,24 @@ def run_trial(
     for phase, seconds in execution.pop("phase_timings_s").items():
         timer.seconds[f"execute_{phase}"] = seconds
     return finish(result.failure, success=result.success, execution=execution)
+
+
+def believed_table(
+    depth_m: np.ndarray,
+    intrinsics: CameraIntrinsics,
+    calibration: Calibration,
+    world: World,
+    config: TrialConfig,
+    rng: np.random.Generator,
+) -> TablePlane | None:
+    """The table top the robot keeps its fingertips clear of: the plane estimated from the
+    sensed depth through the estimated calibration (protocols with ``table_from_depth``), or
+    the simulator's; None when the depth shows no table."""
+    if not config.protocol.table_from_depth:
+        return TablePlane(np.array([0.0, 0.0, 1.0]), world.table_height_m)
+    return estimate_table_plane(
+        depth_m, intrinsics, calibration.T_robot_camera, rng, config.table_fit
+    )
 
 
 def robot_grasp(

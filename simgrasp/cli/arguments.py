@@ -25,3 +25,16 @@ def positive_float(text: str) -> float:
     if not value > 0.0 or value == float("inf"):
         raise argparse.ArgumentTypeError(f"must be a finite number above 0, got {text}")
     return value
+
+
+def seed_list(text: str) -> list[int]:
+    """A comma list of distinct whole numbers (run seeds), e.g. ``0,1,2``."""
+    try:
+        seeds = [int(part) for part in text.split(",")]
+    except ValueError:
+        raise argparse.ArgumentTypeError(
+            f"expected a comma list of whole numbers, got {text!r}"
+        ) from None
+    if len(set(seeds)) != len(seeds):
+        raise argparse.ArgumentTypeError(f"seeds must differ, got {text}")
+    return seeds

@@ -8,7 +8,7 @@ import sys
 import time
 from pathlib import Path
 
-from simgrasp.cli.arguments import positive_float, positive_int
+from simgrasp.cli.arguments import positive_float, positive_int, seed_list
 from simgrasp.errors import UserError
 from simgrasp.output_paths import writable_folder, write_text_atomically
 from simgrasp.policies.registry import DEFAULT_CHECKPOINT, policy_label, policy_source
@@ -31,6 +31,13 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         default=DEFAULT_POLICY,
         help="a registered policy (oracle, pca) or a detector checkpoint path "
         "(default: the shipped checkpoint policies/default.pt)",
+    )
+    run.add_argument(
+        "--seeds",
+        type=seed_list,
+        metavar="S,S,...",
+        help="run once per seed, each into --out/seed-S, then print each seed's rates and "
+        "their mean +- sd (instead of --seed)",
     )
     run.add_argument(
         "--save-media",
@@ -83,22 +90,38 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     objects.set_defaults(func=objects_command)
 
     calibrate = subparsers.add_parser(
-        "calibrate", help="run the 4-point camera-robot calibration and print the residual"
+        "calibrate",
+        help="run the 4-point camera-robot calibration and print its residual and error",
     )
+    calibrate.add_argument(
+        "--protocol", default="paper", help="paper (markers seen by the sensor) or ideal"
+    )
+    calibrate.add_argument("--seed", type=int, default=0, help="the sensor noise's seed (0)")
     calibrate.set_defaults(func=calibrate_command)
 
     report = subparsers.add_parser(
         "report", help="recompute summary.json and table.md of a run from its trials.jsonl"
     )
-    report.add_argument("run_dir", type=Path, help="a folder written by 'simgrasp run'")
+    report.add_argument(
+        "run_dirs",
+        type=Path,
+        nargs="+",
+        metavar="RUN_DIR",
+        help="a folder written by 'simgrasp run'; several: runs that differ only in seed, "
+        "summarised as each seed's success rate and mean ± sd",
+    )
     report.add_argument(
         "--plot", action="store_true", help="also write rates.png, a bar chart per category"
+    )
+    report.add_argument(
+        "--seeds-json", type=Path, metavar="PATH", help="write the seed table as JSON to PATH"
     )
     report.set_defaults(func=report_command)
 
 
 def _add_trial_arguments(parser: argparse.ArgumentParser, default_trials: int) -> None:
     """The options that define a trial list and where its results go."""
+    from simgrasp.bench.protocol import DEFAULT_PROTOCOL, PROTOCOLS
     from simgrasp.sim.depth_sensor import DEPTH_SENSORS
 
     source = parser.add_mutually_exclusive_group()
@@ -122,7 +145,17 @@ def _add_trial_arguments(parser: argparse.ArgumentParser, default_trials: int) -
     )
     parser.add_argument("--seed", type=int, default=0, help="run seed (0)")
     parser.add_argument(
-        "--depth-sensor", choices=sorted(DEPTH_SENSORS), default="ideal", help="depth model"
+        "--protocol",
+        choices=list(PROTOCOLS),
+        default=DEFAULT_PROTOCOL,
+        help="sensing and selection preset: 'paper' (Kinect-like depth, calibration and table "
+        "seen through it, only candidates scored above 0.5) or 'ideal' (exact depth, exact "
+        f"calibration and table, top-1 fallback); default {DEFAULT_PROTOCOL}",
+    )
+    parser.add_argument(
+        "--depth-sensor",
+        choices=list(DEPTH_SENSORS),
+        help="override the protocol's depth model (a perturbation; recorded in every row)",
     )
     parser.add_argument("--out", type=Path, help="output folder (default results/<run-id>)")
     parser.add_argument("--quiet", action="store_true", help="no per-trial progress lines")
@@ -181,7 +214,21 @@ def _origin(args: argparse.Namespace, spec: str, seed: int, out: Path):
     )
 
 
-def _default_run_dir(kind: str, seed: int) -> Path:
+def _trial_config(args: argparse.Namespace):
+    """The :class:`TrialConfig` of ``--protocol``, its depth model replaced by
+    ``--depth-sensor`` when given."""
+    from dataclasses import replace
+
+    from simgrasp.bench.protocol import get_protocol
+    from simgrasp.bench.trial import TrialConfig
+
+    protocol = get_protocol(args.protocol)
+    if args.depth_sensor is not None:
+        protocol = replace(protocol, depth_sensor=args.depth_sensor)
+    return TrialConfig(protocol=protocol)
+
+
+def _default_run_dir(kind: str, seed: int | str) -> Path:
     return Path("results") / f"{time.strftime('%Y%m%d-%H%M%S')}-{kind}-s{seed}"
 
 
@@ -209,36 +256,51 @@ def _select_objects(args: argparse.Namespace) -> list:
 
 
 def run_command(args: argparse.Namespace) -> int:
-    from simgrasp.analysis.report import format_overview, format_table
+    import json
+
+    from simgrasp.analysis.report import format_header, format_overview, format_table
+    from simgrasp.analysis.seeds import format_seed_table, summarize_seeds
     from simgrasp.bench.runner import print_progress, run_benchmark, trial_list
-    from simgrasp.bench.trial import TrialConfig
     from simgrasp.policies import make_policy
 
     mode = _folder_mode(args)
     policy_name = policy_label(args.policy)
-    run_dir = writable_folder(args.out or _default_run_dir(policy_name, args.seed), "--out")
+    seeds = args.seeds or [args.seed]
+    kind_seed = args.seed if args.seeds is None else "s".join(map(str, args.seeds))
+    out = writable_folder(args.out or _default_run_dir(policy_name, kind_seed), "--out")
     objects = _select_objects(args)
     policy = make_policy(args.policy)
-    specs = trial_list(objects, args.trials, args.seed)
-    print(
-        f"simgrasp run: {len(objects)} objects x {args.trials} trials, policy {policy_name}, "
-        f"seed {args.seed}, depth {args.depth_sensor} -> {run_dir}",
-        file=sys.stderr,
-    )
-    summary = run_benchmark(
-        specs,
-        policy_name,
-        policy,
-        run_dir,
-        TrialConfig(depth_sensor=args.depth_sensor),
-        progress=None if args.quiet else print_progress(),
-        mode=mode,
-        save_media=args.save_media,
-        origin=_origin(args, args.policy, args.seed, run_dir),
-    )
-    print(format_table(summary))
-    print(format_overview(summary), end="")
-    print(f"results: {run_dir}")
+    config = _trial_config(args)
+    summaries = []
+    for seed in seeds:
+        run_dir = out if args.seeds is None else out / f"seed-{seed}"
+        print(
+            f"simgrasp run: {len(objects)} objects x {args.trials} trials, policy "
+            f"{policy_name}, seed {seed}, protocol {config.protocol.name} (depth "
+            f"{config.depth_sensor}) -> {run_dir}",
+            file=sys.stderr,
+        )
+        summary = run_benchmark(
+            trial_list(objects, args.trials, seed),
+            policy_name,
+            policy,
+            run_dir,
+            config,
+            progress=None if args.quiet else print_progress(),
+            mode=mode,
+            save_media=args.save_media,
+            origin=_origin(args, args.policy, seed, run_dir),
+        )
+        summaries.append(summary)
+        print(format_header(summary))
+        print(format_table(summary))
+        print(format_overview(summary), end="")
+        print(f"results: {run_dir}")
+    if args.seeds is not None:
+        spread = summarize_seeds(summaries, seeds)
+        write_text_atomically(out / "seeds.json", json.dumps(spread, indent=2) + "\n")
+        print(format_seed_table(spread), end="")
+        print(f"seeds: {out / 'seeds.json'}")
     return 0
 
 
@@ -247,10 +309,13 @@ def compare_command(args: argparse.Namespace) -> int:
 
     from simgrasp.analysis.compare import compare_runs, format_comparison
     from simgrasp.analysis.report import read_trials
-    from simgrasp.bench.runner import print_progress, run_benchmark, trial_list
-    from simgrasp.bench.trial import TrialConfig
+    from simgrasp.bench.runner import (
+        print_progress,
+        protocol_calibration,
+        run_benchmark,
+        trial_list,
+    )
     from simgrasp.policies import make_policy
-    from simgrasp.sim.calibration import run_calibration
 
     if len(args.policies) < 2:
         raise UserError("compare needs at least two policies or checkpoints")
@@ -261,8 +326,8 @@ def compare_command(args: argparse.Namespace) -> int:
     out = writable_folder(args.out or _default_run_dir("compare", args.seed), "--out")
     objects = _select_objects(args)
     policies = [make_policy(spec) for spec in args.policies]  # fail early on a bad one
-    config = TrialConfig(depth_sensor=args.depth_sensor)
-    calibration = run_calibration(config.world)
+    config = _trial_config(args)
+    calibration = protocol_calibration(config, args.seed)
     specs = trial_list(objects, args.trials, args.seed)
     runs = {}
     for label, spec, policy in zip(labels, args.policies, policies, strict=True):
@@ -291,6 +356,7 @@ def regress_command(args: argparse.Namespace) -> int:
         read_baseline,
         write_baseline,
     )
+    from simgrasp.bench.protocol import get_protocol
     from simgrasp.bench.runner import run_benchmark, trial_list
     from simgrasp.bench.trial import TrialConfig
     from simgrasp.policies import make_policy
@@ -310,7 +376,7 @@ def regress_command(args: argparse.Namespace) -> int:
         label,
         policy,
         run_dir,
-        TrialConfig(depth_sensor=spec.depth_sensor),
+        TrialConfig(protocol=get_protocol(spec.protocol)),
         mode=mode,
         origin=_origin(args, args.policy, spec.seed, run_dir),
     )
@@ -362,25 +428,64 @@ def objects_command(args: argparse.Namespace) -> int:
 def calibrate_command(args: argparse.Namespace) -> int:
     import numpy as np
 
-    from simgrasp.sim.calibration import run_calibration
+    from simgrasp.bench.protocol import get_protocol
+    from simgrasp.bench.runner import protocol_calibration
+    from simgrasp.bench.trial import TrialConfig
 
-    calibration = run_calibration()
-    print("4-point calibration (markers at O, O+(L,0,0), O+(0,L,0), O+(L,L,L), L = 0.15 m)")
+    calibration = protocol_calibration(TrialConfig(protocol=get_protocol(args.protocol)), args.seed)
+    seen = f"seen through the {calibration.sensor} sensor" if calibration.sensor else "exact"
+    print(
+        "4-point calibration (markers at O, O+(L,0,0), O+(0,L,0), O+(L,L,L), L = 0.15 m), "
+        f"protocol {args.protocol}, seed {args.seed}: markers {seen}"
+    )
     print("T_robot_camera (optical camera frame -> robot frame):")
     print(np.array2string(calibration.T_robot_camera, precision=5, suppress_small=True))
     per_point = ", ".join(f"{1000 * r:.3f}" for r in calibration.point_residuals_m)
     print(f"residual: {1000 * calibration.residual_m:.3f} mm RMS (per point: {per_point} mm)")
+    print(
+        f"error: {1000 * calibration.error_m:.3f} mm RMS over a workspace grid, against the "
+        "true camera pose"
+    )
     return 0
 
 
 def report_command(args: argparse.Namespace) -> int:
-    from simgrasp.analysis.report import format_overview, format_table, read_trials, write_report
+    import json
 
-    summary = write_report(args.run_dir, read_trials(args.run_dir))
-    print(format_table(summary))
-    print(format_overview(summary), end="")
-    if args.plot:
-        from simgrasp.analysis.plots import plot_summary
+    from simgrasp.analysis.report import (
+        format_header,
+        format_overview,
+        format_table,
+        read_trials,
+        write_report,
+    )
+    from simgrasp.analysis.seeds import (
+        check_same_runs,
+        format_seed_table,
+        run_seeds,
+        summarize_seeds,
+    )
+    from simgrasp.output_paths import writable_file
 
-        print(f"plot: {plot_summary(summary, args.run_dir / 'rates.png')}")
+    if args.seeds_json is not None:
+        writable_file(args.seeds_json, "--seeds-json")
+    seeds = run_seeds(args.run_dirs)
+    runs = {run_dir: read_trials(run_dir) for run_dir in args.run_dirs}
+    check_same_runs({str(run_dir): rows for run_dir, rows in runs.items()})
+    summaries = []
+    for run_dir, rows in runs.items():
+        summary = write_report(run_dir, rows)
+        summaries.append(summary)
+        print(format_header(summary))
+        print(format_table(summary))
+        print(format_overview(summary), end="")
+        if args.plot:
+            from simgrasp.analysis.plots import plot_summary
+
+            print(f"plot: {plot_summary(summary, run_dir / 'rates.png')}")
+    if len(runs) > 1 or args.seeds_json is not None:
+        spread = summarize_seeds(summaries, seeds)
+        print("\n" + format_seed_table(spread), end="")
+        if args.seeds_json is not None:
+            write_text_atomically(args.seeds_json, json.dumps(spread, indent=2) + "\n")
     return 0

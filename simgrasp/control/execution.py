@@ -16,6 +16,8 @@ Failures, in the order they are checked (:class:`simgrasp.grasp.outcome.Failure`
 ``unreachable`` (IK error above tolerance for pregrasp or grasp), ``collision`` (the arm
 or gripper touches the table, or the object moved more than ``push_tolerance_m`` before
 the fingers closed), ``empty_grasp`` (after closing, the object does not touch both pads),
+``dragged`` (closing moved the object more than ``drag_tolerance_m`` across the table: a
+real gripper would have shoved it, and a grasp that only works by dragging is not one),
 ``slipped`` (held after closing, but :func:`grasp_succeeded` is false at the end of the
 hold), ``landed_on_top`` (instead of ``slipped`` when no pad contact after closing pressed
 along the jaw axis: the fingers came down on the object rather than beside it),
@@ -53,11 +55,9 @@ _FINGER_HALF_WIDTH_M = 0.010
 
 
 class JudgedWorld(Protocol):
-    """What :func:`grasp_succeeded` and :func:`usable_grasp_depth_m` ask of a world: the
-    arm's :class:`~simgrasp.sim.world.World` or the free gripper's
+    """What :func:`grasp_succeeded` asks of a world: the arm's
+    :class:`~simgrasp.sim.world.World` or the free gripper's
     :class:`~simgrasp.control.free_gripper.FreeGripperWorld`."""
-
-    table_height_m: float
 
     def object_pose(self) -> tuple[np.ndarray, np.ndarray]: ...
 
@@ -92,6 +92,8 @@ class ExecutionConfig:
         position_tolerance_m: IK position error above which a pose is unreachable [m].
         orientation_tolerance_rad: IK orientation error above which it is unreachable [rad].
         push_tolerance_m: object displacement before closing that counts as a collision [m].
+        drag_tolerance_m: horizontal object displacement during closing above which the
+            grasp fails as ``dragged`` [m].
         success_lift_m: the object must end at least this far above its rest height [m].
         squeeze_target_m: gripper opening target when closing [m]; negative, so the
             actuator squeezes with its full force limit whatever the object's width.
@@ -115,6 +117,7 @@ class ExecutionConfig:
     position_tolerance_m: float = 0.005
     orientation_tolerance_rad: float = float(np.deg2rad(3.0))
     push_tolerance_m: float = 0.01
+    drag_tolerance_m: float = 0.01
     success_lift_m: float = 0.10
     squeeze_target_m: float = -0.03
 
@@ -134,6 +137,8 @@ class ExecutionResult:
         object_rest_height_m: height of the object frame before the grasp [m].
         object_final_height_m: its height at the end [m].
         lift_m: final minus rest height [m].
+        drag_m: horizontal distance the object moved while the gripper closed [m]; NaN if
+            it never closed.
         sim_time_s: simulated time the execution took [s].
         detail: one human-readable line about the outcome.
     """
@@ -148,6 +153,7 @@ class ExecutionResult:
     object_rest_height_m: float = float("nan")
     object_final_height_m: float = float("nan")
     lift_m: float = float("nan")
+    drag_m: float = float("nan")
     sim_time_s: float = 0.0
     detail: str = ""
 
@@ -166,6 +172,7 @@ class ExecutionResult:
             "object_rest_height_m": round(self.object_rest_height_m, 6),
             "object_final_height_m": round(self.object_final_height_m, 6),
             "lift_m": round(self.lift_m, 6),
+            "drag_m": round(self.drag_m, 6),
             "sim_time_s": round(self.sim_time_s, 6),
             "detail": self.detail,
         }
@@ -183,6 +190,11 @@ def pads_squeeze(world: World, jaw_axis_world: np.ndarray) -> bool:
     return bool(np.any(np.abs(normals @ jaw_axis_world) >= np.cos(SQUEEZE_CONE_RAD)))
 
 
+def horizontal_drag_m(start_m: np.ndarray, end_m: np.ndarray) -> float:
+    """How far [m] the object moved across the table between two positions ``(3,)``."""
+    return float(np.linalg.norm(np.asarray(end_m)[:2] - np.asarray(start_m)[:2]))
+
+
 def grasp_succeeded(world: JudgedWorld, rest_height_m: float, min_lift_m: float) -> bool:
     """THE success judgement: the object is at least ``min_lift_m`` above its rest height
     ``rest_height_m`` [m] and touches both finger pads."""
@@ -191,11 +203,12 @@ def grasp_succeeded(world: JudgedWorld, rest_height_m: float, min_lift_m: float)
 
 
 def usable_grasp_depth_m(
-    world: JudgedWorld, T_world_grasp: np.ndarray, opening_m: float, config: ExecutionConfig
+    table_height_m: float, T_world_grasp: np.ndarray, opening_m: float, config: ExecutionConfig
 ) -> float:
     """The depth [m] to push the TCP beyond the grasp point along the approach: the
     configured depth, reduced so that every fingertip corner stays ``fingertip_clearance_m``
-    above the table (it may come out negative: the TCP then stops short of the point)."""
+    above the table top at ``table_height_m`` [m] as the robot believes it to be (it may come
+    out negative: the TCP then stops short of the point)."""
     R = T_world_grasp[:3, :3]
     approach_z = float(R[2, 2])
     if approach_z >= -1e-6:  # horizontal or upward approach: the table does not limit depth
@@ -209,7 +222,7 @@ def usable_grasp_depth_m(
         ]
     )  # (4, 3) in the TCP frame
     lowest_corner_z = float(T_world_grasp[2, 3] + (corners @ R.T)[:, 2].min())
-    floor_z = world.table_height_m + config.fingertip_clearance_m
+    floor_z = table_height_m + config.fingertip_clearance_m
     max_depth_m = (lowest_corner_z - floor_z) / -approach_z
     return float(min(config.grasp_depth_m, max_depth_m))
 
@@ -242,6 +255,7 @@ class _Executor:
         self.object_start = world.object_pose()[0]
         self.watch_table = True
         self.watch_push = True
+        self.drag_m = float("nan")
 
     def tick(self) -> None:
         world = self.world
@@ -348,10 +362,14 @@ class _GraspPlan:
 
 
 def _plan_grasp(
-    ex: _Executor, grasp: GraspPose, opening_m: float, config: ExecutionConfig
+    ex: _Executor,
+    grasp: GraspPose,
+    table_height_m: float,
+    opening_m: float,
+    config: ExecutionConfig,
 ) -> _GraspPlan:
     """The grasp pose (both jaw yaws) solved from the ready pose, then its pregrasp."""
-    depth_m = usable_grasp_depth_m(ex.world, _T_world_tcp(grasp, 0.0), opening_m, config)
+    depth_m = usable_grasp_depth_m(table_height_m, _T_world_tcp(grasp, 0.0), opening_m, config)
     T_world_grasp = _T_world_tcp(grasp, depth_m)
     grasp_ik, flipped = ex.ik.solve_either_yaw(T_world_grasp, ex.ready_qpos)
     if flipped:
@@ -383,11 +401,14 @@ def _reach(
 
 def _close(ex: _Executor, plan: _GraspPlan, opening_m: float, timer: PhaseTimer) -> bool:
     """Close the gripper; whether the pads squeeze the object along the jaw axis
-    (``_Abort(EMPTY_GRASP)`` if they do not both touch it)."""
+    (``_Abort(EMPTY_GRASP)`` if they do not both touch it, ``_Abort(DRAGGED)`` if closing
+    moved it more than ``drag_tolerance_m`` across the table)."""
     world = ex.world
     ex.phase = "close"
-    ex.watch_push = False  # closing may move the object onto the jaw centre
+    ex.watch_push = False  # closing may move the object onto the jaw centre, a little
+    before_m = world.object_pose()[0]
     ex.close_gripper(opening_m)
+    ex.drag_m = horizontal_drag_m(before_m, world.object_pose()[0])
     timer.lap("close")
     if not all(world.object_touches_pads()):
         left, right = world.object_touches_pads()
@@ -395,6 +416,12 @@ def _close(ex: _Executor, plan: _GraspPlan, opening_m: float, timer: PhaseTimer)
             Failure.EMPTY_GRASP,
             f"the fingers closed to {world.gripper_opening_m() * 1e3:.0f} mm without "
             f"holding the object (left pad {left}, right pad {right})",
+        )
+    if ex.drag_m > ex.config.drag_tolerance_m:
+        raise _Abort(
+            Failure.DRAGGED,
+            f"closing dragged the object {ex.drag_m * 1e3:.0f} mm across the table "
+            f"(tolerance {ex.config.drag_tolerance_m * 1e3:.0f} mm)",
         )
     return pads_squeeze(world, plan.T_world_grasp[:3, 0])
 
@@ -427,10 +454,12 @@ def _lift_and_judge(
 def execute_grasp(
     world: World,
     grasp: GraspPose,
+    table_height_m: float,
     config: ExecutionConfig = ExecutionConfig(),
     recorder: Recorder | None = None,
 ) -> ExecutionResult:
-    """Execute ``grasp`` (in the world frame) with the arm and judge the outcome.
+    """Execute ``grasp`` (in the world frame) with the arm and judge the outcome; the
+    fingertips are kept clear of a table top believed to be at ``table_height_m`` [m].
 
     The world should hold a settled object; the arm starts wherever it is (normally the
     ready pose of :meth:`World.reset`) and first moves to the ready pose in joint space.
@@ -446,7 +475,7 @@ def execute_grasp(
     detail = ""
     timer = PhaseTimer()
     try:
-        plan = _plan_grasp(ex, grasp, opening_m, config)
+        plan = _plan_grasp(ex, grasp, table_height_m, opening_m, config)
         for name, result in (("pregrasp", plan.pregrasp_ik), ("grasp", plan.grasp_ik)):
             ik_pos[name] = result.position_error_m
             ik_rot[name] = result.orientation_error_rad
@@ -476,6 +505,7 @@ def execute_grasp(
         object_rest_height_m=rest_height_m,
         object_final_height_m=final_height_m,
         lift_m=final_height_m - rest_height_m,
+        drag_m=ex.drag_m,
         sim_time_s=world.time_s - sim_start_s,
         detail=detail,
     )

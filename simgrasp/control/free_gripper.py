@@ -13,8 +13,8 @@ the grasp's opening; it moves along the approach to the grasp pose (the TCP goes
 closes by ramping the commanded opening down and squeezing, lifts ``lift_m`` and holds.
 Judged with the benchmark's own :func:`~simgrasp.control.execution.grasp_succeeded`: the object
 must end ``success_lift_m`` above its rest height touching both pads. Before the fingers close,
-touching the table or pushing the object more than ``push_tolerance_m`` fails the trial, as in
-a benchmark trial.
+touching the table or pushing the object more than ``push_tolerance_m`` fails the trial, and
+closing that drags it more than ``drag_tolerance_m`` across the table, as in a benchmark trial.
 
 Frames and units: the world frame of :mod:`simgrasp.sim.world`; metres, seconds.
 """
@@ -27,7 +27,12 @@ from dataclasses import dataclass, field
 import mujoco
 import numpy as np
 
-from simgrasp.control.execution import ExecutionConfig, grasp_succeeded, usable_grasp_depth_m
+from simgrasp.control.execution import (
+    ExecutionConfig,
+    grasp_succeeded,
+    horizontal_drag_m,
+    usable_grasp_depth_m,
+)
 from simgrasp.grasp.outcome import Failure
 from simgrasp.grasp.pose import GraspPose
 from simgrasp.sim.objects.asset import ObjectAsset
@@ -225,11 +230,17 @@ class FreeGripperWorld:
             check()
 
     def try_grasp(
-        self, object_position_m: np.ndarray, object_quat_wxyz: np.ndarray, grasp: GraspPose
+        self,
+        object_position_m: np.ndarray,
+        object_quat_wxyz: np.ndarray,
+        grasp: GraspPose,
+        believed_table_height_m: float | None = None,
     ) -> FreeGraspResult:
         """Put the object at rest in the given pose, try ``grasp`` (world frame) and judge.
 
-        The state is reset completely first, so the outcome depends only on the arguments.
+        The fingertips are kept clear of a table believed at ``believed_table_height_m`` [m]
+        (default: the true one). The state is reset completely first, so the outcome
+        depends only on the arguments and the model (the object's friction).
         """
         config, model, data = self.grasp_config, self.model, self.data
         mujoco.mj_resetData(model, data)
@@ -241,7 +252,10 @@ class FreeGripperWorld:
         T_world_grasp = np.eye(4)
         T_world_grasp[:3, :3] = grasp.rotation()
         T_world_grasp[:3, 3] = grasp.position_m
-        depth_m = usable_grasp_depth_m(self, T_world_grasp, opening_m, config.execution)
+        table_m = (
+            self.table_height_m if believed_table_height_m is None else believed_table_height_m
+        )
+        depth_m = usable_grasp_depth_m(table_m, T_world_grasp, opening_m, config.execution)
         T_world_grasp[:3, 3] += depth_m * grasp.approach
         T_world_pregrasp = T_world_grasp.copy()
         T_world_pregrasp[:3, 3] -= config.standoff_m * grasp.approach
@@ -267,6 +281,7 @@ class FreeGripperWorld:
                 config.approach_speed_m_s,
                 before_closing,
             )
+            before_close_m = self.object_pose()[0]
             step_m = config.close_speed_m_s * model.opt.timestep * config.control_every_n_steps
             target_m = opening_m
             while target_m > 0.0:
@@ -278,6 +293,9 @@ class FreeGripperWorld:
                 self._tick()
             if not all(self.object_touches_pads()):
                 raise _Failed(Failure.EMPTY_GRASP)
+            drag_m = horizontal_drag_m(before_close_m, self.object_pose()[0])
+            if drag_m > config.execution.drag_tolerance_m:
+                raise _Failed(Failure.DRAGGED)
             self._move(
                 T_world_grasp, np.array([0.0, 0.0, config.lift_m]), config.lift_speed_m_s, no_check
             )

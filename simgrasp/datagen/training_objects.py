@@ -43,6 +43,7 @@ from simgrasp.sim.objects.asset import ObjectAsset
 from simgrasp.sim.objects.decompose import limit_vertices
 from simgrasp.sim.objects.generators import BENCHMARK_SEED, GENERATORS
 from simgrasp.sim.objects.manifest import LIBRARY_DIR, asset_from_record, read_manifest
+from simgrasp.sim.objects.materials import get_material
 from simgrasp.sim.objects.meshfile import load_mesh, mesh_sha256, write_object_meshes
 from simgrasp.sim.objects.shapes import (
     Solid,
@@ -57,7 +58,7 @@ from simgrasp.sim.objects.shapes import (
 TRAINING_MANIFEST = "training_manifest.json"
 CANDIDATES_FILE = "grasp_candidates.npz"
 #: Bumped when the record layout or the way instances are drawn changes.
-TRAINING_MANIFEST_VERSION = 1
+TRAINING_MANIFEST_VERSION = 2
 #: Category of the generic shapes (the benchmark's categories name the familiar families).
 GENERIC_CATEGORY = "generic"
 
@@ -84,7 +85,7 @@ class TrainingFamily:
         draw_params: ``draw_params(rng) -> params`` (a frozen dataclass) of one instance.
         make: ``make(rng, params) -> Solid`` in the ObjectAsset object frame (z up, resting).
         density_kg_m3: mass = density x visual volume [kg/m^3].
-        friction: sliding friction coefficient.
+        material: the surface material (sets the friction range).
         rgba: base colour (the dataset recolours every image).
     """
 
@@ -93,7 +94,7 @@ class TrainingFamily:
     draw_params: Callable[[np.random.Generator], Any]
     make: Callable[[np.random.Generator, Any], Solid]
     density_kg_m3: float
-    friction: float
+    material: str
     rgba: tuple[float, float, float, float]
 
 
@@ -125,7 +126,7 @@ def _familiar_family(name: str) -> TrainingFamily:
         draw_params=draw_params,
         make=lambda rng, params: generator.generate(rng, params),
         density_kg_m3=generator.density_kg_m3,
-        friction=generator.friction,
+        material=generator.material,
         rgba=generator.rgba,
     )
 
@@ -267,7 +268,7 @@ def _generic(name: str, draw, make, density_kg_m3: float) -> TrainingFamily:
         draw_params=draw,
         make=lambda rng, params: to_object_frame(rest_stably(make(rng, params))),
         density_kg_m3=density_kg_m3,
-        friction=0.7,
+        material="plastic",
         rgba=(0.6, 0.6, 0.6, 1.0),
     )
 
@@ -406,7 +407,8 @@ def build_instance(
         "attempt": attempt,
         "params": _params_record(params),
         "mass_kg": round(float(family.density_kg_m3 * written.volume), 4),
-        "friction": family.friction,
+        "material": family.material,
+        "friction_range": list(get_material(family.material).friction_range),
         "size_m": [round(float(v), 6) for v in hi - lo],
         "rgba": list(family.rgba),
         "transparent": False,

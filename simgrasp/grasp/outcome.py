@@ -13,6 +13,7 @@ class Failure(str, Enum):
     UNREACHABLE = "unreachable"  # IK error above tolerance for pregrasp or grasp
     COLLISION = "collision"  # arm/gripper hit the table or pushed the object before closing
     EMPTY_GRASP = "empty_grasp"  # the fingers closed on nothing
+    DRAGGED = "dragged"  # closing dragged the object across the table beyond the tolerance
     SLIPPED = "slipped"  # the object was held at first, then lost during lift or hold
     LANDED_ON_TOP = "landed_on_top"  # the pads met the object from above, not beside it
     PHYSICS_ERROR = "physics_error"  # the simulation diverged or raised an error

@@ -3,7 +3,8 @@
 1) candidates are all rectangles with a graspable score above 0.5; 2) the object centre is
 estimated from the candidates' centres, ``x_oc = (max x + min x) / 2`` and likewise for y
 (Eq. estcenter); 3) the candidate closest to that centre is executed. With no candidate above
-the threshold, the top-1 rectangle is executed.
+the threshold the paper executes nothing (``no_candidate``); the ``ideal`` protocol keeps this
+project's earlier fallback, the top-1 rectangle.
 """
 
 from __future__ import annotations
@@ -20,8 +21,14 @@ def estimate_object_centre(centres_px: np.ndarray) -> np.ndarray:
     return (centres_px.max(axis=0) + centres_px.min(axis=0)) / 2.0
 
 
-def select_grasp(rects: np.ndarray, scores: np.ndarray, threshold: float = CANDIDATE_SCORE) -> int:
-    """Index of the rectangle to execute among ``rects (N, 5)`` with ``scores (N,)``.
+def select_grasp(
+    rects: np.ndarray,
+    scores: np.ndarray,
+    threshold: float = CANDIDATE_SCORE,
+    top1_fallback: bool = False,
+) -> int | None:
+    """Index of the rectangle to execute among ``rects (N, 5)`` with ``scores (N,)``; None
+    when no score exceeds ``threshold`` (or, with ``top1_fallback``, the best-scored one).
 
     Raises ValueError when there are no rectangles at all.
     """
@@ -31,7 +38,7 @@ def select_grasp(rects: np.ndarray, scores: np.ndarray, threshold: float = CANDI
         raise ValueError("no grasp rectangles to select from")
     candidates = np.flatnonzero(scores > threshold)
     if len(candidates) == 0:
-        return int(np.argmax(scores))
+        return int(np.argmax(scores)) if top1_fallback else None
     centre = estimate_object_centre(rects[candidates, :2])
     distances = np.linalg.norm(rects[candidates, :2] - centre, axis=1)
     return int(candidates[np.argmin(distances)])

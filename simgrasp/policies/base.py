@@ -27,6 +27,9 @@ class View:
         intrinsics: the head camera's intrinsics.
         ground_truth: ``(M, 5)`` privileged ground-truth grasp rectangles of this view with
             ``ground_truth_scores (M,)``; only the oracle may read them.
+        verify: privileged, only the oracle may call it: ``verify(rect (5,)) -> bool``
+            tries the grasp the trial would execute for a rectangle with a free-floating
+            copy of the gripper, on the object in its true pose; None where no trial runs.
     """
 
     rgb: np.ndarray
@@ -34,6 +37,7 @@ class View:
     intrinsics: CameraIntrinsics
     ground_truth: np.ndarray
     ground_truth_scores: np.ndarray
+    verify: Callable[[np.ndarray], bool] | None = None
 
 
 Policy = Callable[[View, np.random.Generator], Detections]

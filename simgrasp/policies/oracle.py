@@ -1,9 +1,15 @@
-"""``oracle``: the ground-truth grasps of the view, the ceiling of the closed loop.
+"""``oracle``: verified ground-truth grasps of the view, the ceiling of the closed loop.
 
 The ground truth comes from the object's mesh in its actual pose (antipodal contact pairs,
 finger clearance, reach and visibility; :mod:`simgrasp.sim.grasp_labels`), projected into the
-image as rectangles. The oracle returns them as they are, so everything after the policy
-(selection, depth, calibration, IK, physics) is what it measures.
+image as rectangles. Geometry alone does not make a grasp: the oracle tries its rectangles,
+in the order the paper's selection rule prefers them (closest to the centre estimated from
+all of them first), each through the view's privileged ``verify``: the grasp the trial would
+execute for that rectangle (lifted from the sensed depth, mapped by the estimated
+calibration, the same approach, depth and squeeze) is executed by a free-floating copy of
+the gripper on the object in its true pose. It returns the first rectangle that holds (at
+most :data:`MAX_TRIED` are tried), or nothing when none does. Without ``verify`` (a view
+outside a trial) it returns the geometric ground truth as it is.
 """
 
 from __future__ import annotations
@@ -11,14 +17,30 @@ from __future__ import annotations
 import numpy as np
 
 from simgrasp.grasp.rectangle import Detections
+from simgrasp.grasp.selection import estimate_object_centre
 from simgrasp.policies.base import Policy, View
 from simgrasp.policies.registry import register_policy
 
+#: Most ground-truth rectangles verified per view.
+MAX_TRIED = 24
+
+
+def selection_order(rects: np.ndarray) -> np.ndarray:
+    """Indices of ``rects (M, 5)`` by distance from the centre estimated from them all."""
+    centre = estimate_object_centre(rects[:, :2])
+    return np.argsort(np.linalg.norm(rects[:, :2] - centre, axis=1), kind="stable")
+
 
 def oracle_grasps(view: View, rng: np.random.Generator) -> Detections:
-    """The view's ground-truth rectangles with their scores."""
+    """The first verified ground-truth rectangle (see the module docstring)."""
     del rng
-    return Detections(view.ground_truth, view.ground_truth_scores)
+    rects, scores = view.ground_truth, view.ground_truth_scores
+    if view.verify is None or len(rects) == 0:
+        return Detections(rects, scores)
+    for index in selection_order(rects)[:MAX_TRIED]:
+        if view.verify(rects[index]):
+            return Detections(rects[index : index + 1], scores[index : index + 1])
+    return Detections.empty()
 
 
 @register_policy("oracle")

@@ -7,12 +7,13 @@ minor principal axis of the blob's footprint on the table plane, at its centroid
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, field
 
 import cv2
 import numpy as np
 
 from simgrasp.grasp.rectangle import Detections, grasp_corners_3d, rectangles_from_corners
+from simgrasp.grasp.table_plane import PlaneFitConfig, fit_table_plane
 from simgrasp.policies.base import Policy, View
 from simgrasp.policies.registry import register_policy
 from simgrasp.sim.camera import point_cloud
@@ -24,8 +25,7 @@ class PcaConfig:
 
     Attributes:
         min_height_m: a point this far above the table plane belongs to the object [m].
-        ransac_iterations: plane hypotheses tried.
-        ransac_inlier_m: plane inlier distance [m].
+        table_fit: the RANSAC table-plane fit.
         band_m: half-width of the band across the centroid whose width the jaws span [m].
         plate_m: finger plate size drawn as the rectangle's height [m].
         min_blob_px: a blob of fewer pixels is noise, not an object (a transparent glass
@@ -33,36 +33,10 @@ class PcaConfig:
     """
 
     min_height_m: float = 0.006
-    ransac_iterations: int = 60
-    ransac_inlier_m: float = 0.003
+    table_fit: PlaneFitConfig = field(default_factory=PlaneFitConfig)
     band_m: float = 0.01
     plate_m: float = 0.02
     min_blob_px: int = 30
-
-
-def fit_table_plane(
-    points: np.ndarray, rng: np.random.Generator, config: PcaConfig = PcaConfig()
-) -> tuple[np.ndarray, float]:
-    """RANSAC plane ``n . p = d`` through camera-frame points ``(N, 3)``; n faces the camera."""
-    best_count, best = -1, (np.array([0.0, 0.0, -1.0]), 0.0)
-    for _ in range(config.ransac_iterations):
-        sample = points[rng.choice(len(points), size=3, replace=False)]
-        normal = np.cross(sample[1] - sample[0], sample[2] - sample[0])
-        norm = np.linalg.norm(normal)
-        if norm < 1e-9:
-            continue
-        normal /= norm
-        offset = float(normal @ sample[0])
-        count = int(np.sum(np.abs(points @ normal - offset) < config.ransac_inlier_m))
-        if count > best_count:
-            best_count, best = count, (normal, offset)
-    normal, offset = best
-    inliers = points[np.abs(points @ normal - offset) < config.ransac_inlier_m]
-    centroid = inliers.mean(axis=0)
-    normal = np.linalg.svd(inliers - centroid, full_matrices=False)[2][2]
-    if normal @ centroid > 0:  # face the camera, which sits at the origin
-        normal = -normal
-    return normal, float(normal @ centroid)
 
 
 def pca_grasp(view: View, rng: np.random.Generator, config: PcaConfig = PcaConfig()) -> Detections:
@@ -71,7 +45,7 @@ def pca_grasp(view: View, rng: np.random.Generator, config: PcaConfig = PcaConfi
     valid = np.all(np.isfinite(points), axis=-1)
     if valid.sum() < 100:
         return Detections.empty()
-    normal, offset = fit_table_plane(points[valid], rng, config)
+    normal, offset = fit_table_plane(points[valid], rng, config.table_fit)
     height = np.where(valid, points @ normal - offset, -np.inf)
     above = (height > config.min_height_m).astype(np.uint8)
     count, labels, stats, _ = cv2.connectedComponentsWithStats(above, connectivity=8)

@@ -6,17 +6,27 @@ found in the rendered RGB image by its colour; its pixel centroid and depth give
 the camera frame; a least-squares rigid transform (Kabsch) maps the camera points onto the
 known robot points. The trial maps grasps with this *estimated* ``T_robot_camera``, never the
 simulator's true camera pose. The residual is the RMS distance [m] between the mapped camera
-points and the robot points.
+points and the robot points; the *error* is what the residual cannot show: the RMS distance
+[m] by which the estimated transform misplaces points of the workspace, against the true
+camera pose (the simulator knows it; a robot would measure it with a probe).
+
+With a depth sensor named (the ``paper`` protocol: ``kinect``), the markers are found as a
+real sensor sees them: the image carries pixel noise (:data:`RGB_NOISE_SIGMA`) and the depth
+the sensor model's spatially correlated noise and holes. Measured (seeds 0-7, ``kinect``):
+residual 0.27-1.28 mm, error 0.79-1.87 mm (exact markers: 0.12 mm and 0.20 mm). The sensor
+model has no systematic depth bias, so this is the error of noise alone. Without a sensor the
+markers are rendered exactly (the ``ideal`` protocol).
 """
 
 from __future__ import annotations
 
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 
 import mujoco
 import numpy as np
 
 from simgrasp.sim.camera import CameraFrame, RGBDCamera
+from simgrasp.sim.depth_sensor import sense_frame
 from simgrasp.sim.robot import HEAD_CAMERA, TABLE_XML
 from simgrasp.sim.scene import add_cameras
 from simgrasp.sim.world import WorldConfig
@@ -31,6 +41,11 @@ PATTERN_OFFSET_M = 0.12
 MARKER_COLOURS = ((255, 0, 0), (0, 255, 0), (0, 0, 255), (255, 255, 0))
 #: A pixel belongs to a marker if each channel is within this of the marker's colour.
 COLOUR_TOLERANCE = 40
+#: Standard deviation of the colour camera's per-pixel noise, per channel [0-255 levels].
+RGB_NOISE_SIGMA = 6.0
+#: The workspace points the calibration error is measured at: a 3 x 3 x 3 grid over the
+#: workspace square, from the table to this height [m].
+ERROR_GRID_HEIGHT_M = 0.15
 
 
 def calibration_points(
@@ -49,11 +64,16 @@ class Calibration:
         T_robot_camera: ``(4, 4)`` maps optical-camera-frame points to the robot frame.
         residual_m: RMS fit residual over the calibration points [m].
         point_residuals_m: ``(4,)`` residual per point [m].
+        error_m: RMS misplacement of workspace points by ``T_robot_camera`` against the true
+            camera pose [m] (NaN when the true pose is not known).
+        sensor: the depth sensor the markers were seen with, or None (rendered exactly).
     """
 
     T_robot_camera: np.ndarray
     residual_m: float
     point_residuals_m: np.ndarray
+    error_m: float = float("nan")
+    sensor: str | None = None
 
     def to_robot(self, points_camera: np.ndarray) -> np.ndarray:
         """Robot-frame points ``(N, 3)`` of camera-frame points ``(N, 3)``."""
@@ -65,6 +85,8 @@ class Calibration:
             "T_robot_camera": np.round(self.T_robot_camera, 6).tolist(),
             "residual_mm": round(1000 * self.residual_m, 4),
             "point_residuals_mm": np.round(1000 * self.point_residuals_m, 4).tolist(),
+            "error_mm": round(1000 * self.error_m, 4),
+            "sensor": self.sensor,
         }
 
 
@@ -147,8 +169,41 @@ def _calibration_model(config: WorldConfig, points_robot: np.ndarray) -> mujoco.
     return spec.compile()
 
 
-def run_calibration(config: WorldConfig = WorldConfig()) -> Calibration:
-    """Render the marker pattern from the head camera and estimate ``T_robot_camera``."""
+def workspace_error_m(
+    T_robot_camera: np.ndarray, T_robot_camera_true: np.ndarray, config: WorldConfig
+) -> float:
+    """RMS distance [m] between workspace points and where ``T_robot_camera`` puts them when
+    they are seen from the true camera pose (the grid of :data:`ERROR_GRID_HEIGHT_M`)."""
+    half = 0.5 * config.workspace_size_m
+    cx, cy = config.workspace_center_m
+    grid = np.array(
+        [
+            [cx + dx, cy + dy, z]
+            for dx in (-half, 0.0, half)
+            for dy in (-half, 0.0, half)
+            for z in (0.0, 0.5 * ERROR_GRID_HEIGHT_M, ERROR_GRID_HEIGHT_M)
+        ]
+    )
+    seen = (grid - T_robot_camera_true[:3, 3]) @ T_robot_camera_true[:3, :3]
+    mapped = seen @ T_robot_camera[:3, :3].T + T_robot_camera[:3, 3]
+    return float(np.sqrt(np.mean(np.sum((mapped - grid) ** 2, axis=1))))
+
+
+def sensed_frame(frame: CameraFrame, sensor: str, rng: np.random.Generator) -> CameraFrame:
+    """``frame`` as the colour camera and the depth sensor ``sensor`` report it: pixel noise
+    of :data:`RGB_NOISE_SIGMA` levels, the sensor model's depth."""
+    noise = rng.normal(0.0, RGB_NOISE_SIGMA, frame.rgb.shape)
+    rgb = np.clip(frame.rgb.astype(np.float64) + noise, 0, 255).astype(np.uint8)
+    return replace(frame, rgb=rgb, depth_m=sense_frame(frame, sensor, rng))
+
+
+def run_calibration(
+    config: WorldConfig = WorldConfig(),
+    sensor: str | None = None,
+    rng: np.random.Generator | None = None,
+) -> Calibration:
+    """Render the marker pattern from the head camera and estimate ``T_robot_camera``; with
+    ``sensor``, the markers are seen through it (noise drawn with ``rng``, default seed 0)."""
     table_height_m = 0.0
     points_robot = calibration_points(calibration_origin_m(config, table_height_m))
     model = _calibration_model(config, points_robot)
@@ -157,4 +212,8 @@ def run_calibration(config: WorldConfig = WorldConfig()) -> Calibration:
     size = config.image_size_px
     with RGBDCamera(model, HEAD_CAMERA, size, size) as camera:
         frame = camera.capture(data)
-    return calibrate_from_frame(frame, points_robot)
+    if sensor is not None:
+        frame = sensed_frame(frame, sensor, rng if rng is not None else np.random.default_rng(0))
+    estimate = calibrate_from_frame(frame, points_robot)
+    error = workspace_error_m(estimate.T_robot_camera, frame.T_world_camera, config)
+    return replace(estimate, error_m=error, sensor=sensor)

@@ -10,6 +10,7 @@ from __future__ import annotations
 from collections.abc import Callable
 from dataclasses import dataclass
 
+import cv2
 import numpy as np
 
 from simgrasp.registry import Registry
@@ -52,11 +53,29 @@ def ideal_depth(frame: DepthInput, rng: np.random.Generator) -> np.ndarray:
 
 #: Kinect-like parameters: axial noise sigma(z) = A + B (z - Z0)^2 [m] (the shape reported for
 #: structured-light Kinect sensors), no return beyond MAX_INCIDENCE_DEG between the ray and the
-#: surface normal, and none through transparent surfaces.
+#: surface normal, and none through transparent surfaces. The noise is spatially correlated
+#: over KINECT_NOISE_CORRELATION_PX (a Gaussian of that standard deviation [px] of this
+#: camera): a structured-light sensor matches its speckle pattern over a window of about
+#: 9 x 9 of its own pixels (0.09 degrees each, 0.8 degrees in all), so neighbouring depths
+#: share their error; this camera's pixels are 0.0625 degrees.
 KINECT_NOISE_A_M = 0.0012
 KINECT_NOISE_B_PER_M = 0.0019
 KINECT_NOISE_Z0_M = 0.4
 KINECT_MAX_INCIDENCE_DEG = 78.0
+KINECT_NOISE_CORRELATION_PX = 3.0
+
+
+def correlated_noise(
+    shape: tuple[int, ...], correlation_px: float, rng: np.random.Generator
+) -> np.ndarray:
+    """Zero-mean, unit-variance Gaussian noise ``shape (H, W)`` whose neighbouring pixels are
+    correlated: white noise blurred by a Gaussian of ``correlation_px`` [px], rescaled by
+    the blur's exact attenuation so that every pixel keeps unit variance (borders replicate)."""
+    white = rng.standard_normal(shape)
+    size = 2 * int(np.ceil(3 * correlation_px)) + 1
+    blurred = cv2.GaussianBlur(white, (size, size), correlation_px, borderType=cv2.BORDER_REFLECT)
+    kernel = cv2.getGaussianKernel(size, correlation_px)
+    return blurred / float(np.sum(kernel**2))  # the 2D kernel's L2 norm: (1D L2 norm)^2
 
 
 @DEPTH_SENSORS.add("kinect")
@@ -64,7 +83,9 @@ def kinect_depth(frame: DepthInput, rng: np.random.Generator) -> np.ndarray:
     """Noise growing with distance, no depth at grazing angles and on transparent objects."""
     depth = frame.depth_m.astype(np.float64)
     sigma = KINECT_NOISE_A_M + KINECT_NOISE_B_PER_M * (depth - KINECT_NOISE_Z0_M) ** 2
-    noisy = depth + rng.standard_normal(depth.shape) * np.nan_to_num(sigma)
+    noisy = depth + correlated_noise(depth.shape, KINECT_NOISE_CORRELATION_PX, rng) * np.nan_to_num(
+        sigma
+    )
     rays = frame.points_camera / np.linalg.norm(frame.points_camera, axis=-1, keepdims=True)
     cos_incidence = np.abs(np.sum(rays * frame.normals_camera, axis=-1))
     grazing = cos_incidence < np.cos(np.deg2rad(KINECT_MAX_INCIDENCE_DEG))
@@ -73,10 +94,23 @@ def kinect_depth(frame: DepthInput, rng: np.random.Generator) -> np.ndarray:
 
 
 def sense(frame: CameraFrame, world: World, sensor: str, rng: np.random.Generator) -> np.ndarray:
-    """The depth ``(H, W)`` [m] the sensor model reports for a rendered frame."""
-    points = point_cloud(frame.depth_m, frame.intrinsics)
-    transparent = np.zeros(frame.depth_m.shape, dtype=bool)
+    """The depth ``(H, W)`` [m] the sensor model reports for a rendered frame of ``world``
+    (its object seen through when it is transparent)."""
+    transparent_geoms: frozenset[int] = frozenset()
     if world.asset is not None and world.asset.transparent:
-        transparent = np.isin(frame.geom_ids, list(world.object_geom_ids))
+        transparent_geoms = world.object_geom_ids
+    return sense_frame(frame, sensor, rng, transparent_geoms)
+
+
+def sense_frame(
+    frame: CameraFrame,
+    sensor: str,
+    rng: np.random.Generator,
+    transparent_geoms: frozenset[int] = frozenset(),
+) -> np.ndarray:
+    """The depth ``(H, W)`` [m] the sensor model ``sensor`` reports for ``frame``, the
+    geoms ``transparent_geoms`` being transparent to it."""
+    points = point_cloud(frame.depth_m, frame.intrinsics)
+    transparent = np.isin(frame.geom_ids, list(transparent_geoms))
     depth_input = DepthInput(frame.depth_m, surface_normals(points), points, transparent)
     return get_depth_sensor(sensor)(depth_input, rng)

@@ -21,6 +21,13 @@ import numpy as np
 import trimesh
 
 from simgrasp.sim.objects.asset import ObjectAsset
+from simgrasp.sim.objects.materials import (
+    CONTACT_SOLIMP,
+    CONTACT_SOLREF,
+    OBJECT_CONTACT_PRIORITY,
+    ROLLING_FRICTION_M,
+    TORSIONAL_FRICTION_M,
+)
 from simgrasp.sim.robot import (
     ARM_XML,
     COLLISION_GROUP,
@@ -103,7 +110,9 @@ def add_cameras(spec: mujoco.MjSpec, config: WorldConfig) -> None:
 def add_object(spec: mujoco.MjSpec, obj: ObjectAsset) -> None:
     """A free body with one visual mesh and one collision geom per convex part.
 
-    The asset's mass is split over the parts in proportion to their convex volumes.
+    The asset's mass is split over the parts in proportion to their convex volumes. The parts
+    have the highest contact priority, so every contact with the object uses the object's
+    friction (its material's, :mod:`simgrasp.sim.objects.materials`), not the larger of two.
     """
     body = spec.worldbody.add_body(name=OBJECT_BODY, pos=[0.0, 0.0, 0.5])
     body.add_freejoint(name=f"{OBJECT_BODY}_free")
@@ -131,7 +140,11 @@ def add_object(spec: mujoco.MjSpec, obj: ObjectAsset) -> None:
             conaffinity=1,
             group=COLLISION_GROUP,
             mass=float(mass_kg),
-            friction=[obj.friction, 0.005, 0.0001],
+            condim=4,
+            priority=OBJECT_CONTACT_PRIORITY,
+            solref=list(CONTACT_SOLREF),
+            solimp=list(CONTACT_SOLIMP),
+            friction=[obj.nominal_friction, TORSIONAL_FRICTION_M, ROLLING_FRICTION_M],
             rgba=[0.5, 0.5, 0.5, 0.0],
         )
 

@@ -272,6 +272,12 @@ class World:
         self.data.qvel[self._object_dofs] = 0.0
         mujoco.mj_forward(self.model, self.data)
 
+    def set_object_friction(self, friction: float) -> None:
+        """Give every collision part of the object the sliding friction ``friction``
+        (the object's contacts take it: the parts have the highest contact priority)."""
+        self._require_object()
+        set_object_friction(self.model, friction)
+
     def sample_object_pose(self, rng: np.random.Generator) -> tuple[np.ndarray, np.ndarray]:
         """A random resting pose: random yaw, and a centre drawn so that the yawed
         footprint (the bounding box of the object frame's x-y extents) stays inside the
@@ -369,6 +375,20 @@ class World:
             ):
                 return True
         return False
+
+
+def object_collision_geoms(model: mujoco.MjModel) -> np.ndarray:
+    """Ids of the collision parts of the free body ``object`` in a compiled ``model``."""
+    body = model.body(OBJECT_BODY).id
+    return np.flatnonzero(
+        (model.geom_bodyid == body) & ((model.geom_contype != 0) | (model.geom_conaffinity != 0))
+    )
+
+
+def set_object_friction(model: mujoco.MjModel, friction: float) -> None:
+    """Give every collision part of the object the sliding friction ``friction``; its
+    contacts take it (the parts have the highest contact priority)."""
+    model.geom_friction[object_collision_geoms(model), 0] = float(friction)
 
 
 def pose_matrix(position_m: np.ndarray, quat_wxyz: np.ndarray) -> np.ndarray:

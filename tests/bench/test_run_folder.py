@@ -20,6 +20,7 @@ import pytest
 
 from simgrasp.analysis.record import TrialRecord
 from simgrasp.analysis.report import SUMMARY_FILE, TRIALS_FILE, read_trials
+from simgrasp.bench.protocol import get_protocol
 from simgrasp.bench.run_folder import RUN_FILE, FolderMode, open_run_folder
 from simgrasp.bench.runner import RunOrigin, run_benchmark, trial_list
 from simgrasp.bench.trial import TrialConfig
@@ -99,7 +100,7 @@ def test_run_json_records_what_changes_the_rows(reference, tmp_path, calibration
     [
         ("seed", "seed: 0 recorded, 3 asked for"),
         ("trials", "trials: 3 recorded, 2 asked for"),
-        ("depth_sensor", 'config.depth_sensor: "ideal" recorded, "kinect" asked for'),
+        ("protocol", 'config.protocol.name: "paper" recorded, "ideal" asked for'),
         ("hold", "config.execution.hold_s: 1.0 recorded, 2.0 asked for"),
         ("object", "objects: other mesh or properties for test_box"),
         ("policy", "policy.name"),
@@ -115,8 +116,8 @@ def test_resume_refuses_other_inputs_naming_the_field(
         specs, seed = trial_list([box], 3, 3), 3
     elif change == "trials":
         specs = specs[:2]
-    elif change == "depth_sensor":
-        config = TrialConfig(depth_sensor="kinect")
+    elif change == "protocol":
+        config = TrialConfig(protocol=get_protocol("ideal"))
     elif change == "hold":
         config = TrialConfig(execution=replace(config.execution, hold_s=2.0))
     elif change == "object":

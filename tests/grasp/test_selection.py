@@ -26,9 +26,14 @@ def test_selects_the_candidate_closest_to_the_estimated_centre():
     assert select_grasp(rects, scores) == 2
 
 
-def test_falls_back_to_top1_without_candidates():
+def test_without_candidates_the_paper_rule_selects_nothing():
     rects = np.zeros((3, 5))
-    assert select_grasp(rects, np.array([0.1, 0.45, 0.3])) == 1
+    assert select_grasp(rects, np.array([0.1, 0.45, 0.3])) is None
+
+
+def test_the_ideal_protocol_falls_back_to_the_top1():
+    rects = np.zeros((3, 5))
+    assert select_grasp(rects, np.array([0.1, 0.45, 0.3]), top1_fallback=True) == 1
 
 
 def test_no_rectangles_is_an_error():

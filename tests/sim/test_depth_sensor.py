@@ -5,6 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
+from simgrasp.bench.protocol import get_protocol
 from simgrasp.bench.trial import ObjectSession, TrialConfig, run_trial, trial_seed
 from simgrasp.errors import UserError
 from simgrasp.grasp.outcome import Failure
@@ -42,12 +43,10 @@ def test_unknown_sensor_lists_the_valid_ones():
         get_depth_sensor("lidar")
 
 
-@pytest.mark.parametrize(
-    ("policy_name", "failure"), [("oracle", "no_depth"), ("pca", "no_candidate")]
-)
+@pytest.mark.parametrize("policy_name", ["oracle", "pca"])
 @pytest.mark.sim
-def test_glass_has_no_kinect_depth_and_the_trial_fails_cleanly(policy_name, failure):
-    config = TrialConfig(depth_sensor="kinect")
+def test_glass_has_no_kinect_depth_and_the_trial_fails_cleanly(policy_name):
+    config = TrialConfig(protocol=get_protocol("paper"))  # Kinect-like depth
     session = ObjectSession(load_library().get("glass"), config)
     calibration = run_calibration(config.world)
     policy = make_policy(policy_name)
@@ -56,6 +55,8 @@ def test_glass_has_no_kinect_depth_and_the_trial_fails_cleanly(policy_name, fail
         for i in range(3)
     ]
     session.close()
-    # The oracle proposes grasps that have no depth; pca segments nothing (no policy error).
-    assert [row.failure for row in rows] == [Failure(failure)] * 3
+    # The oracle's grasps have no depth, so none verifies; pca finds no object, or grasps a
+    # blob of the table's noise and closes on nothing: never a success, never an error row.
+    clean = {"oracle": {Failure.NO_CANDIDATE}, "pca": {Failure.NO_CANDIDATE, Failure.EMPTY_GRASP}}
+    assert {row.failure for row in rows} <= clean[policy_name]
     assert all(row.n_ground_truth > 0 for row in rows)

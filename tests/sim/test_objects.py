@@ -19,6 +19,7 @@ from simgrasp.sim.objects.deviation import MeshTolerance, mesh_deviation
 from simgrasp.sim.objects.generators import BENCHMARK_SEED, CATEGORIES, GENERATORS
 from simgrasp.sim.objects.isolated import IsolatedStepError, run_isolated
 from simgrasp.sim.objects.manifest import LIBRARY_DIR, MANIFEST_NAME, read_manifest
+from simgrasp.sim.objects.materials import DEFAULT_MATERIAL, MATERIALS
 from simgrasp.sim.objects.meshfile import mesh_sha256
 from simgrasp.sim.objects.user_meshes import MeshPreparation
 from tests import native_steps
@@ -80,7 +81,7 @@ def test_object_meshes_match_the_manifest_and_the_object_frame(name):
     np.testing.assert_allclose(hi - lo, asset.size_m, atol=1e-3)
     assert lo[2] == pytest.approx(0.0, abs=1e-6)  # lowest vertex at z = 0
     np.testing.assert_allclose((lo[:2] + hi[:2]) / 2, 0.0, atol=1e-6)  # footprint centred
-    assert asset.mass_kg > 0 and asset.friction > 0
+    assert asset.mass_kg > 0 and asset.material in MATERIALS
     assert 0.005 <= asset.mass_kg <= 1.0
     assert all(0.0 <= c <= 1.0 for c in asset.rgba)
     assert 1 <= len(parts) <= MAX_PARTS
@@ -279,7 +280,7 @@ def test_load_objects_dir_keeps_good_meshes_and_warns_about_the_rest(tmp_path):
     by_name = {a.name: a for a in assets}
     assert set(by_name) == {"block", "block_mm", "holder"}
     assert by_name["block"].category == "custom" and by_name["holder"].category == "toys"
-    assert all(a.split == "custom" and a.friction > 0 for a in assets)
+    assert all(a.split == "custom" and a.material == DEFAULT_MATERIAL for a in assets)
     np.testing.assert_allclose(by_name["block_mm"].size_m, [0.05, 0.03, 0.02], atol=1e-6)
     # 500 kg/m^3 x 30 cm^3 = 15 g, clamped to the 20 g minimum.
     assert by_name["block"].mass_kg == pytest.approx(0.02)

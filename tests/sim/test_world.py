@@ -9,6 +9,7 @@ import numpy as np
 import pytest
 
 from simgrasp.control import build_arm_world
+from simgrasp.sim.objects.materials import MATERIALS
 from simgrasp.sim.robot import (
     ARM_JOINTS,
     FINGERTIP_BEYOND_TCP_M,
@@ -210,7 +211,8 @@ def test_object_body_has_the_asset_mass_and_hidden_collision_parts(box_world):
     visual = model.geom(f"{OBJECT_BODY}_visual")
     assert visual.contype[0] == 0 and visual.conaffinity[0] == 0
     part = model.geom(f"{OBJECT_BODY}_part_0")
-    assert part.friction[0] == pytest.approx(0.8)
+    assert part.friction[0] == pytest.approx(MATERIALS["plastic"].nominal_friction)
+    assert part.priority[0] > box_world.model.geom("left_pad").priority[0]
 
 
 def test_spawn_keeps_the_footprint_inside_the_workspace(box_world):

@@ -5,6 +5,8 @@ from __future__ import annotations
 from dataclasses import dataclass
 from pathlib import Path
 
+from simgrasp.sim.objects.materials import get_material
+
 #: The split an object belongs to: the paper's familiar/unseen, or a user's own meshes.
 SPLITS = ("familiar", "unseen", "custom")
 
@@ -24,7 +26,8 @@ class ObjectAsset:
             for a user mesh, the name of its sub-folder.
         split: one of :data:`SPLITS`.
         mass_kg: total mass [kg].
-        friction: sliding friction coefficient of the object's surface.
+        material: its surface material (:mod:`simgrasp.sim.objects.materials`), which sets
+            the range its friction coefficient is drawn from in each trial.
         visual_mesh: the watertight render mesh (OBJ).
         collision_meshes: convex parts (OBJ) whose union follows the shape; a cup, bowl,
             tray, scissors or pliers has several.
@@ -37,9 +40,19 @@ class ObjectAsset:
     category: str
     split: str
     mass_kg: float
-    friction: float
+    material: str
     visual_mesh: Path
     collision_meshes: tuple[Path, ...]
     size_m: tuple[float, float, float]
     rgba: tuple[float, float, float, float]
     transparent: bool = False
+
+    @property
+    def friction_range(self) -> tuple[float, float]:
+        """``(low, high)`` sliding friction of a gripper pad on this object's material."""
+        return get_material(self.material).friction_range
+
+    @property
+    def nominal_friction(self) -> float:
+        """The middle of :attr:`friction_range`: the coefficient a world starts with."""
+        return get_material(self.material).nominal_friction

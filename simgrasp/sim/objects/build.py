@@ -62,7 +62,7 @@ def build_object(generator: ObjectGenerator, out_dir: Path) -> dict:
         category=generator.category,
         split=generator.split,
         mass_kg=generator.mass_kg(solid),
-        friction=generator.friction,
+        material=generator.material,
         visual_mesh=directory / visual_name,
         collision_meshes=tuple(directory / n for n in collision_names),
         size_m=(float(extent_m[0]), float(extent_m[1]), float(extent_m[2])),

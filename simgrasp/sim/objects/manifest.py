@@ -2,7 +2,8 @@
 
 Each record holds the :class:`~simgrasp.sim.objects.asset.ObjectAsset` fields (mesh paths
 relative to the manifest's folder) plus how the object was made (``generator``, ``seed``,
-``params``) and ``visual_sha256``, the sha256 of its ``visual.obj``.
+``params``) and ``visual_sha256``, the sha256 of its ``visual.obj``. The top-level
+``materials`` table gives each material's friction range (:mod:`~simgrasp.sim.objects.materials`).
 """
 
 from __future__ import annotations
@@ -13,12 +14,13 @@ from pathlib import Path
 from simgrasp.errors import UserError
 from simgrasp.resources import shipped_dir
 from simgrasp.sim.objects.asset import ObjectAsset
+from simgrasp.sim.objects.materials import MATERIALS
 
 #: The library's asset folder, found from this file (the repository's ``assets/objects``).
 LIBRARY_DIR = shipped_dir("assets") / "objects"
 MANIFEST_NAME = "manifest.json"
 #: Bumped when the record layout changes.
-MANIFEST_VERSION = 1
+MANIFEST_VERSION = 2
 
 
 def read_manifest(directory: Path = LIBRARY_DIR) -> list[dict]:
@@ -42,7 +44,10 @@ def read_manifest(directory: Path = LIBRARY_DIR) -> list[dict]:
 def write_manifest(records: list[dict], directory: Path) -> Path:
     """Write ``records`` as ``directory/manifest.json`` (stable key order, 2-space indent)."""
     path = directory / MANIFEST_NAME
-    text = json.dumps({"version": MANIFEST_VERSION, "objects": records}, indent=2)
+    materials = {m.name: list(m.friction_range) for m in MATERIALS.values()}
+    text = json.dumps(
+        {"version": MANIFEST_VERSION, "materials": materials, "objects": records}, indent=2
+    )
     path.write_text(text + "\n")
     return path
 
@@ -55,7 +60,7 @@ def asset_from_record(record: dict, directory: Path) -> ObjectAsset:
         category=record["category"],
         split=record["split"],
         mass_kg=float(record["mass_kg"]),
-        friction=float(record["friction"]),
+        material=str(record["material"]),
         visual_mesh=directory / record["visual_mesh"],
         collision_meshes=tuple(directory / p for p in record["collision_meshes"]),
         size_m=_floats3(record["size_m"]),
@@ -82,7 +87,8 @@ def record_from_asset(asset: ObjectAsset, directory: Path, **provenance) -> dict
         "category": asset.category,
         "split": asset.split,
         "mass_kg": round(asset.mass_kg, 4),
-        "friction": asset.friction,
+        "material": asset.material,
+        "friction_range": list(asset.friction_range),
         "size_m": [round(v, 6) for v in asset.size_m],
         "rgba": list(asset.rgba),
         "transparent": asset.transparent,

@@ -14,7 +14,8 @@ Rules, in order, for each ``*.obj`` / ``*.stl`` file (case-insensitive) directly
 4. It must fit the gripper: the smaller side of its horizontal bounding box must not exceed
    ``max_opening_m``, else it is skipped with a warning.
 5. Mass = :data:`DENSITY_KG_M3` x volume, clamped to [:data:`MIN_MASS_KG`,
-   :data:`MAX_MASS_KG`]; friction :data:`FRICTION`; split ``custom``.
+   :data:`MAX_MASS_KG`]; material
+   :data:`~simgrasp.sim.objects.materials.DEFAULT_MATERIAL`; split ``custom``.
 
 Each kept mesh is decomposed with :func:`~simgrasp.sim.objects.decompose.convex_decomposition`
 and written to ``<cache_dir>/<sha256 of the file and settings>/`` (reused on the next run).
@@ -38,6 +39,7 @@ from simgrasp.errors import UserError
 from simgrasp.sim.objects.asset import ObjectAsset
 from simgrasp.sim.objects.decompose import convex_decomposition
 from simgrasp.sim.objects.isolated import DEFAULT_TIMEOUT_S, IsolatedStepError, run_isolated
+from simgrasp.sim.objects.materials import DEFAULT_MATERIAL
 from simgrasp.sim.objects.meshfile import load_mesh, write_object_meshes
 from simgrasp.sim.objects.shapes import Solid, to_object_frame
 
@@ -46,7 +48,6 @@ MESH_SUFFIXES = (".obj", ".stl")
 ROOT_CATEGORY = "custom"
 DENSITY_KG_M3 = 500.0
 MIN_MASS_KG, MAX_MASS_KG = 0.02, 1.0
-FRICTION = 0.8
 #: A bounding-box diagonal above this means the file is in millimetres [m].
 MILLIMETRE_DIAGONAL_M = 2.0
 #: Less enclosed volume than this is a sheet or a degenerate mesh, not a solid [m^3] (1 mm^3).
@@ -241,7 +242,7 @@ def _load_one(
         category=category,
         split="custom",
         mass_kg=meta["mass_kg"],
-        friction=FRICTION,
+        material=DEFAULT_MATERIAL,
         visual_mesh=directory / meta["visual_mesh"],
         collision_meshes=tuple(directory / n for n in meta["collision_meshes"]),
         size_m=tuple(meta["size_m"]),

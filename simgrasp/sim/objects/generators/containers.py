@@ -177,7 +177,7 @@ register(
         make=box,
         default_params=BoxParams(),
         density_kg_m3=300.0,
-        friction=0.8,
+        material="cardboard",
         rgba=(0.10, 0.65, 0.55, 1.0),
     )
 )
@@ -189,7 +189,7 @@ register(
         make=vessel,
         default_params=VesselParams(0.072, 0.080, 0.095, 0.005, 0.007, handle=True),
         density_kg_m3=2300.0,
-        friction=0.7,
+        material="ceramic",
         rgba=(0.95, 0.95, 0.92, 1.0),
     )
 )
@@ -201,7 +201,7 @@ register(
         make=bowl,
         default_params=BowlParams(),
         density_kg_m3=1600.0,
-        friction=0.7,
+        material="ceramic",
         rgba=(0.35, 0.55, 0.80, 1.0),
     )
 )
@@ -213,7 +213,7 @@ register(
         make=ice_cube_tray,
         default_params=TrayParams(),
         density_kg_m3=1000.0,
-        friction=0.8,
+        material="plastic",
         rgba=(0.55, 0.80, 0.95, 1.0),
     )
 )
@@ -225,7 +225,7 @@ register(
         make=spectacle_case,
         default_params=CaseParams(),
         density_kg_m3=250.0,
-        friction=0.8,
+        material="plastic",
         rgba=(0.30, 0.20, 0.15, 1.0),
     )
 )
@@ -237,7 +237,7 @@ register(
         make=vessel,
         default_params=VesselParams(0.060, 0.072, 0.11, 0.003, 0.010),
         density_kg_m3=2500.0,
-        friction=0.6,
+        material="glass",
         rgba=(0.85, 0.92, 0.95, 0.3),
         transparent=True,
     )

@@ -162,7 +162,7 @@ register(
         make=banana,
         default_params=BananaParams(),
         density_kg_m3=950.0,
-        friction=0.8,
+        material="fruit",
         rgba=(0.95, 0.85, 0.25, 1.0),
     )
 )
@@ -174,7 +174,7 @@ register(
         make=round_fruit,
         default_params=RoundFruitParams(0.078, 0.072, top_width_bias=0.12, dimple_m=0.008),
         density_kg_m3=820.0,
-        friction=0.8,
+        material="fruit",
         rgba=(0.78, 0.10, 0.12, 1.0),
     )
 )
@@ -186,7 +186,7 @@ register(
         make=round_fruit,
         default_params=RoundFruitParams(0.076, 0.071, dimple_m=0.003),
         density_kg_m3=900.0,
-        friction=0.8,
+        material="fruit",
         rgba=(1.0, 0.55, 0.05, 1.0),
     )
 )
@@ -198,7 +198,7 @@ register(
         make=round_fruit,
         default_params=RoundFruitParams(0.068, 0.066, top_width_bias=-0.05, dimple_m=0.004),
         density_kg_m3=950.0,
-        friction=0.8,
+        material="fruit",
         rgba=(0.98, 0.62, 0.45, 1.0),
     )
 )
@@ -210,7 +210,7 @@ register(
         make=gourd_fruit,
         default_params=GourdFruitParams(0.068, 0.042, 0.105, waist=0.12),
         density_kg_m3=950.0,
-        friction=0.8,
+        material="fruit",
         rgba=(0.72, 0.80, 0.25, 1.0),
     )
 )
@@ -222,7 +222,7 @@ register(
         make=gourd_fruit,
         default_params=GourdFruitParams(0.068, 0.048, 0.10, lying=True, waist=0.02),
         density_kg_m3=1000.0,
-        friction=0.8,
+        material="fruit",
         rgba=(0.20, 0.30, 0.10, 1.0),
     )
 )

@@ -289,7 +289,7 @@ register(
         make=glasses,
         default_params=GlassesParams(),
         density_kg_m3=1200.0,
-        friction=0.8,
+        material="plastic",
         rgba=(0.10, 0.10, 0.12, 1.0),
     )
 )
@@ -301,7 +301,7 @@ register(
         make=stapler,
         default_params=StaplerParams(),
         density_kg_m3=1000.0,
-        friction=0.7,
+        material="metal",
         rgba=(0.20, 0.20, 0.22, 1.0),
     )
 )
@@ -313,7 +313,7 @@ register(
         make=spoon,
         default_params=SpoonParams(),
         density_kg_m3=6000.0,
-        friction=0.6,
+        material="metal",
         rgba=(0.80, 0.80, 0.82, 1.0),
     )
 )
@@ -325,7 +325,7 @@ register(
         make=wrist_developer,
         default_params=GripTrainerParams(),
         density_kg_m3=700.0,
-        friction=1.0,
+        material="rubber",
         rgba=(0.15, 0.15, 0.15, 1.0),
     )
 )
@@ -337,7 +337,7 @@ register(
         make=push_up_bar,
         default_params=PushUpBarParams(),
         density_kg_m3=500.0,
-        friction=1.0,
+        material="rubber",
         rgba=(0.85, 0.25, 0.10, 1.0),
     )
 )
@@ -349,7 +349,7 @@ register(
         make=table_tennis_bat,
         default_params=BatParams(),
         density_kg_m3=650.0,
-        friction=0.9,
+        material="rubber",
         rgba=(0.75, 0.10, 0.10, 1.0),
     )
 )

@@ -36,7 +36,7 @@ class ObjectGenerator:
         make: ``make(rng, params) -> Solid``, z up in the natural resting pose, any origin.
         default_params: the params of the benchmark instance (a frozen dataclass).
         density_kg_m3: effective density; mass = density x visual volume [kg/m^3].
-        friction: sliding friction coefficient of the surface.
+        material: the surface material (:mod:`simgrasp.sim.objects.materials`).
         rgba: base colour, channels in [0, 1].
         transparent: True if a depth sensor sees through it.
     """
@@ -47,7 +47,7 @@ class ObjectGenerator:
     make: Callable[[np.random.Generator, Any], Solid]
     default_params: Any
     density_kg_m3: float
-    friction: float
+    material: str
     rgba: tuple[float, float, float, float]
     transparent: bool = False
 

@@ -212,7 +212,7 @@ register(
         make=scissors,
         default_params=ScissorsParams(),
         density_kg_m3=2500.0,
-        friction=0.7,
+        material="metal",
         rgba=(0.15, 0.35, 0.85, 1.0),
     )
 )
@@ -224,7 +224,7 @@ register(
         make=turned_tool,
         default_params=TurnedToolParams(0.10, 0.030, 0.10, 0.006),
         density_kg_m3=1100.0,
-        friction=0.8,
+        material="plastic",
         rgba=(0.90, 0.20, 0.15, 1.0),
     )
 )
@@ -236,7 +236,7 @@ register(
         make=tape,
         default_params=TapeParams(),
         density_kg_m3=1200.0,
-        friction=0.8,
+        material="plastic",
         rgba=(0.92, 0.88, 0.70, 1.0),
     )
 )
@@ -248,7 +248,7 @@ register(
         make=wrench,
         default_params=WrenchParams(),
         density_kg_m3=7800.0,
-        friction=0.6,
+        material="metal",
         rgba=(0.70, 0.72, 0.75, 1.0),
     )
 )
@@ -260,7 +260,7 @@ register(
         make=pliers,
         default_params=PliersParams(),
         density_kg_m3=4000.0,
-        friction=0.7,
+        material="metal",
         rgba=(0.85, 0.15, 0.20, 1.0),
     )
 )
@@ -272,7 +272,7 @@ register(
         make=turned_tool,
         default_params=TurnedToolParams(0.12, 0.014, 0.035, 0.003, sides=8, clip=True),
         density_kg_m3=1100.0,
-        friction=0.8,
+        material="plastic",
         rgba=(0.95, 0.80, 0.10, 1.0),
     )
 )
