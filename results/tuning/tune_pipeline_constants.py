@@ -8,14 +8,13 @@ training library (procedural instances of the familiar families and generic shap
 ``pca`` policies on the same trials under the ``paper`` protocol, and prints the success
 counts. The README's constants table cites the output, ``tuning.txt``.
 
-Usage (from the repository root, about 20 minutes on 2 cores):
+Usage (from the repository root, about 20 minutes on one core):
 
     python results/tuning/tune_pipeline_constants.py > results/tuning/tuning.txt
 """
 
 from __future__ import annotations
 
-import itertools
 import tempfile
 from dataclasses import replace
 from pathlib import Path
@@ -34,8 +33,17 @@ from simgrasp.policies import make_policy
 LIBRARY_SEED = 7
 N_OBJECTS = 32
 TRIALS = 2
-CLEARANCES_M = (0.002, 0.004, 0.006)
-TILTS_DEG = (5.0, 15.0, 30.0)
+#: (fingertip clearance [m], approach cone [deg]) settings: the clearance at the cone in use,
+#: then the cone at the chosen clearance.
+SETTINGS = (
+    (0.002, 15.0),
+    (0.003, 15.0),
+    (0.004, 15.0),
+    (0.006, 15.0),
+    (0.008, 15.0),
+    (0.004, 5.0),
+    (0.004, 30.0),
+)
 POLICIES = ("oracle", "pca")
 
 
@@ -50,7 +58,7 @@ def main() -> None:
         print(f"training library: seed {LIBRARY_SEED}, {len(assets)} objects, {TRIALS} trials each")
         print("protocol paper; success counts per setting (same trials for every setting)")
         print("clearance_mm tilt_deg " + " ".join(f"{p:>12}" for p in POLICIES))
-        for clearance_m, tilt_deg in itertools.product(CLEARANCES_M, TILTS_DEG):
+        for clearance_m, tilt_deg in SETTINGS:
             base = TrialConfig()
             config = replace(
                 base,

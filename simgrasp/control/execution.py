@@ -101,7 +101,7 @@ class ExecutionConfig:
 
     standoff_m: float = 0.10
     grasp_depth_m: float = 0.02
-    fingertip_clearance_m: float = 0.002
+    fingertip_clearance_m: float = 0.004
     min_opening_m: float = 0.02
     lift_m: float = 0.15
     hold_s: float = 1.0

@@ -7,11 +7,12 @@ object's collision geoms get a higher contact ``priority`` than everything else
 solver parameters for every contact with it, and the object's coefficient is its
 material's, *pad on material* (and the same coefficient against the table).
 
-The ranges are sliding-friction coefficients of a soft rubber pad on a dry clean surface of
-the material, rounded from handbook and gripper-literature values (rubber on glass or glazed
-ceramic about 0.3-0.4, on metal and hard plastic 0.3-0.55, on wood and cardboard 0.45-0.7,
-on rubber about 1). Each trial draws its object's coefficient uniformly within the range
-(the row records it), so a policy is not scored on one lucky value.
+The ranges are sliding-friction coefficients of a soft rubber gripper pad on a dry surface of
+the material, rounded from handbook values for rubber on smooth glass, glazed ceramic,
+steel, hard plastics, wood and rubber (about 0.4-1.0, higher on rubber) and widened at the
+low end for dust, wax or oil films; they are assumptions stated here, not measurements of
+any one gripper. Each trial draws its object's coefficient uniformly within the range (the
+row records it), so a policy is not scored on one lucky value.
 """
 
 from __future__ import annotations
@@ -59,14 +60,14 @@ class Material:
 
 MATERIALS: Registry[Material] = Registry("material")
 for _material in (
-    Material("glass", (0.25, 0.40)),
-    Material("ceramic", (0.30, 0.45)),
-    Material("metal", (0.30, 0.45)),
-    Material("plastic", (0.35, 0.55)),
-    Material("fruit", (0.45, 0.70)),
-    Material("cardboard", (0.45, 0.65)),
-    Material("wood", (0.50, 0.70)),
-    Material("rubber", (0.85, 1.10)),
+    Material("glass", (0.35, 0.60)),
+    Material("ceramic", (0.40, 0.60)),
+    Material("metal", (0.40, 0.70)),
+    Material("plastic", (0.45, 0.75)),
+    Material("fruit", (0.50, 0.80)),
+    Material("cardboard", (0.55, 0.80)),
+    Material("wood", (0.60, 0.85)),
+    Material("rubber", (0.90, 1.20)),
 ):
     MATERIALS.register(_material.name, _material)
 
