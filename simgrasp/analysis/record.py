@@ -23,6 +23,7 @@ _OPTIONAL = (
     "calibration_error_mm",
     "object_friction",
     "table_height_m",
+    "perturbation",
 )
 
 
@@ -42,6 +43,7 @@ class TrialRecord:
         object_friction: the sliding friction drawn for the object in this trial.
         table_height_m: the table height the fingertips were kept clear of [m] (estimated
             from depth under ``paper``).
+        perturbation: the trial's drawn camera and light perturbation, when the run had any.
         success: the object ended >= 10 cm above its rest height touching both pads.
         detection_ok: the executed rectangle passes the rectangle metric against the view's
             ground truth; None when the view has none, or no rectangle was chosen.
@@ -69,6 +71,7 @@ class TrialRecord:
     calibration_error_mm: float | None = None
     object_friction: float | None = None
     table_height_m: float | None = None
+    perturbation: dict[str, list[float]] | None = None
     success: bool = False
     detection_ok: bool | None = None
     failure: Failure | None = None

@@ -13,6 +13,7 @@ reset completely before each trial, so it is the same whichever trials ran befor
 from __future__ import annotations
 
 import zlib
+from collections.abc import Callable
 from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Any
@@ -45,7 +46,8 @@ from simgrasp.sim.grasp_labels import (
 )
 from simgrasp.sim.objects.asset import ObjectAsset
 from simgrasp.sim.objects.materials import get_material
-from simgrasp.sim.robot import SIDE_CAMERA
+from simgrasp.sim.perturbation import LightsAndCamera, Perturbation, PerturbationConfig
+from simgrasp.sim.robot import HEAD_CAMERA, SIDE_CAMERA
 from simgrasp.sim.world import World, WorldConfig, set_object_friction
 
 
@@ -68,12 +70,14 @@ class TrialConfig:
     fingertips at one height: a thin object on the table is reached by both), then toward
     straight down until it is at most ``max_approach_tilt_deg`` from it, as a robot's planner
     clips it to a cone it executes reliably. ``table_fit`` is the RANSAC fit of the table
-    plane the fingertips keep clear of, when the protocol estimates it from depth.
+    plane the fingertips keep clear of, when the protocol estimates it from depth;
+    ``perturbations`` move the head camera (after calibration) and the lights per trial.
     """
 
     protocol: Protocol = field(default_factory=lambda: get_protocol(DEFAULT_PROTOCOL))
     max_approach_tilt_deg: float = 15.0
     table_fit: PlaneFitConfig = field(default_factory=PlaneFitConfig)
+    perturbations: PerturbationConfig = field(default_factory=PerturbationConfig)
     world: WorldConfig = field(default_factory=WorldConfig)
     labels: LabelConfig = field(default_factory=LabelConfig)
     grasp_point: GraspPointConfig = field(default_factory=GraspPointConfig)
@@ -105,6 +109,7 @@ class ObjectSession(ArmScene):
         super().__init__(asset, config.world)
         self.media_dir = media_dir
         self._free_gripper: FreeGripperWorld | None = None
+        self.lights_and_camera = LightsAndCamera(self.world.model, HEAD_CAMERA)
         self.video = VideoRecorder(self.world.model, SIDE_CAMERA) if media_dir else None
         self.candidates: ObjectGraspCandidates = cached_object_grasp_candidates(
             asset.visual_mesh,
@@ -176,8 +181,8 @@ def run_trial(
 ) -> TrialRecord:
     """Run one trial and return its record."""
     asset, world = session.asset, session.world
-    spawn_rng, sensor_rng, policy_rng, material_rng, table_rng = (
-        np.random.default_rng(s) for s in np.random.SeedSequence(seed).spawn(5)
+    spawn_rng, sensor_rng, policy_rng, material_rng, table_rng, perturb_rng = (
+        np.random.default_rng(s) for s in np.random.SeedSequence(seed).spawn(6)
     )
     row: dict[str, Any] = trial_header(asset, trial, seed, policy_name, config, calibration)
     timer = PhaseTimer()
@@ -185,6 +190,11 @@ def run_trial(
     def finish(failure: Failure | None, **outcome: Any) -> TrialRecord:
         return TrialRecord(**row, **outcome, failure=failure, timings=_with_total(timer.rounded()))
 
+    perturbation = Perturbation()
+    if config.perturbations.active:
+        perturbation = config.perturbations.draw(perturb_rng)
+        row["perturbation"] = perturbation.as_dict()
+    perturbation.apply(session.lights_and_camera)
     world.reset()
     friction = get_material(asset.material).draw_friction(material_rng)
     world.set_object_friction(friction)
@@ -202,17 +212,9 @@ def run_trial(
     table = believed_table(depth_m, frame.intrinsics, calibration, world, config, table_rng)
     timer.lap("render")
 
-    def verify(rect: np.ndarray) -> bool:
-        """Privileged (the oracle's): does the free gripper hold the object with the grasp
-        this trial would execute for ``rect``, in the object's true pose and friction?"""
-        grasp = robot_grasp(rect, depth_m, frame.intrinsics, calibration, config)
-        if isinstance(grasp, Failure) or table is None:
-            return False
-        gripper = session.free_gripper(config)
-        set_object_friction(gripper.model, friction)
-        result = gripper.try_grasp(position, quat, grasp, table.height_below_m(grasp.position_m))
-        return result.success
-
+    verify = grasp_verifier(
+        session, depth_m, frame.intrinsics, calibration, table, friction, config
+    )
     view = View(frame.rgb, depth_m, frame.intrinsics, gt_rects, gt_scores, verify)
     try:
         detections: Detections = policy(view, policy_rng)
@@ -246,8 +248,8 @@ def run_trial(
     row["grasp_pose_robot"] = grasp_robot.as_dict()
     timer.lap("grasp_point")
 
-    if table is None:
-        return finish(Failure.NO_DEPTH, error="no table plane in the depth image")
+    if table is None:  # the depth shows no table plane to keep the fingertips clear of
+        return finish(Failure.NO_DEPTH)
     table_height_m = table.height_below_m(grasp_robot.position_m)
     row["table_height_m"] = round(table_height_m, 6)
 
@@ -264,6 +266,33 @@ def run_trial(
     for phase, seconds in execution.pop("phase_timings_s").items():
         timer.seconds[f"execute_{phase}"] = seconds
     return finish(result.failure, success=result.success, execution=execution)
+
+
+def grasp_verifier(
+    session: ObjectSession,
+    depth_m: np.ndarray,
+    intrinsics: CameraIntrinsics,
+    calibration: Calibration,
+    table: TablePlane | None,
+    friction: float,
+    config: TrialConfig,
+) -> Callable[[np.ndarray], bool]:
+    """The view's privileged ``verify`` (the oracle's): whether the free gripper lifts and
+    holds the object, settled in the session's world now, with the grasp this trial would
+    execute for a rectangle (its lifting, calibration and table clearance) and the trial's
+    object ``friction``."""
+    position_m, quat_wxyz = session.world.object_pose()
+
+    def verify(rect: np.ndarray) -> bool:
+        grasp = robot_grasp(rect, depth_m, intrinsics, calibration, config)
+        if isinstance(grasp, Failure) or table is None:
+            return False
+        gripper = session.free_gripper(config)
+        set_object_friction(gripper.model, friction)
+        table_m = table.height_below_m(grasp.position_m)
+        return gripper.try_grasp(position_m, quat_wxyz, grasp, table_m).success
+
+    return verify
 
 
 def believed_table(

@@ -157,6 +157,15 @@ def _add_trial_arguments(parser: argparse.ArgumentParser, default_trials: int) -
         choices=list(DEPTH_SENSORS),
         help="override the protocol's depth model (a perturbation; recorded in every row)",
     )
+    parser.add_argument(
+        "--perturb",
+        type=lambda text: [name for name in text.split(",") if name],
+        default=[],
+        metavar="KNOB,...",
+        help="perturb every trial: 'camera' (the head camera moved up to 5 mm and 1 degree "
+        "after calibration), 'lighting' (light intensities x0.4-1.6, the key light moved up "
+        "to 0.5 m); recorded in every row",
+    )
     parser.add_argument("--out", type=Path, help="output folder (default results/<run-id>)")
     parser.add_argument("--quiet", action="store_true", help="no per-trial progress lines")
     _add_folder_arguments(parser)
@@ -216,16 +225,17 @@ def _origin(args: argparse.Namespace, spec: str, seed: int, out: Path):
 
 def _trial_config(args: argparse.Namespace):
     """The :class:`TrialConfig` of ``--protocol``, its depth model replaced by
-    ``--depth-sensor`` when given."""
+    ``--depth-sensor`` when given, with the knobs of ``--perturb``."""
     from dataclasses import replace
 
     from simgrasp.bench.protocol import get_protocol
     from simgrasp.bench.trial import TrialConfig
+    from simgrasp.sim.perturbation import combined_perturbations
 
     protocol = get_protocol(args.protocol)
     if args.depth_sensor is not None:
         protocol = replace(protocol, depth_sensor=args.depth_sensor)
-    return TrialConfig(protocol=protocol)
+    return TrialConfig(protocol=protocol, perturbations=combined_perturbations(args.perturb))
 
 
 def _default_run_dir(kind: str, seed: int | str) -> Path:

@@ -21,8 +21,8 @@ from dataclasses import dataclass
 import mujoco
 import numpy as np
 
-#: The lights of ``scenes/table_workspace.xml`` that are varied.
-LIGHTS = ("key", "fill")
+from simgrasp.sim.perturbation import LightsAndCamera
+
 TABLE_MATERIAL = "table_top"
 TABLE_GEOM = "table_top"
 OBJECT_VISUAL_GEOM = "object_visual"
@@ -246,8 +246,7 @@ class ModelAppearance:
     def __init__(self, model: mujoco.MjModel, camera: str) -> None:
         """``model`` must hold the :func:`add_texture_bank` materials."""
         self.model = model
-        self._lights = [model.light(name).id for name in LIGHTS]
-        self._camera = model.camera(camera).id
+        self._lights_and_camera = LightsAndCamera(model, camera)
         self._material = model.material(TABLE_MATERIAL).id
         self._table_geom = model.geom(TABLE_GEOM).id
         self._object_geom = model.geom(OBJECT_VISUAL_GEOM).id
@@ -255,10 +254,6 @@ class ModelAppearance:
         self._patterns = {
             p.name: model.material(p.name).id for p in TABLE_PATTERNS + OBJECT_PATTERNS
         }
-        self._light_pos = model.light_pos[self._lights].copy()
-        self._light_diffuse = model.light_diffuse[self._lights].copy()
-        self._cam_pos = model.cam_pos[self._camera].copy()
-        self._cam_quat = model.cam_quat[self._camera].copy()
 
     def apply(self, variation: SceneVariation) -> None:
         """Set the model's colours, lights and camera pose to ``variation`` (call
@@ -277,16 +272,10 @@ class ModelAppearance:
         )
         model.geom_matid[self._table_geom] = table_material
         model.mat_rgba[table_material] = variation.table_rgba
-        key, fill = self._lights
-        model.light_pos[key] = self._light_pos[0] + [*variation.key_light_shift_m, 0.0]
-        model.light_diffuse[key] = self._light_diffuse[0] * variation.light_scale[0]
-        model.light_diffuse[fill] = self._light_diffuse[1] * variation.light_scale[1]
         model.vis.headlight.ambient[:] = variation.headlight_ambient
-        model.cam_pos[self._camera] = self._cam_pos + np.asarray(variation.camera_shift_m)
-        rotation_vector = np.asarray(variation.camera_rotation_vector_rad)
-        angle_rad = float(np.linalg.norm(rotation_vector))
-        turn = np.zeros(4)
-        mujoco.mju_axisAngle2Quat(turn, rotation_vector / max(angle_rad, 1e-12), angle_rad)
-        quat = np.zeros(4)
-        mujoco.mju_mulQuat(quat, turn, self._cam_quat)  # turned about world-fixed axes
-        model.cam_quat[self._camera] = quat
+        self._lights_and_camera.set(
+            variation.camera_shift_m,
+            variation.camera_rotation_vector_rad,
+            variation.key_light_shift_m,
+            variation.light_scale,
+        )

@@ -17,6 +17,7 @@ from simgrasp.grasp.outcome import Failure
 from simgrasp.grasp.rectangle import Detections
 from simgrasp.policies import make_policy
 from simgrasp.sim.objects.materials import get_material
+from simgrasp.sim.perturbation import combined_perturbations
 
 pytestmark = pytest.mark.sim
 
@@ -74,3 +75,13 @@ def test_the_calibration_noise_follows_the_run_seed():
     errors = {seed: protocol_calibration(config, seed).error_m for seed in (0, 0, 1)}
     assert protocol_calibration(config, 0).error_m == errors[0]
     assert errors[0] != errors[1]
+
+
+def test_a_perturbed_run_records_each_trials_perturbation(box, tmp_path):
+    config = TrialConfig(perturbations=combined_perturbations(["camera", "lighting"]))
+    specs = trial_list([box], trials=2, run_seed=0)
+    run_benchmark(specs, "oracle", make_policy("oracle"), tmp_path / "run", config)
+    rows = read_trials(tmp_path / "run")
+    shifts = [row.perturbation["camera_shift_m"] for row in rows]
+    assert shifts[0] != shifts[1] and all(max(map(abs, s)) <= 0.005 for s in shifts)
+    assert all(row.n_ground_truth > 0 for row in rows)  # labelled from the moved camera
