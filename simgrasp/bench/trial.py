@@ -36,12 +36,13 @@ from simgrasp.grasp.table_plane import PlaneFitConfig, TablePlane, estimate_tabl
 from simgrasp.phase_timer import PhaseTimer
 from simgrasp.policies.base import Policy, View
 from simgrasp.sim.calibration import Calibration
-from simgrasp.sim.camera import CameraIntrinsics
+from simgrasp.sim.camera import CameraFrame, CameraIntrinsics
 from simgrasp.sim.candidate_cache import cached_object_grasp_candidates, default_cache_dir
 from simgrasp.sim.depth_sensor import sense
 from simgrasp.sim.grasp_labels import (
     LabelConfig,
     ObjectGraspCandidates,
+    chord_rectangles,
     ground_truth_rectangles,
 )
 from simgrasp.sim.objects.asset import ObjectAsset
@@ -181,8 +182,8 @@ def run_trial(
 ) -> TrialRecord:
     """Run one trial and return its record."""
     asset, world = session.asset, session.world
-    spawn_rng, sensor_rng, policy_rng, material_rng, table_rng, perturb_rng = (
-        np.random.default_rng(s) for s in np.random.SeedSequence(seed).spawn(6)
+    spawn_rng, sensor_rng, policy_rng, material_rng, table_rng, perturb_rng, chord_rng = (
+        np.random.default_rng(s) for s in np.random.SeedSequence(seed).spawn(7)
     )
     row: dict[str, Any] = trial_header(asset, trial, seed, policy_name, config, calibration)
     timer = PhaseTimer()
@@ -215,7 +216,8 @@ def run_trial(
     verify = grasp_verifier(
         session, depth_m, frame.intrinsics, calibration, table, friction, config
     )
-    view = View(frame.rgb, depth_m, frame.intrinsics, gt_rects, gt_scores, verify)
+    chords = silhouette_chords(frame, world, config.labels, chord_rng)
+    view = View(frame.rgb, depth_m, frame.intrinsics, gt_rects, gt_scores, verify, chords)
     try:
         detections: Detections = policy(view, policy_rng)
     except Exception as error:  # noqa: BLE001 - the policy's fault, recorded in its row
@@ -266,6 +268,23 @@ def run_trial(
     for phase, seconds in execution.pop("phase_timings_s").items():
         timer.seconds[f"execute_{phase}"] = seconds
     return finish(result.failure, success=result.success, execution=execution)
+
+
+#: Chord rectangles drawn across the object's silhouette per view (for the oracle).
+CHORD_RECTANGLES = 24
+
+
+def silhouette_chords(
+    frame: CameraFrame, world: World, labels: LabelConfig, rng: np.random.Generator
+) -> np.ndarray:
+    """``(K, 5)`` chord rectangles across the object's true silhouette in ``frame`` (the
+    renderer's geom ids), one finger plate tall at the object's median depth."""
+    mask = np.isin(frame.geom_ids, list(world.object_geom_ids))
+    if not mask.any():
+        return np.zeros((0, 5))
+    depth_m = float(np.nanmedian(frame.depth_m[mask]))
+    plate_px = labels.plate_m / frame.intrinsics.metres_per_pixel(depth_m)
+    return chord_rectangles(mask, rng, CHORD_RECTANGLES, plate_px)
 
 
 def grasp_verifier(

@@ -7,9 +7,11 @@ in the order the paper's selection rule prefers them (closest to the centre esti
 all of them first), each through the view's privileged ``verify``: the grasp the trial would
 execute for that rectangle (lifted from the sensed depth, mapped by the estimated
 calibration, the same approach, depth and squeeze) is executed by a free-floating copy of
-the gripper on the object in its true pose. It returns the first rectangle that holds (at
-most :data:`MAX_TRIED` are tried), or nothing when none does. Without ``verify`` (a view
-outside a trial) it returns the geometric ground truth as it is.
+the gripper on the object in its true pose. Where none of them holds (or the view has
+none: a shape the antipodal sampler finds no pair on), it tries the view's chord rectangles
+across the object's true silhouette, in the order drawn. It returns the first rectangle that
+holds (at most :data:`MAX_TRIED` of each kind are tried), or nothing when none does. Without
+``verify`` (a view outside a trial) it returns the geometric ground truth as it is.
 """
 
 from __future__ import annotations
@@ -21,7 +23,7 @@ from simgrasp.grasp.selection import estimate_object_centre
 from simgrasp.policies.base import Policy, View
 from simgrasp.policies.registry import register_policy
 
-#: Most ground-truth rectangles verified per view.
+#: Most ground-truth rectangles, and most chord rectangles, verified per view.
 MAX_TRIED = 24
 
 
@@ -35,11 +37,12 @@ def oracle_grasps(view: View, rng: np.random.Generator) -> Detections:
     """The first verified ground-truth rectangle (see the module docstring)."""
     del rng
     rects, scores = view.ground_truth, view.ground_truth_scores
-    if view.verify is None or len(rects) == 0:
+    if view.verify is None:
         return Detections(rects, scores)
-    for index in selection_order(rects)[:MAX_TRIED]:
-        if view.verify(rects[index]):
-            return Detections(rects[index : index + 1], scores[index : index + 1])
+    ordered = selection_order(rects)[:MAX_TRIED] if len(rects) else np.zeros(0, dtype=int)
+    for rect in (*rects[ordered], *view.chord_rects[:MAX_TRIED]):
+        if view.verify(rect):
+            return Detections(rect[None], np.ones(1))
     return Detections.empty()
 
 

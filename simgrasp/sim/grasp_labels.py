@@ -25,7 +25,7 @@ from dataclasses import dataclass
 import numpy as np
 import trimesh
 
-from simgrasp.grasp.rectangle import grasp_corners_3d, rectangles_from_corners
+from simgrasp.grasp.rectangle import grasp_corners_3d, jaw_axis, rectangles_from_corners
 from simgrasp.sim.antipodal import sample_antipodal_grasps
 from simgrasp.sim.camera import CameraFrame
 
@@ -239,3 +239,43 @@ def ground_truth_grasps(
     centrality = 1.0 / (1.0 + spread / 0.02)
     scores = 0.5 + 0.5 * (0.5 * np.clip(quality, 0.0, 1.0) + 0.5 * centrality)
     return ViewGrasps(rects, scores, top, jaw, width)
+
+
+def chord_rectangles(
+    mask: np.ndarray,
+    rng: np.random.Generator,
+    count: int,
+    plate_px: float,
+    min_chord_px: int = 3,
+) -> np.ndarray:
+    """``(K <= count, 5)`` rectangles across the object's silhouette ``mask (H, W)``: each
+    through a pixel of the mask drawn with ``rng``, at an angle drawn uniformly, spanning
+    the mask's chord along that angle through the pixel (its two ends where the line leaves
+    the mask), ``plate_px`` tall, centred on the chord. They know nothing of the surface:
+    candidates for verification by physics, where the antipodal labels find nothing.
+    """
+    rows, cols = np.nonzero(mask)
+    if len(rows) == 0 or count < 1:
+        return np.zeros((0, 5))
+    height, width = mask.shape
+    steps = np.arange(-max(height, width), max(height, width) + 1, dtype=np.float64)
+    rects = []
+    for _ in range(count):
+        pick = int(rng.integers(len(rows)))
+        theta_deg = float(rng.uniform(-90.0, 90.0))
+        direction = jaw_axis(theta_deg)
+        xs = np.round(cols[pick] + steps * direction[0]).astype(int)
+        ys = np.round(rows[pick] + steps * direction[1]).astype(int)
+        inside = (xs >= 0) & (xs < width) & (ys >= 0) & (ys < height)
+        on = np.zeros(len(steps), dtype=bool)
+        on[inside] = mask[ys[inside], xs[inside]]
+        centre = len(steps) // 2  # the drawn pixel, on the mask
+        left = centre - int(np.argmin(on[centre::-1])) + 1 if not on[0] else 0
+        right = centre + int(np.argmin(on[centre:])) - 1 if not on[-1] else len(steps) - 1
+        chord_px = float(steps[right] - steps[left] + 1.0)  # pixel centres: one pixel more
+        if chord_px < min_chord_px:
+            continue
+        middle = 0.5 * (steps[left] + steps[right])
+        x, y = cols[pick] + middle * direction[0], rows[pick] + middle * direction[1]
+        rects.append([x, y, chord_px, plate_px, theta_deg])
+    return np.array(rects, dtype=np.float64).reshape(-1, 5)

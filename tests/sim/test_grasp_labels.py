@@ -8,7 +8,11 @@ import trimesh
 
 from simgrasp.control import build_arm_world
 from simgrasp.sim.camera import RGBDCamera
-from simgrasp.sim.grasp_labels import ground_truth_grasps, object_grasp_candidates
+from simgrasp.sim.grasp_labels import (
+    chord_rectangles,
+    ground_truth_grasps,
+    object_grasp_candidates,
+)
 from simgrasp.sim.robot import HEAD_CAMERA
 from tests.helpers import box_asset
 
@@ -48,3 +52,25 @@ def test_object_without_any_antipodal_pair_has_no_labels_not_an_error():
     mesh.apply_translation([0.0, 0.0, 0.1])
     candidates = object_grasp_candidates(mesh, np.random.default_rng(0))
     assert len(candidates.width_m) == 0 and candidates.clear.shape == (0,)
+
+
+def test_chord_rectangles_span_the_silhouette_along_their_angle():
+    mask = np.zeros((120, 160), dtype=bool)
+    mask[40:80, 30:130] = True  # 100 px wide, 40 px tall
+    rects = chord_rectangles(mask, np.random.default_rng(0), 40, plate_px=12.0)
+    assert len(rects) > 30 and np.all(rects[:, 3] == 12.0)
+    for x, y, w, _, theta in rects:
+        # independent: the line through the centre at theta, clipped to the box
+        t = np.deg2rad(theta)
+        direction = np.array([np.cos(t), -np.sin(t)])
+        along = []
+        for s in np.linspace(-200, 200, 40001):
+            px, py = x + s * direction[0], y + s * direction[1]
+            if 29.5 <= px < 129.5 and 39.5 <= py < 79.5:
+                along.append(s)
+        assert abs((max(along) - min(along)) - w) < 2.5  # pixel rounding at both ends
+        assert abs(max(along) + min(along)) < 2.5  # centred on the chord
+    assert chord_rectangles(np.zeros((10, 10), bool), np.random.default_rng(0), 5, 3.0).shape == (
+        0,
+        5,
+    )
