@@ -12,10 +12,10 @@ camera pose (the simulator knows it; a robot would measure it with a probe).
 
 With a depth sensor named (the ``paper`` protocol: ``kinect``), the markers are found as a
 real sensor sees them: the image carries pixel noise (:data:`RGB_NOISE_SIGMA`) and the depth
-the sensor model's spatially correlated noise and holes. Measured (seeds 0-7, ``kinect``):
-residual 0.27-1.28 mm, error 0.79-1.87 mm (exact markers: 0.12 mm and 0.20 mm). The sensor
-model has no systematic depth bias, so this is the error of noise alone. Without a sensor the
-markers are rendered exactly (the ``ideal`` protocol).
+the sensor model's spatially correlated noise and holes. Measured (``simgrasp calibrate
+--seed S``, S = 0-7): residual 0.24-1.98 mm, error 0.49-2.27 mm (exact markers: 0.12 mm and
+0.20 mm). The sensor model has no systematic depth bias, so this is the error of noise
+alone. Without a sensor the markers are rendered exactly (the ``ideal`` protocol).
 """
 
 from __future__ import annotations
