@@ -425,12 +425,16 @@ def objects_command(args: argparse.Namespace) -> int:
     from simgrasp.sim.objects import load_library
 
     assets = _user_objects(args) if args.objects_dir is not None else load_library().select("all")
-    print(f"{'name':<18} {'category':<11} {'split':<9} {'size (cm)':<18} {'mass (g)':>8}")
+    print(
+        f"{'name':<18} {'category':<11} {'split':<9} {'size (cm)':<18} {'mass (g)':>8}  "
+        "material (friction)"
+    )
     for asset in assets:
         size = " x ".join(f"{100 * s:.1f}" for s in asset.size_m)
+        low, high = asset.friction_range
         print(
             f"{asset.name:<18} {asset.category:<11} {asset.split:<9} {size:<18} "
-            f"{1000 * asset.mass_kg:>8.0f}"
+            f"{1000 * asset.mass_kg:>8.0f}  {asset.material} ({low:.2f}-{high:.2f})"
         )
     return 0
 
