@@ -328,13 +328,16 @@ def format_overview(summary: dict) -> str:
     return "\n".join(lines) + "\n"
 
 
+def format_report(summary: dict) -> str:
+    """The whole report, as ``table.md`` holds it and the commands print it: the header line,
+    the paper-style table and the overview, a blank line between them."""
+    return format_header(summary) + "\n" + format_table(summary) + "\n" + format_overview(summary)
+
+
 def write_report(run_dir: Path, rows: Iterable[TrialRecord]) -> dict:
     """Write ``summary.json`` and ``table.md`` for ``rows`` into ``run_dir``; return the summary."""
     summary = summarize(list(rows))
     run_dir = Path(run_dir)
     write_text_atomically(run_dir / SUMMARY_FILE, json.dumps(summary, indent=2) + "\n")
-    write_text_atomically(
-        run_dir / TABLE_FILE,
-        format_header(summary) + "\n" + format_table(summary) + "\n" + format_overview(summary),
-    )
+    write_text_atomically(run_dir / TABLE_FILE, format_report(summary))
     return summary

@@ -216,7 +216,10 @@ def run_trial(
     verify = grasp_verifier(
         session, depth_m, frame.intrinsics, calibration, table, friction, config
     )
-    chords = silhouette_chords(frame, world, config.labels, chord_rng)
+
+    def chords() -> np.ndarray:
+        return silhouette_chords(frame, world, config.labels, chord_rng)
+
     view = View(frame.rgb, depth_m, frame.intrinsics, gt_rects, gt_scores, verify, chords)
     try:
         detections: Detections = policy(view, policy_rng)

@@ -268,7 +268,7 @@ def _select_objects(args: argparse.Namespace) -> list:
 def run_command(args: argparse.Namespace) -> int:
     import json
 
-    from simgrasp.analysis.report import format_header, format_overview, format_table
+    from simgrasp.analysis.report import format_report
     from simgrasp.analysis.seeds import format_seed_table, summarize_seeds
     from simgrasp.bench.runner import print_progress, run_benchmark, trial_list
     from simgrasp.policies import make_policy
@@ -302,9 +302,7 @@ def run_command(args: argparse.Namespace) -> int:
             origin=_origin(args, args.policy, seed, run_dir),
         )
         summaries.append(summary)
-        print(format_header(summary))
-        print(format_table(summary))
-        print(format_overview(summary), end="")
+        print(format_report(summary), end="")
         print(f"results: {run_dir}")
     if args.seeds is not None:
         spread = summarize_seeds(summaries, seeds)
@@ -466,13 +464,7 @@ def calibrate_command(args: argparse.Namespace) -> int:
 def report_command(args: argparse.Namespace) -> int:
     import json
 
-    from simgrasp.analysis.report import (
-        format_header,
-        format_overview,
-        format_table,
-        read_trials,
-        write_report,
-    )
+    from simgrasp.analysis.report import format_report, read_trials, write_report
     from simgrasp.analysis.seeds import (
         check_same_runs,
         format_seed_table,
@@ -490,9 +482,7 @@ def report_command(args: argparse.Namespace) -> int:
     for run_dir, rows in runs.items():
         summary = write_report(run_dir, rows)
         summaries.append(summary)
-        print(format_header(summary))
-        print(format_table(summary))
-        print(format_overview(summary), end="")
+        print(format_report(summary), end="")
         if args.plot:
             from simgrasp.analysis.plots import plot_summary
 

@@ -21,6 +21,14 @@ def estimate_object_centre(centres_px: np.ndarray) -> np.ndarray:
     return (centres_px.max(axis=0) + centres_px.min(axis=0)) / 2.0
 
 
+def centre_order(rects: np.ndarray) -> np.ndarray:
+    """Indices of ``rects (N, 5)`` from the closest to the farthest from the object centre
+    estimated from all their centres (Eq. estcenter); ties keep their order."""
+    rects = np.asarray(rects, dtype=np.float64).reshape(-1, 5)
+    centre = estimate_object_centre(rects[:, :2])
+    return np.argsort(np.linalg.norm(rects[:, :2] - centre, axis=1), kind="stable")
+
+
 def select_grasp(
     rects: np.ndarray,
     scores: np.ndarray,
@@ -39,6 +47,4 @@ def select_grasp(
     candidates = np.flatnonzero(scores > threshold)
     if len(candidates) == 0:
         return int(np.argmax(scores)) if top1_fallback else None
-    centre = estimate_object_centre(rects[candidates, :2])
-    distances = np.linalg.norm(rects[candidates, :2] - centre, axis=1)
-    return int(candidates[np.argmin(distances)])
+    return int(candidates[centre_order(rects[candidates])[0]])

@@ -9,7 +9,7 @@ learned detector all go through the same downstream path.
 from __future__ import annotations
 
 from collections.abc import Callable
-from dataclasses import dataclass, field
+from dataclasses import dataclass
 
 import numpy as np
 
@@ -30,9 +30,11 @@ class View:
         verify: privileged, only the oracle may call it: ``verify(rect (5,)) -> bool``
             tries the grasp the trial would execute for a rectangle with a free-floating
             copy of the gripper, on the object in its true pose; None where no trial runs.
-        chord_rects: privileged ``(K, 5)`` rectangles across the object's true silhouette
+        chord_rects: privileged, only the oracle may call it: ``chord_rects() -> (K, 5)``
+            draws rectangles across the object's true silhouette
             (:func:`~simgrasp.sim.grasp_labels.chord_rectangles`), for the oracle to verify
-            where the antipodal ground truth has none that holds.
+            where the antipodal ground truth has none that holds; drawn on call, so a
+            policy that does not ask costs nothing.
     """
 
     rgb: np.ndarray
@@ -41,7 +43,7 @@ class View:
     ground_truth: np.ndarray
     ground_truth_scores: np.ndarray
     verify: Callable[[np.ndarray], bool] | None = None
-    chord_rects: np.ndarray = field(default_factory=lambda: np.zeros((0, 5)))
+    chord_rects: Callable[[], np.ndarray] = lambda: np.zeros((0, 5))
 
 
 Policy = Callable[[View, np.random.Generator], Detections]

@@ -16,21 +16,17 @@ holds (at most :data:`MAX_TRIED` of each kind are tried), or nothing when none d
 
 from __future__ import annotations
 
+import itertools
+
 import numpy as np
 
 from simgrasp.grasp.rectangle import Detections
-from simgrasp.grasp.selection import estimate_object_centre
+from simgrasp.grasp.selection import centre_order
 from simgrasp.policies.base import Policy, View
 from simgrasp.policies.registry import register_policy
 
 #: Most ground-truth rectangles, and most chord rectangles, verified per view.
 MAX_TRIED = 24
-
-
-def selection_order(rects: np.ndarray) -> np.ndarray:
-    """Indices of ``rects (M, 5)`` by distance from the centre estimated from them all."""
-    centre = estimate_object_centre(rects[:, :2])
-    return np.argsort(np.linalg.norm(rects[:, :2] - centre, axis=1), kind="stable")
 
 
 def oracle_grasps(view: View, rng: np.random.Generator) -> Detections:
@@ -39,8 +35,9 @@ def oracle_grasps(view: View, rng: np.random.Generator) -> Detections:
     rects, scores = view.ground_truth, view.ground_truth_scores
     if view.verify is None:
         return Detections(rects, scores)
-    ordered = selection_order(rects)[:MAX_TRIED] if len(rects) else np.zeros(0, dtype=int)
-    for rect in (*rects[ordered], *view.chord_rects[:MAX_TRIED]):
+    labelled = rects[centre_order(rects)[:MAX_TRIED]] if len(rects) else rects
+    chords = (rect for rect in view.chord_rects()[:MAX_TRIED])  # drawn only if needed
+    for rect in itertools.chain(labelled, chords):
         if view.verify(rect):
             return Detections(rect[None], np.ones(1))
     return Detections.empty()

@@ -13,7 +13,7 @@ import cv2
 import numpy as np
 
 from simgrasp.grasp.rectangle import Detections, grasp_corners_3d, rectangles_from_corners
-from simgrasp.grasp.table_plane import PlaneFitConfig, fit_table_plane
+from simgrasp.grasp.table_plane import MIN_PLANE_POINTS, PlaneFitConfig, fit_table_plane
 from simgrasp.policies.base import Policy, View
 from simgrasp.policies.registry import register_policy
 from simgrasp.sim.camera import point_cloud
@@ -43,7 +43,7 @@ def pca_grasp(view: View, rng: np.random.Generator, config: PcaConfig = PcaConfi
     """One rectangle across the object's minor axis; none if no object is segmented."""
     points = point_cloud(view.depth_m, view.intrinsics)
     valid = np.all(np.isfinite(points), axis=-1)
-    if valid.sum() < 100:
+    if valid.sum() < MIN_PLANE_POINTS:
         return Detections.empty()
     normal, offset = fit_table_plane(points[valid], rng, config.table_fit)
     height = np.where(valid, points @ normal - offset, -np.inf)

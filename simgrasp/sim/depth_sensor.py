@@ -83,9 +83,8 @@ def kinect_depth(frame: DepthInput, rng: np.random.Generator) -> np.ndarray:
     """Noise growing with distance, no depth at grazing angles and on transparent objects."""
     depth = frame.depth_m.astype(np.float64)
     sigma = KINECT_NOISE_A_M + KINECT_NOISE_B_PER_M * (depth - KINECT_NOISE_Z0_M) ** 2
-    noisy = depth + correlated_noise(depth.shape, KINECT_NOISE_CORRELATION_PX, rng) * np.nan_to_num(
-        sigma
-    )
+    noise = correlated_noise(depth.shape, KINECT_NOISE_CORRELATION_PX, rng)
+    noisy = depth + noise * np.nan_to_num(sigma)
     rays = frame.points_camera / np.linalg.norm(frame.points_camera, axis=-1, keepdims=True)
     cos_incidence = np.abs(np.sum(rays * frame.normals_camera, axis=-1))
     grazing = cos_incidence < np.cos(np.deg2rad(KINECT_MAX_INCIDENCE_DEG))

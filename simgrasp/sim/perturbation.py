@@ -130,13 +130,13 @@ PERTURBATION_KNOBS.register(
 def combined_perturbations(names: Sequence[str]) -> PerturbationConfig:
     """The knobs ``names`` together (each a :data:`PERTURBATION_KNOBS` name; a UserError
     lists the valid ones otherwise)."""
-    combined = PerturbationConfig()
+    none = combined = PerturbationConfig()
     for name in names:
         knob = PERTURBATION_KNOBS.lookup(name)
         changes = {
             f.name: getattr(knob, f.name)
             for f in fields(knob)
-            if getattr(knob, f.name) != getattr(PerturbationConfig(), f.name)
+            if getattr(knob, f.name) != getattr(none, f.name)
         }
         combined = replace(combined, **changes)
     return combined
