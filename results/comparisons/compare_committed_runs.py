@@ -1,0 +1,49 @@
+"""The paired comparisons the README quotes, recomputed from the committed run folders.
+
+Each set of folders ran the identical trial list (same objects, seeds and protocol), so
+their rows pair trial by trial; this prints and writes what ``simgrasp compare`` would have
+(per-category Wilson intervals, an exact McNemar test per pair, the smallest detectable
+difference) without running anything again.
+
+Usage (from the repository root, seconds):
+
+    python results/comparisons/compare_committed_runs.py
+"""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+from simgrasp.analysis.compare import compare_runs, format_comparison
+from simgrasp.analysis.report import read_trials
+
+OUT = Path("results/comparisons")
+POLICIES = ("oracle", "pca", "default")
+#: name -> (scope, policy label -> its run folder)
+SETS = {
+    "paper": ("all objects (paper)", {p: Path("results/paper") / p for p in POLICIES}),
+    "ideal": ("all objects (ideal)", {p: Path("results/ideal") / p for p in POLICIES}),
+    "heldout": ("held-out meshes (paper)", {p: Path("results/heldout") / p for p in POLICIES}),
+    "finetune": (
+        "all objects (paper)",
+        {
+            "default": Path("results/paper/default"),
+            "ft_sim_v3b": Path("results/finetune-sim_v3b"),
+            "pca": Path("results/paper/pca"),
+        },
+    ),
+}
+
+
+def main() -> None:
+    for name, (scope, folders) in SETS.items():
+        comparison = compare_runs({p: read_trials(f) for p, f in folders.items()}, scope)
+        text = format_comparison(comparison)
+        (OUT / f"{name}.md").write_text(text)
+        (OUT / f"{name}.json").write_text(json.dumps(comparison, indent=2) + "\n")
+        print(f"## {scope}\n\n{text}")
+
+
+if __name__ == "__main__":
+    main()
