@@ -12,7 +12,7 @@ from simgrasp.control.free_gripper import FreeGripperWorld
 from simgrasp.grasp.outcome import Failure
 from simgrasp.grasp.pose import GraspPose
 from simgrasp.sim.objects.materials import MATERIALS
-from simgrasp.sim.robot import PAD_GEOMS
+from simgrasp.sim.robot import GRIPPER_ACTUATOR, PAD_GEOMS
 from simgrasp.sim.world import object_collision_geoms, set_object_friction
 from tests.helpers import box_asset
 
@@ -78,6 +78,12 @@ def squeeze_n(tmp_path_factory) -> float:
     set_object_friction(gripper.model, 1.0)
     assert gripper.try_grasp(REST, UPRIGHT, GRASP).success
     return _squeeze_n(gripper)
+
+
+def test_each_pad_squeezes_with_the_gripper_actuators_force_limit(tmp_path, squeeze_n):
+    model = _gripper(tmp_path, 0.1).model
+    force_limit_n = float(abs(model.actuator(GRIPPER_ACTUATOR).forcerange[0]))
+    assert squeeze_n == pytest.approx(force_limit_n, rel=0.01)  # the README's 45 N
 
 
 @pytest.mark.parametrize("material", list(MATERIALS))
