@@ -9,6 +9,11 @@ from pathlib import Path
 
 import pytest
 
+try:  # torchvision pulls in triton, whose LLVM crashes when Mesa's (EGL rendering) loaded
+    import torchvision  # noqa: F401  first; imported here, any test order is safe
+except ImportError:  # the unit tier may run without torch
+    pass
+
 from simgrasp.sim.candidate_cache import CACHE_ENV
 from simgrasp.sim.objects.asset import ObjectAsset
 from tests.helpers import box_asset

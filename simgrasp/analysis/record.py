@@ -24,6 +24,7 @@ _OPTIONAL = (
     "object_friction",
     "table_height_m",
     "perturbation",
+    "scene",
 )
 
 
@@ -57,6 +58,13 @@ class TrialRecord:
             in the robot frame.
         execution: IK errors, grasp depth, lift and a one-line ``detail``.
         error: the exception's message for the ``*_error`` failures.
+        scene: in a clutter run, the attempt's place in its scene (``trial`` is then the
+            scene's index, and ``object`` its target, ``none`` where it has none):
+            ``{id, arrangement, attempt, objects, on_table, removed, departed, ended}``:
+            the scene's objects, those on the table before the attempt, the one removed by
+            a successful grasp (or None), those that left the table during it, and on the
+            scene's last attempt why it ended (``cleared``, ``failures``, ``error``; else
+            None).
     """
 
     object: str
@@ -83,10 +91,14 @@ class TrialRecord:
     grasp_pose_robot: dict[str, Any] | None = None
     execution: dict[str, Any] | None = None
     error: str | None = None
+    scene: dict[str, Any] | None = None
 
     @property
     def key(self) -> tuple[str, int]:
-        """``(object, trial)``: what identifies a trial within a run."""
+        """What identifies a row within a run: ``(object, trial)``; in a clutter run
+        ``(scene id, attempt)``."""
+        if self.scene is not None:
+            return str(self.scene["id"]), int(self.scene["attempt"])
         return self.object, self.trial
 
     def to_json(self) -> dict[str, Any]:

@@ -328,15 +328,112 @@ def format_overview(summary: dict) -> str:
     return "\n".join(lines) + "\n"
 
 
+def summarize_clutter(rows: Sequence[TrialRecord]) -> dict:
+    """The summary of a clutter run's attempt rows: per scene its objects (those that came to
+    rest in the workspace; ``drawn``: all it was given), attempts, successes, objects cleared
+    (removed by a successful grasp) and how it ended; overall the
+    attempts' success rate and the percent of objects cleared (each with a Wilson 95 %
+    interval), the mean percent cleared per scene, failures and per-target-category tallies.
+    """
+    scenes: dict[str, dict] = {}
+    for row in rows:
+        assert row.scene is not None
+        entry = scenes.setdefault(
+            row.scene["id"],
+            {
+                "drawn": len(row.scene["objects"]),
+                "objects": len(row.scene["on_table"]),  # before the first attempt
+                "attempts": 0,
+                "successes": 0,
+                "ended": None,
+            },
+        )
+        entry["attempts"] += 1
+        entry["successes"] += int(row.success)
+        entry["ended"] = row.scene.get("ended") or entry["ended"]
+    for entry in scenes.values():
+        cleared = entry["successes"] / entry["objects"] if entry["objects"] else 0.0
+        entry["percent_cleared"] = round(100 * cleared, 2)
+    objects = sum(s["objects"] for s in scenes.values())
+    cleared = sum(s["successes"] for s in scenes.values())
+    by_category: dict[str, list[TrialRecord]] = defaultdict(list)
+    for row in rows:
+        by_category[row.category].append(row)
+    failures = Counter(row.failure.value for row in rows if row.failure is not None)
+    errors = sorted({r.calibration_error_mm for r in rows if r.calibration_error_mm is not None})
+    return {
+        "clutter": True,
+        "policies": sorted({r.policy for r in rows}),
+        "protocols": sorted({r.protocol or "unrecorded" for r in rows}),
+        "arrangements": sorted({str(r.scene["id"]).split("-")[0] for r in rows if r.scene}),
+        "depth_sensors": sorted({r.depth_sensor for r in rows}),
+        "calibration_residual_mm": _one_or_all(sorted({r.calibration_residual_mm for r in rows})),
+        "calibration_error_mm": _one_or_all(errors),
+        "overall": _tally(rows),
+        "scenes": scenes,
+        "objects": objects,
+        "cleared": cleared,
+        "cleared_rate": _rate(cleared, objects),
+        "cleared_wilson95": _wilson95(cleared, objects),
+        "mean_percent_cleared": round(
+            sum(s["percent_cleared"] for s in scenes.values()) / max(len(scenes), 1), 2
+        ),
+        "target_categories": {
+            c: _tally(by_category[c]) for c in sorted(by_category, key=_category_key)
+        },
+        "failures": dict(sorted(failures.items())),
+    }
+
+
+def format_clutter_report(summary: dict) -> str:
+    """A clutter run's report: the header line, one table row per scene, and the totals."""
+    lines = [
+        "| Scene | Objects | Attempts | Successes | Cleared | Ended |",
+        "| --- | :---: | :---: | :---: | :---: | --- |",
+    ]
+    for scene_id, s in summary["scenes"].items():
+        lines.append(
+            f"| {scene_id} | {s['objects']} | {s['attempts']} | {s['successes']} | "
+            f"{s['percent_cleared']:.0f}% | {s['ended']} |"
+        )
+    overall = summary["overall"]
+    cleared = {"successes": summary["cleared"], "trials": summary["objects"]}
+    totals = [
+        f"arrangement: {', '.join(summary['arrangements'])}; policy: "
+        f"{', '.join(summary['policies'])}; {len(summary['scenes'])} scenes",
+        f"success per attempt: {_success_cell(overall)}",
+        f"objects cleared: {_with_interval(cleared, 'successes', 'trials')}; mean per scene "
+        f"{summary['mean_percent_cleared']:.0f}%",
+        f"detection per attempt: {_detection_cell(overall)}",
+        "by target category: "
+        + ", ".join(
+            f"{c} {_fraction(t, 'successes', 'trials')}"
+            for c, t in summary["target_categories"].items()
+        ),
+        "failures: " + (", ".join(f"{k} {v}" for k, v in summary["failures"].items()) or "none"),
+    ]
+    return format_header(summary) + "\n" + "\n".join(lines) + "\n\n" + "\n".join(totals) + "\n"
+
+
 def format_report(summary: dict) -> str:
     """The whole report, as ``table.md`` holds it and the commands print it: the header line,
-    the paper-style table and the overview, a blank line between them."""
+    the paper-style table and the overview, a blank line between them (a clutter run's:
+    :func:`format_clutter_report`)."""
+    if summary.get("clutter"):
+        return format_clutter_report(summary)
     return format_header(summary) + "\n" + format_table(summary) + "\n" + format_overview(summary)
+
+
+def summarize_rows(rows: Sequence[TrialRecord]) -> dict:
+    """:func:`summarize_clutter` for a clutter run's rows, else :func:`summarize`."""
+    if rows and all(r.scene is not None for r in rows):
+        return summarize_clutter(rows)
+    return summarize(rows)
 
 
 def write_report(run_dir: Path, rows: Iterable[TrialRecord]) -> dict:
     """Write ``summary.json`` and ``table.md`` for ``rows`` into ``run_dir``; return the summary."""
-    summary = summarize(list(rows))
+    summary = summarize_rows(list(rows))
     run_dir = Path(run_dir)
     write_text_atomically(run_dir / SUMMARY_FILE, json.dumps(summary, indent=2) + "\n")
     write_text_atomically(run_dir / TABLE_FILE, format_report(summary))

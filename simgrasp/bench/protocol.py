@@ -11,6 +11,10 @@ material, the drag rule) is the same in every protocol.
 - ``ideal``: this project's earlier setting, for continuity: exact depth, exactly rendered
   markers, the simulator's table height, and the top-1 rectangle executed when no score
   passes 0.5.
+- ``clutter``: ``paper``'s sensing and selection on VGN-style scenes of 3 to 6 objects
+  (``pile`` or ``packed``, :mod:`simgrasp.sim.clutter`), grasped until the table is clear or
+  two attempts in a row fail (:mod:`simgrasp.bench.clutter`); a run's ``--trials`` is its
+  number of scenes.
 """
 
 from __future__ import annotations
@@ -33,6 +37,8 @@ class Protocol:
             from the trial's depth (False: the simulator's table height).
         top1_fallback: with no rectangle scored above 0.5, execute the best-scored one
             (False: the trial ends as ``no_candidate``, as in the paper).
+        clutter: trials are clutter scenes, one row per grasp attempt (False: one object,
+            one row per trial).
     """
 
     name: str
@@ -40,6 +46,7 @@ class Protocol:
     sensed_calibration: bool
     table_from_depth: bool
     top1_fallback: bool
+    clutter: bool = False
 
 
 PROTOCOLS: Registry[Protocol] = Registry("protocol")
@@ -61,6 +68,17 @@ PROTOCOLS.register(
         sensed_calibration=False,
         table_from_depth=False,
         top1_fallback=True,
+    ),
+)
+PROTOCOLS.register(
+    "clutter",
+    Protocol(
+        "clutter",
+        depth_sensor="kinect",
+        sensed_calibration=True,
+        table_from_depth=True,
+        top1_fallback=False,
+        clutter=True,
     ),
 )
 

@@ -45,6 +45,7 @@ from simgrasp.analysis.run_reader import RUN_FILE
 from simgrasp.errors import UserError
 from simgrasp.output_paths import writable_folder, write_text_atomically
 from simgrasp.provenance import git_revision
+from simgrasp.sim.objects.asset import ObjectAsset
 
 LOCK_FILE = ".lock"
 #: Bumped when run.json's layout changes.
@@ -72,7 +73,8 @@ def file_sha256(path: Path) -> str:
 
 
 def run_inputs(
-    specs: Sequence,
+    assets: Sequence[ObjectAsset],
+    trial_keys: list[list],
     policy_name: str,
     policy_source: Path | None,
     config,
@@ -81,13 +83,15 @@ def run_inputs(
     """Everything that changes a run's rows, as JSON-ready values.
 
     Args:
-        specs: the run's :class:`~simgrasp.bench.runner.TrialSpec` list.
+        assets: the objects the run's trials use (repeats allowed).
+        trial_keys: the run's trial list, one JSON-ready entry per trial (``[object, trial,
+            seed]``; a clutter run's ``[scene id, seed, object names]``).
         policy_name: the policy's label in the rows.
         policy_source: the checkpoint file of a learned policy (hashed), else None.
         config: the run's :class:`~simgrasp.bench.trial.TrialConfig`.
         run_seed: the seed the trial seeds were derived from, if the caller knows it.
     """
-    assets = {s.asset.name: s.asset for s in specs}
+    by_name = {a.name: a for a in assets}
     objects = [
         {
             "name": a.name,
@@ -99,7 +103,7 @@ def run_inputs(
             "material": a.material,
             "friction_range": list(a.friction_range),
         }
-        for a in assets.values()
+        for a in by_name.values()
     ]
     policy = {"name": policy_name, "checkpoint_sha256": None}
     if policy_source is not None:
@@ -109,7 +113,7 @@ def run_inputs(
             {
                 "seed": run_seed,
                 "objects": objects,
-                "trials": [[s.asset.name, s.trial, s.seed] for s in specs],
+                "trials": trial_keys,
                 "policy": policy,
                 "config": asdict(config),
             }
@@ -185,10 +189,11 @@ class RunFolder:
         self.resume_hint = resume_hint
         self._trials = (path / TRIALS_FILE).open("ab")
 
-    def append(self, record: TrialRecord) -> None:
-        """Append one trial's row durably; on a failed write (a full disk), remove what was
-        written of it and raise a :class:`UserError` that says how to continue."""
-        data = (json.dumps(record.to_json()) + "\n").encode()
+    def append(self, *records: TrialRecord) -> None:
+        """Append rows durably, in one write (a trial's row, or all of a clutter scene's);
+        on a failed write (a full disk), remove what was written of them and raise a
+        :class:`UserError` that says how to continue."""
+        data = "".join(json.dumps(r.to_json()) + "\n" for r in records).encode()
         start = self._trials.tell()
         try:
             self._trials.write(data)
@@ -201,7 +206,7 @@ class RunFolder:
                 f"{len(self.rows)} trials done are kept; make room, then continue with: "
                 f"{self.resume_hint}"
             ) from None
-        self.rows.append(record)
+        self.rows.extend(records)
 
     def _discard_from(self, offset: int) -> None:
         try:

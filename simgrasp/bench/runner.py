@@ -141,22 +141,52 @@ def run_benchmark(
     :class:`~simgrasp.errors.RunInterrupted` raised. ``save_media`` writes each trial's view
     with its grasps and a side-camera video into ``run_dir/media/``.
     """
-    inputs = run_inputs(specs, policy_name, origin.policy_source, config, origin.seed)
-    hint = origin.resume_hint or f"the same command with --resume --out {run_dir}"
+    if config.protocol.clutter:
+        raise ValueError("a clutter protocol runs scenes: use bench.clutter.run_clutter_benchmark")
+    trial_keys = [[s.asset.name, s.trial, s.seed] for s in specs]
+    inputs = run_inputs(
+        [s.asset for s in specs], trial_keys, policy_name, origin.policy_source, config, origin.seed
+    )
     calibration = calibration or protocol_calibration(config, origin.seed or 0)
-    with open_run_folder(Path(run_dir), inputs, mode, hint, calibration.as_dict()) as folder:
+    started = time.perf_counter()
+
+    def batches(folder: RunFolder) -> Iterator[list[TrialRecord]]:
         done_keys = {r.key for r in folder.rows}
         pending = [s for s in specs if (s.asset.name, s.trial) not in done_keys]
-        started = time.perf_counter()
+        for record in _run_trials(
+            pending, policy_name, policy, config, calibration, folder.path, save_media
+        ):
+            if progress is not None:
+                successes = sum(r.success for r in folder.rows) + record.success
+                elapsed = time.perf_counter() - started
+                progress(Progress(len(folder.rows) + 1, len(specs), successes, record, elapsed))
+            yield [record]
+
+    def done(folder: RunFolder) -> str:
+        return f"{len(folder.rows)} of {len(specs)} trials"
+
+    return run_into_folder(Path(run_dir), inputs, mode, calibration, origin, batches, done)
+
+
+def run_into_folder(
+    run_dir: Path,
+    inputs: dict,
+    mode: FolderMode,
+    calibration: Calibration,
+    origin: RunOrigin,
+    batches: Callable[[RunFolder], Iterator[list[TrialRecord]]],
+    done: Callable[[RunFolder], str],
+) -> dict:
+    """The run loop every kind of run shares: open the run folder (locked; ``run.json``
+    written or checked), append each batch of rows that ``batches(folder)`` yields (a
+    trial's row, or a clutter scene's rows: written together), write the report, and end
+    early on SIGINT/SIGTERM after the batch in progress, raising
+    :class:`~simgrasp.errors.RunInterrupted` with ``done(folder)`` ("12 of 48 trials")."""
+    hint = origin.resume_hint or f"the same command with --resume --out {run_dir}"
+    with open_run_folder(run_dir, inputs, mode, hint, calibration.as_dict()) as folder:
         with _signals_end_the_run() as stop_signal:
-            for record in _run_trials(
-                pending, policy_name, policy, config, calibration, folder.path, save_media
-            ):
-                folder.append(record)
-                if progress is not None:
-                    successes = sum(r.success for r in folder.rows)
-                    elapsed = time.perf_counter() - started
-                    progress(Progress(len(folder.rows), len(specs), successes, record, elapsed))
+            for batch in batches(folder):
+                folder.append(*batch)
                 if stop_signal() is not None:
                     break
         summary = _write_report(folder)
@@ -164,8 +194,8 @@ def run_benchmark(
         if signal_number is not None:
             raise RunInterrupted(
                 signal_number,
-                f"stopped by {signal.Signals(signal_number).name} after {len(folder.rows)} of "
-                f"{len(specs)} trials (report written for those); continue with: {hint}",
+                f"stopped by {signal.Signals(signal_number).name} after {done(folder)} "
+                f"(report written for those); continue with: {hint}",
             )
     return summary
 

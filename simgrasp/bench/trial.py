@@ -8,16 +8,23 @@ judges the outcome; Det./Tr. is the rectangle metric against this view's ground 
 
 Trial ``i`` of an object depends only on its own seed (:func:`trial_seed`): the world is
 reset completely before each trial, so it is the same whichever trials ran before it.
+
+Everything after the object has settled is one *grasp attempt* (:func:`grasp_attempt`): a
+single-object trial is one attempt; a clutter scene (:mod:`simgrasp.bench.clutter`) runs
+attempts until its table is clear. With several objects on the table, the one an attempt is
+judged on is its *target*: the object most seen inside the executed rectangle
+(:func:`target_object`).
 """
 
 from __future__ import annotations
 
 import zlib
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field, replace
 from pathlib import Path
 from typing import Any
 
+import cv2
 import imageio.v2 as imageio
 import numpy as np
 
@@ -26,11 +33,15 @@ from simgrasp.analysis.record import TrialRecord
 from simgrasp.bench.protocol import DEFAULT_PROTOCOL, Protocol, get_protocol
 from simgrasp.control.arm_scene import ArmScene
 from simgrasp.control.execution import ExecutionConfig, execute_grasp
-from simgrasp.control.free_gripper import FreeGraspConfig, FreeGripperWorld
 from simgrasp.grasp.lifting import GraspPointConfig, NoDepthError, grasp_from_rectangle
 from simgrasp.grasp.outcome import Failure
 from simgrasp.grasp.pose import GraspPose
-from simgrasp.grasp.rectangle import Detections, GraspRectangle, rectangle_metric
+from simgrasp.grasp.rectangle import (
+    Detections,
+    GraspRectangle,
+    rectangle_corners,
+    rectangle_metric,
+)
 from simgrasp.grasp.selection import CANDIDATE_SCORE, select_grasp
 from simgrasp.grasp.table_plane import PlaneFitConfig, TablePlane, estimate_table_plane
 from simgrasp.phase_timer import PhaseTimer
@@ -38,6 +49,7 @@ from simgrasp.policies.base import Policy, View
 from simgrasp.sim.calibration import Calibration
 from simgrasp.sim.camera import CameraFrame, CameraIntrinsics
 from simgrasp.sim.candidate_cache import cached_object_grasp_candidates, default_cache_dir
+from simgrasp.sim.clutter import ClutterConfig
 from simgrasp.sim.depth_sensor import sense
 from simgrasp.sim.grasp_labels import (
     LabelConfig,
@@ -49,7 +61,7 @@ from simgrasp.sim.objects.asset import ObjectAsset
 from simgrasp.sim.objects.materials import get_material
 from simgrasp.sim.perturbation import LightsAndCamera, Perturbation, PerturbationConfig
 from simgrasp.sim.robot import HEAD_CAMERA, SIDE_CAMERA
-from simgrasp.sim.world import World, WorldConfig, set_object_friction
+from simgrasp.sim.world import World, WorldConfig
 
 
 def trial_seed(run_seed: int, object_name: str, trial: int) -> int:
@@ -79,6 +91,7 @@ class TrialConfig:
     max_approach_tilt_deg: float = 15.0
     table_fit: PlaneFitConfig = field(default_factory=PlaneFitConfig)
     perturbations: PerturbationConfig = field(default_factory=PerturbationConfig)
+    clutter: ClutterConfig | None = None
     world: WorldConfig = field(default_factory=WorldConfig)
     labels: LabelConfig = field(default_factory=LabelConfig)
     grasp_point: GraspPointConfig = field(default_factory=GraspPointConfig)
@@ -97,46 +110,40 @@ def object_labels(asset: ObjectAsset, labels: LabelConfig) -> LabelConfig:
 
 
 class ObjectSession(ArmScene):
-    """An object's :class:`~simgrasp.control.arm_scene.ArmScene` and its ground-truth grasp
-    candidates, reused across its trials.
+    """An object's (or a clutter scene's objects') :class:`~simgrasp.control.arm_scene.ArmScene`
+    and the ground-truth grasp candidates of each object, reused across its trials.
 
-    With ``media_dir``, each trial also saves its view with the grasps drawn
-    (``<object>_<trial>_grasps.png``) and a side-camera video (``<object>_<trial>.mp4``).
+    With ``media_dir``, each attempt also saves its view with the grasps drawn
+    (``<stem>_grasps.png``) and a side-camera video (``<stem>.mp4``); a trial's stem is
+    ``<object>_<trial>``.
     """
 
     def __init__(
-        self, asset: ObjectAsset, config: TrialConfig, media_dir: Path | None = None
+        self,
+        assets: ObjectAsset | Sequence[ObjectAsset],
+        config: TrialConfig,
+        media_dir: Path | None = None,
     ) -> None:
-        super().__init__(asset, config.world)
+        super().__init__(assets, config.world)
         self.media_dir = media_dir
-        self._free_gripper: FreeGripperWorld | None = None
         self.lights_and_camera = LightsAndCamera(self.world.model, HEAD_CAMERA)
         self.video = VideoRecorder(self.world.model, SIDE_CAMERA) if media_dir else None
-        self.candidates: ObjectGraspCandidates = cached_object_grasp_candidates(
-            asset.visual_mesh,
-            zlib.crc32(asset.name.encode()),
-            object_labels(asset, config.labels),
-            default_cache_dir(),
-        )
-
-    def free_gripper(self, config: TrialConfig) -> FreeGripperWorld:
-        """The object's free-floating gripper world (built on first use), moving as the
-        arm's execution does (its standoff, speeds, depth, clearance and squeeze)."""
-        if self._free_gripper is None:
-            execution = config.execution
-            grasp_config = FreeGraspConfig(
-                standoff_m=execution.standoff_m,
-                approach_speed_m_s=execution.approach_speed_m_s,
-                close_speed_m_s=execution.close_speed_m_s,
-                execution=execution,
+        by_name = {
+            asset.name: cached_object_grasp_candidates(
+                asset.visual_mesh,
+                zlib.crc32(asset.name.encode()),
+                object_labels(asset, config.labels),
+                default_cache_dir(),
             )
-            self._free_gripper = FreeGripperWorld(self.asset, config.world, grasp_config)
-        return self._free_gripper
+            for asset in self.assets
+        }
+        #: Each object's candidates, in the world's order.
+        self.candidates: list[ObjectGraspCandidates] = [by_name[a.name] for a in self.assets]
 
-    def media_path(self, trial: int, suffix: str) -> Path:
+    def media_path(self, stem: str, suffix: str) -> Path:
         assert self.media_dir is not None
         self.media_dir.mkdir(parents=True, exist_ok=True)
-        return self.media_dir / f"{self.asset.name}_{trial:03d}{suffix}"
+        return self.media_dir / f"{stem}{suffix}"
 
     def close(self) -> None:
         super().close()
@@ -171,6 +178,39 @@ def trial_header(
     }
 
 
+@dataclass(frozen=True)
+class AttemptStreams:
+    """The random streams of one grasp attempt: the depth sensor's noise, the policy's, the
+    table-plane fit's and the oracle's chord rectangles'."""
+
+    sensor: np.random.Generator
+    policy: np.random.Generator
+    table: np.random.Generator
+    chord: np.random.Generator
+
+
+@dataclass(frozen=True)
+class Attempt:
+    """What a grasp attempt is given besides the session.
+
+    Attributes:
+        policy_name, policy: the policy under test.
+        calibration: the run's estimated camera calibration.
+        config: the trial configuration.
+        frictions: each object's drawn sliding friction, in the world's order.
+        on_table: the objects still in the scene (ground truth, chords, targets).
+        media_stem: the file stem of the attempt's media.
+    """
+
+    policy_name: str
+    policy: Policy
+    calibration: Calibration
+    config: TrialConfig
+    frictions: Sequence[float]
+    on_table: Sequence[int]
+    media_stem: str
+
+
 def run_trial(
     session: ObjectSession,
     trial: int,
@@ -180,16 +220,13 @@ def run_trial(
     calibration: Calibration,
     config: TrialConfig,
 ) -> TrialRecord:
-    """Run one trial and return its record."""
+    """Run one single-object trial and return its record."""
     asset, world = session.asset, session.world
     spawn_rng, sensor_rng, policy_rng, material_rng, table_rng, perturb_rng, chord_rng = (
         np.random.default_rng(s) for s in np.random.SeedSequence(seed).spawn(7)
     )
     row: dict[str, Any] = trial_header(asset, trial, seed, policy_name, config, calibration)
     timer = PhaseTimer()
-
-    def finish(failure: Failure | None, **outcome: Any) -> TrialRecord:
-        return TrialRecord(**row, **outcome, failure=failure, timings=_with_total(timer.rounded()))
 
     perturbation = Perturbation()
     if config.perturbations.active:
@@ -203,26 +240,44 @@ def run_trial(
     position, quat = world.spawn_object(spawn_rng)
     row["object_pose"] = {"position_m": _rounded(position), "quat_wxyz": _rounded(quat)}
     timer.lap("settle")
+    attempt = Attempt(
+        policy_name, policy, calibration, config, [friction], [0], f"{asset.name}_{trial:03d}"
+    )
+    streams = AttemptStreams(sensor_rng, policy_rng, table_rng, chord_rng)
+    return grasp_attempt(session, attempt, streams, row, timer)
+
+
+def grasp_attempt(
+    session: ObjectSession,
+    attempt: Attempt,
+    streams: AttemptStreams,
+    row: dict[str, Any],
+    timer: PhaseTimer,
+) -> TrialRecord:
+    """From the settled scene to the attempt's record: render and sense, the policy, the
+    paper's selection, lifting through the estimated calibration, execution and judgement
+    (on the rectangle's target object). ``row`` holds the header fields; the target's
+    ``object``, ``category`` and ``split`` are filled in when the scene has several objects."""
+    world, config, calibration = session.world, attempt.config, attempt.calibration
+
+    def finish(failure: Failure | None, **outcome: Any) -> TrialRecord:
+        return TrialRecord(**row, **outcome, failure=failure, timings=_with_total(timer.rounded()))
 
     frame = session.camera.capture(world.data)
-    depth_m = sense(frame, world, config.depth_sensor, sensor_rng)
-    gt_rects, gt_scores = ground_truth_rectangles(
-        session.candidates, world.T_world_object(), world.table_height_m, frame, config.labels
-    )
+    depth_m = sense(frame, world, config.depth_sensor, streams.sensor)
+    gt_rects, gt_scores = view_ground_truth(session, frame, attempt.on_table, config.labels)
     row["n_ground_truth"] = int(len(gt_rects))
-    table = believed_table(depth_m, frame.intrinsics, calibration, world, config, table_rng)
+    table = believed_table(depth_m, frame.intrinsics, calibration, world, config, streams.table)
     timer.lap("render")
 
-    verify = grasp_verifier(
-        session, depth_m, frame.intrinsics, calibration, table, friction, config
-    )
+    verify = grasp_verifier(session, frame, depth_m, table, attempt)
 
     def chords() -> np.ndarray:
-        return silhouette_chords(frame, world, config.labels, chord_rng)
+        return silhouette_chords(frame, world, attempt.on_table, config.labels, streams.chord)
 
     view = View(frame.rgb, depth_m, frame.intrinsics, gt_rects, gt_scores, verify, chords)
     try:
-        detections: Detections = policy(view, policy_rng)
+        detections: Detections = attempt.policy(view, streams.policy)
     except Exception as error:  # noqa: BLE001 - the policy's fault, recorded in its row
         return finish(Failure.POLICY_ERROR, error=f"{type(error).__name__}: {error}")
     timer.lap("policy")
@@ -245,12 +300,18 @@ def run_trial(
     row["score"] = round(float(detections.scores[chosen]), 6)
     row["detection_ok"] = bool(rectangle_metric(rect, gt_rects)) if len(gt_rects) else None
     if session.media_dir is not None:
-        _save_grasp_picture(session, trial, frame.rgb, detections, chosen)
+        _save_grasp_picture(session, attempt.media_stem, frame.rgb, detections, chosen)
 
     grasp_robot = robot_grasp(rect, depth_m, frame.intrinsics, calibration, config)
     if isinstance(grasp_robot, Failure):
         return finish(grasp_robot)
     row["grasp_pose_robot"] = grasp_robot.as_dict()
+    target = target_object(rect, frame, world, attempt.on_table, grasp_robot.position_m)
+    world.focus(target)
+    if len(world.objects) > 1:
+        asset = world.objects[target].asset
+        row.update(object=asset.name, category=asset.category, split=asset.split)
+        row["object_friction"] = round(float(attempt.frictions[target]), 6)
     timer.lap("grasp_point")
 
     if table is None:  # the depth shows no table plane to keep the fingertips clear of
@@ -264,7 +325,7 @@ def run_trial(
         world, grasp_robot, table_height_m, config.execution, recorder=session.video
     )
     if session.video is not None:
-        session.video.save(session.media_path(trial, ".mp4"))
+        session.video.save(session.media_path(attempt.media_stem, ".mp4"))
     execution = result.as_dict()
     execution.pop("success")
     execution.pop("failure")
@@ -273,16 +334,65 @@ def run_trial(
     return finish(result.failure, success=result.success, execution=execution)
 
 
+def view_ground_truth(
+    session: ObjectSession, frame: CameraFrame, on_table: Sequence[int], labels: LabelConfig
+) -> tuple[np.ndarray, np.ndarray]:
+    """The view's ground-truth rectangles ``(M, 5)`` and scores ``(M,)``: those of every
+    object in ``on_table``, in that order, each from its mesh in its true pose."""
+    world = session.world
+    rects, scores = [], []
+    for index in on_table:
+        world.focus(index)
+        r, s = ground_truth_rectangles(
+            session.candidates[index], world.T_world_object(), world.table_height_m, frame, labels
+        )
+        rects.append(r)
+        scores.append(s)
+    world.focus(on_table[0] if on_table else 0)
+    if not rects:
+        return np.zeros((0, 5)), np.zeros(0)
+    return np.concatenate(rects), np.concatenate(scores)
+
+
+def target_object(
+    rect: np.ndarray,
+    frame: CameraFrame,
+    world: World,
+    on_table: Sequence[int],
+    grasp_position_m: np.ndarray,
+) -> int:
+    """The object a rectangle ``(5,)`` [px, deg] aims at: of ``on_table``, the one whose
+    geoms the renderer shows at the most pixels inside it; where it shows none, the one
+    whose frame lies nearest (horizontally) to the grasp point (robot frame [m])."""
+    if len(on_table) == 1:
+        return int(on_table[0])
+    mask = np.zeros(frame.geom_ids.shape, np.uint8)
+    corners = rectangle_corners(np.asarray(rect)[None])[0]
+    cv2.fillPoly(mask, [np.round(corners).astype(np.int32)], 1)
+    seen = frame.geom_ids[mask.astype(bool)]
+    counts = [int(np.isin(seen, list(world.objects[i].geom_ids)).sum()) for i in on_table]
+    if max(counts) > 0:
+        return int(on_table[int(np.argmax(counts))])
+    positions = np.array([world.data.qpos[world.objects[i].qpos][:2] for i in on_table])
+    distances = np.linalg.norm(positions - np.asarray(grasp_position_m)[:2], axis=1)
+    return int(on_table[int(np.argmin(distances))])
+
+
 #: Chord rectangles drawn across the object's silhouette per view (for the oracle).
 CHORD_RECTANGLES = 24
 
 
 def silhouette_chords(
-    frame: CameraFrame, world: World, labels: LabelConfig, rng: np.random.Generator
+    frame: CameraFrame,
+    world: World,
+    on_table: Sequence[int],
+    labels: LabelConfig,
+    rng: np.random.Generator,
 ) -> np.ndarray:
-    """``(K, 5)`` chord rectangles across the object's true silhouette in ``frame`` (the
-    renderer's geom ids), one finger plate tall at the object's median depth."""
-    mask = np.isin(frame.geom_ids, list(world.object_geom_ids))
+    """``(K, 5)`` chord rectangles across the true silhouette of the objects ``on_table`` in
+    ``frame`` (the renderer's geom ids), one finger plate tall at their median depth."""
+    geoms = frozenset().union(*(world.objects[i].geom_ids for i in on_table))
+    mask = np.isin(frame.geom_ids, list(geoms))
     if not mask.any():
         return np.zeros((0, 5))
     depth_m = float(np.nanmedian(frame.depth_m[mask]))
@@ -292,27 +402,31 @@ def silhouette_chords(
 
 def grasp_verifier(
     session: ObjectSession,
+    frame: CameraFrame,
     depth_m: np.ndarray,
-    intrinsics: CameraIntrinsics,
-    calibration: Calibration,
     table: TablePlane | None,
-    friction: float,
-    config: TrialConfig,
+    attempt: Attempt,
 ) -> Callable[[np.ndarray], bool]:
-    """The view's privileged ``verify`` (the oracle's): whether the free gripper lifts and
-    holds the object, settled in the session's world now, with the grasp this trial would
-    execute for a rectangle (its lifting, calibration and table clearance) and the trial's
-    object ``friction``."""
-    position_m, quat_wxyz = session.world.object_pose()
+    """The view's privileged ``verify`` (the oracle's): whether the grasp this attempt would
+    execute for a rectangle (its lifting, calibration, table clearance, target object) succeeds
+    when the arm executes it in the session's world as it is now; the simulation is then
+    rewound (:meth:`~simgrasp.sim.world.World.snapshot`), so the attempt's own execution of a
+    verified rectangle starts from the same state and, MuJoCo being deterministic, succeeds
+    too. Neighbours in a clutter scene are there, as they are for the attempt."""
+    world, config = session.world, attempt.config
 
     def verify(rect: np.ndarray) -> bool:
-        grasp = robot_grasp(rect, depth_m, intrinsics, calibration, config)
+        grasp = robot_grasp(rect, depth_m, frame.intrinsics, attempt.calibration, config)
         if isinstance(grasp, Failure) or table is None:
             return False
-        gripper = session.free_gripper(config)
-        set_object_friction(gripper.model, friction)
-        table_m = table.height_below_m(grasp.position_m)
-        return gripper.try_grasp(position_m, quat_wxyz, grasp, table_m).success
+        target = target_object(rect, frame, world, attempt.on_table, grasp.position_m)
+        before = world.snapshot()
+        try:
+            world.focus(target)
+            table_m = table.height_below_m(grasp.position_m)
+            return execute_grasp(world, grasp, table_m, config.execution).success
+        finally:
+            world.restore(before)
 
     return verify
 
@@ -364,12 +478,12 @@ def robot_grasp(
 
 
 def _save_grasp_picture(
-    session: ObjectSession, trial: int, rgb: np.ndarray, detections: Detections, chosen: int
+    session: ObjectSession, stem: str, rgb: np.ndarray, detections: Detections, chosen: int
 ) -> None:
     """The view with its candidates (score > 0.5) and the chosen rectangle drawn."""
     shown = np.union1d(np.flatnonzero(detections.scores > CANDIDATE_SCORE), [chosen])
     drawn = draw_grasps(rgb, detections.rects[shown], int(np.flatnonzero(shown == chosen)[0]))
-    imageio.imwrite(session.media_path(trial, "_grasps.png"), drawn)
+    imageio.imwrite(session.media_path(stem, "_grasps.png"), drawn)
 
 
 def _with_total(timings: dict[str, float]) -> dict[str, float]:

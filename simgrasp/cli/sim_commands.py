@@ -141,7 +141,8 @@ def _add_trial_arguments(parser: argparse.ArgumentParser, default_trials: int) -
         "--trials",
         type=positive_int,
         default=default_trials,
-        help=f"trials per object ({default_trials})",
+        help=f"trials per object ({default_trials}); under --protocol clutter, the number "
+        "of scenes",
     )
     parser.add_argument("--seed", type=int, default=0, help="run seed (0)")
     parser.add_argument(
@@ -149,8 +150,15 @@ def _add_trial_arguments(parser: argparse.ArgumentParser, default_trials: int) -
         choices=list(PROTOCOLS),
         default=DEFAULT_PROTOCOL,
         help="sensing and selection preset: 'paper' (Kinect-like depth, calibration and table "
-        "seen through it, only candidates scored above 0.5) or 'ideal' (exact depth, exact "
-        f"calibration and table, top-1 fallback); default {DEFAULT_PROTOCOL}",
+        "seen through it, only candidates scored above 0.5), 'ideal' (exact depth, exact "
+        "calibration and table, top-1 fallback) or 'clutter' (paper's sensing on scenes of 3-6 "
+        f"objects, grasped until clear or two failures in a row); default {DEFAULT_PROTOCOL}",
+    )
+    parser.add_argument(
+        "--arrangement",
+        choices=["pile", "packed"],
+        help="the clutter scenes: 'pile' (dropped on each other, the default) or 'packed' "
+        "(upright side by side); only with --protocol clutter",
     )
     parser.add_argument(
         "--depth-sensor",
@@ -230,12 +238,29 @@ def _trial_config(args: argparse.Namespace):
 
     from simgrasp.bench.protocol import get_protocol
     from simgrasp.bench.trial import TrialConfig
+    from simgrasp.sim.clutter import ClutterConfig
     from simgrasp.sim.perturbation import combined_perturbations
 
     protocol = get_protocol(args.protocol)
     if args.depth_sensor is not None:
         protocol = replace(protocol, depth_sensor=args.depth_sensor)
-    return TrialConfig(protocol=protocol, perturbations=combined_perturbations(args.perturb))
+    if args.arrangement is not None and not protocol.clutter:
+        raise UserError(f"--arrangement needs --protocol clutter (got {protocol.name})")
+    clutter = ClutterConfig(arrangement=args.arrangement or "pile") if protocol.clutter else None
+    return TrialConfig(
+        protocol=protocol, perturbations=combined_perturbations(args.perturb), clutter=clutter
+    )
+
+
+def _single_object_config(args: argparse.Namespace, command: str):
+    """:func:`_trial_config` for a command that pairs or judges single-object trials."""
+    config = _trial_config(args)
+    if config.protocol.clutter:
+        raise UserError(
+            f"{command} pairs single-object trials (protocols paper, ideal); run clutter "
+            "scenes with 'simgrasp run --protocol clutter'"
+        )
+    return config
 
 
 def _default_run_dir(kind: str, seed: int | str) -> Path:
@@ -270,7 +295,6 @@ def run_command(args: argparse.Namespace) -> int:
 
     from simgrasp.analysis.report import format_report
     from simgrasp.analysis.seeds import format_seed_table, summarize_seeds
-    from simgrasp.bench.runner import print_progress, run_benchmark, trial_list
     from simgrasp.policies import make_policy
 
     mode = _folder_mode(args)
@@ -281,26 +305,19 @@ def run_command(args: argparse.Namespace) -> int:
     objects = _select_objects(args)
     policy = make_policy(args.policy)
     config = _trial_config(args)
+    if config.protocol.clutter and args.seeds is not None:
+        raise UserError("--seeds summarises single-object runs; run clutter seeds one by one")
     summaries = []
     for seed in seeds:
         run_dir = out if args.seeds is None else out / f"seed-{seed}"
         print(
-            f"simgrasp run: {len(objects)} objects x {args.trials} trials, policy "
+            f"simgrasp run: {len(objects)} objects x {args.trials} "
+            f"{'scenes' if config.protocol.clutter else 'trials'}, policy "
             f"{policy_name}, seed {seed}, protocol {config.protocol.name} (depth "
             f"{config.depth_sensor}) -> {run_dir}",
             file=sys.stderr,
         )
-        summary = run_benchmark(
-            trial_list(objects, args.trials, seed),
-            policy_name,
-            policy,
-            run_dir,
-            config,
-            progress=None if args.quiet else print_progress(),
-            mode=mode,
-            save_media=args.save_media,
-            origin=_origin(args, args.policy, seed, run_dir),
-        )
+        summary = _run_one_seed(args, objects, policy_name, policy, config, seed, run_dir, mode)
         summaries.append(summary)
         print(format_report(summary), end="")
         print(f"results: {run_dir}")
@@ -310,6 +327,37 @@ def run_command(args: argparse.Namespace) -> int:
         print(format_seed_table(spread), end="")
         print(f"seeds: {out / 'seeds.json'}")
     return 0
+
+
+def _run_one_seed(args, objects, policy_name, policy, config, seed, run_dir, mode) -> dict:
+    """One run of ``simgrasp run``: single-object trials, or clutter scenes."""
+    from simgrasp.bench.clutter import print_scene_progress, run_clutter_benchmark, scene_list
+    from simgrasp.bench.runner import print_progress, run_benchmark, trial_list
+
+    origin = _origin(args, args.policy, seed, run_dir)
+    if config.protocol.clutter:
+        return run_clutter_benchmark(
+            scene_list(objects, args.trials, seed, config.clutter),
+            policy_name,
+            policy,
+            run_dir,
+            config,
+            progress=None if args.quiet else print_scene_progress,
+            mode=mode,
+            save_media=args.save_media,
+            origin=origin,
+        )
+    return run_benchmark(
+        trial_list(objects, args.trials, seed),
+        policy_name,
+        policy,
+        run_dir,
+        config,
+        progress=None if args.quiet else print_progress(),
+        mode=mode,
+        save_media=args.save_media,
+        origin=origin,
+    )
 
 
 def compare_command(args: argparse.Namespace) -> int:
@@ -334,7 +382,7 @@ def compare_command(args: argparse.Namespace) -> int:
     out = writable_folder(args.out or _default_run_dir("compare", args.seed), "--out")
     objects = _select_objects(args)
     policies = [make_policy(spec) for spec in args.policies]  # fail early on a bad one
-    config = _trial_config(args)
+    config = _single_object_config(args, "compare")
     calibration = protocol_calibration(config, args.seed)
     specs = trial_list(objects, args.trials, args.seed)
     runs = {}

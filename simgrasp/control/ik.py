@@ -13,7 +13,7 @@ arm near the ready posture (it picks the elbow in the arm's one redundant DoF), 
 from __future__ import annotations
 
 import functools
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass
 
 import mink
@@ -284,7 +284,7 @@ def arm_rest_poses(config: WorldConfig) -> ArmRestPoses:
 
 
 def build_arm_world(
-    obj: ObjectAsset | None,
+    obj: ObjectAsset | Sequence[ObjectAsset] | None,
     config: WorldConfig = WorldConfig(),
     before_compile: Callable[[mujoco.MjSpec], None] | None = None,
 ) -> World:

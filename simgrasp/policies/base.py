@@ -28,8 +28,8 @@ class View:
         ground_truth: ``(M, 5)`` privileged ground-truth grasp rectangles of this view with
             ``ground_truth_scores (M,)``; only the oracle may read them.
         verify: privileged, only the oracle may call it: ``verify(rect (5,)) -> bool``
-            tries the grasp the trial would execute for a rectangle with a free-floating
-            copy of the gripper, on the object in its true pose; None where no trial runs.
+            executes the grasp the trial would execute for a rectangle, with the arm in the
+            trial's world, and rewinds the simulation; None where no trial runs.
         chord_rects: privileged, only the oracle may call it: ``chord_rects() -> (K, 5)``
             draws rectangles across the object's true silhouette
             (:func:`~simgrasp.sim.grasp_labels.chord_rectangles`), for the oracle to verify

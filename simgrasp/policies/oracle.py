@@ -6,8 +6,10 @@ image as rectangles. Geometry alone does not make a grasp: the oracle tries its 
 in the order the paper's selection rule prefers them (closest to the centre estimated from
 all of them first), each through the view's privileged ``verify``: the grasp the trial would
 execute for that rectangle (lifted from the sensed depth, mapped by the estimated
-calibration, the same approach, depth and squeeze) is executed by a free-floating copy of
-the gripper on the object in its true pose. Where none of them holds (or the view has
+calibration, the same approach, depth and squeeze) is executed by the arm in the trial's own
+world, and the simulation rewound. A rectangle it returns therefore succeeds when the trial
+executes it (MuJoCo is deterministic): the oracle fails only where none of the rectangles it
+tries holds (``no_candidate``). Where none of them holds (or the view has
 none: a shape the antipodal sampler finds no pair on), it tries the view's chord rectangles
 across the object's true silhouette, in the order drawn. It returns the first rectangle that
 holds (at most :data:`MAX_TRIED` of each kind are tried), or nothing when none does. Without

@@ -94,10 +94,10 @@ def kinect_depth(frame: DepthInput, rng: np.random.Generator) -> np.ndarray:
 
 def sense(frame: CameraFrame, world: World, sensor: str, rng: np.random.Generator) -> np.ndarray:
     """The depth ``(H, W)`` [m] the sensor model reports for a rendered frame of ``world``
-    (its object seen through when it is transparent)."""
-    transparent_geoms: frozenset[int] = frozenset()
-    if world.asset is not None and world.asset.transparent:
-        transparent_geoms = world.object_geom_ids
+    (its transparent objects seen through)."""
+    transparent_geoms = frozenset().union(
+        *(body.geom_ids for body in world.objects if body.asset.transparent)
+    )
     return sense_frame(frame, sensor, rng, transparent_geoms)
 
 

@@ -2,7 +2,8 @@
 
 ``scenes/table_workspace.xml`` is the root; the torso and left arm of
 ``scenes/baxter_left_arm.xml`` are attached to its world body at the origin; the head and
-side cameras and the object (a free body named ``object``) are added in code. Parsing and
+side cameras and the object (a free body named ``object``; a clutter scene's further objects
+``object_1``, ``object_2``...) are added in code. Parsing and
 attaching happen once per process; each :func:`build_world` copies that cached spec, adds the
 object and compiles (a few milliseconds), so building one world per trial is cheap.
 """
@@ -12,7 +13,7 @@ from __future__ import annotations
 import contextlib
 import functools
 import warnings
-from collections.abc import Callable, Iterator
+from collections.abc import Callable, Iterator, Sequence
 from pathlib import Path
 from typing import cast
 
@@ -32,14 +33,13 @@ from simgrasp.sim.robot import (
     ARM_XML,
     COLLISION_GROUP,
     HEAD_CAMERA,
-    OBJECT_BODY,
     ROBOT_ROOT_BODY,
     SIDE_CAMERA,
     TABLE_XML,
     VISUAL_GROUP,
     ArmRestPoses,
 )
-from simgrasp.sim.world import World, WorldConfig, look_at
+from simgrasp.sim.world import World, WorldConfig, look_at, object_body_name
 
 
 def _quat_from_matrix(R: np.ndarray) -> np.ndarray:
@@ -107,20 +107,22 @@ def add_cameras(spec: mujoco.MjSpec, config: WorldConfig) -> None:
     )
 
 
-def add_object(spec: mujoco.MjSpec, obj: ObjectAsset) -> None:
-    """A free body with one visual mesh and one collision geom per convex part.
+def add_object(spec: mujoco.MjSpec, obj: ObjectAsset, index: int = 0) -> None:
+    """A free body (:func:`~simgrasp.sim.world.object_body_name` of ``index``) with one visual
+    mesh and one collision geom per convex part.
 
     The asset's mass is split over the parts in proportion to their convex volumes. The parts
     have the highest contact priority, so every contact with the object uses the object's
     friction (its material's, :mod:`simgrasp.sim.objects.materials`), not the larger of two.
     """
-    body = spec.worldbody.add_body(name=OBJECT_BODY, pos=[0.0, 0.0, 0.5])
-    body.add_freejoint(name=f"{OBJECT_BODY}_free")
-    spec.add_mesh(name=f"{OBJECT_BODY}_visual", file=str(obj.visual_mesh))
+    name = object_body_name(index)
+    body = spec.worldbody.add_body(name=name, pos=[0.0, 0.0, 0.5 + 0.3 * index])
+    body.add_freejoint(name=f"{name}_free")
+    spec.add_mesh(name=f"{name}_visual", file=str(obj.visual_mesh))
     body.add_geom(
-        name=f"{OBJECT_BODY}_visual",
+        name=f"{name}_visual",
         type=mujoco.mjtGeom.mjGEOM_MESH,
-        meshname=f"{OBJECT_BODY}_visual",
+        meshname=f"{name}_visual",
         contype=0,
         conaffinity=0,
         group=VISUAL_GROUP,
@@ -130,12 +132,12 @@ def add_object(spec: mujoco.MjSpec, obj: ObjectAsset) -> None:
     volumes_m3 = np.array([_convex_volume_m3(Path(p)) for p in obj.collision_meshes])
     masses_kg = obj.mass_kg * volumes_m3 / volumes_m3.sum()
     for i, (path, mass_kg) in enumerate(zip(obj.collision_meshes, masses_kg, strict=True)):
-        name = f"{OBJECT_BODY}_part_{i}"
-        spec.add_mesh(name=name, file=str(path))
+        part = f"{name}_part_{i}"
+        spec.add_mesh(name=part, file=str(path))
         body.add_geom(
-            name=name,
+            name=part,
             type=mujoco.mjtGeom.mjGEOM_MESH,
-            meshname=name,
+            meshname=part,
             contype=1,
             conaffinity=1,
             group=COLLISION_GROUP,
@@ -156,27 +158,29 @@ def scene_table_height_m() -> float:
 
 
 def build_world(
-    obj: ObjectAsset | None,
+    obj: ObjectAsset | Sequence[ObjectAsset] | None,
     rest_poses: ArmRestPoses,
     config: WorldConfig = WorldConfig(),
     before_compile: Callable[[mujoco.MjSpec], None] | None = None,
 ) -> World:
-    """Compile the table, the arm (in its camera-clear pose) and, if given, the object.
+    """Compile the table, the arm (in its camera-clear pose) and, if given, the object (or
+    the objects of a clutter scene, in order).
 
-    ``rest_poses`` are the arm's ready and clear configurations for ``config`` (solved by
-    the IK layer: :func:`simgrasp.control.build_arm_world` builds a world with them). The
-    object starts out of the way (0.5 m above the origin); place it with
-    :meth:`World.spawn_object` or :meth:`World.set_object_pose`. ``before_compile`` may add
-    to the spec last (the dataset's texture materials).
+        ``rest_poses`` are the arm's ready and clear configurations for ``config`` (solved by
+        the IK layer: :func:`simgrasp.control.build_arm_world` builds a world with them). The
+        object starts out of the way (0.5 m above the origin); place it with
+        :meth:`World.spawn_object` or :meth:`World.set_object_pose`. ``before_compile`` may add
+        to the spec last (the dataset's texture materials).
     """
     spec = _robot_on_table_spec().copy()
     spec.option.timestep = config.timestep_s
     add_cameras(spec, config)
-    if obj is not None:
-        add_object(spec, obj)
+    assets = [] if obj is None else [obj] if isinstance(obj, ObjectAsset) else list(obj)
+    for index, asset in enumerate(assets):
+        add_object(spec, asset, index)
     if before_compile is not None:
         before_compile(spec)
     model = spec.compile()
-    world = World(model, mujoco.MjData(model), config, obj, rest_poses)
+    world = World(model, mujoco.MjData(model), config, assets, rest_poses)
     world.reset()
     return world

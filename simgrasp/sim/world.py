@@ -1,5 +1,8 @@
-"""The runtime grasp world: a compiled table, Baxter-like left arm, cameras and one object,
-with the queries a trial needs (poses, contacts, settling).
+"""The runtime grasp world: a compiled table, Baxter-like left arm, cameras and one object
+(or several, for a clutter scene), with the queries a trial needs (poses, contacts, settling).
+
+With several objects, the object queries (pose, speed, contacts, friction) are about the
+*focused* one (:meth:`World.focus`, the first by default): the one a grasp is judged on.
 
 :mod:`simgrasp.sim.scene` composes and compiles it (:func:`~simgrasp.sim.scene.build_world`);
 a :class:`World` can be reused across trials of the same object: call :meth:`World.reset` and
@@ -14,6 +17,7 @@ camera looks along its -z axis, image right is +x and image up is +y.
 
 from __future__ import annotations
 
+from collections.abc import Sequence
 from dataclasses import dataclass
 
 import mujoco
@@ -113,13 +117,58 @@ def look_at(eye_m: np.ndarray, target_m: np.ndarray) -> np.ndarray:
     return T
 
 
+@dataclass(frozen=True)
+class WorldState:
+    """A :meth:`World.snapshot`: MuJoCo's integration state, the warning counters and the
+    focused object."""
+
+    state: np.ndarray
+    warnings: np.ndarray
+    focused: int
+
+
+def object_body_name(index: int) -> str:
+    """The free body of a world's ``index``-th object: ``object``, ``object_1``, ..."""
+    return OBJECT_BODY if index == 0 else f"{OBJECT_BODY}_{index}"
+
+
+@dataclass(frozen=True)
+class ObjectBody:
+    """Where one object of a compiled world lives in the model.
+
+    Attributes:
+        asset: the object.
+        body_id: its free body.
+        qpos, dofs: its free joint's slices of ``qpos`` (position, quaternion) and ``qvel``.
+        geom_ids: every geom of the body (visual and collision parts).
+    """
+
+    asset: ObjectAsset
+    body_id: int
+    qpos: slice
+    dofs: slice
+    geom_ids: frozenset[int]
+
+    @classmethod
+    def of(cls, model: mujoco.MjModel, asset: ObjectAsset, index: int) -> ObjectBody:
+        body = model.body(object_body_name(index))
+        joint = model.joint(f"{object_body_name(index)}_free")
+        return cls(
+            asset,
+            body.id,
+            slice(joint.qposadr[0], joint.qposadr[0] + 7),
+            slice(joint.dofadr[0], joint.dofadr[0] + 6),
+            frozenset(g for g in range(model.ngeom) if int(model.geom_bodyid[g]) == body.id),
+        )
+
+
 class World:
     """A compiled world and its state, with the queries a grasp trial needs.
 
     Attributes:
         model, data: the MuJoCo model and its state.
         config: the :class:`WorldConfig` it was built from.
-        asset: the object in the world, or None.
+        objects: every object's :class:`ObjectBody`, in the order built.
         rest_poses: the arm's ready and camera-clear configurations.
     """
 
@@ -128,13 +177,14 @@ class World:
         model: mujoco.MjModel,
         data: mujoco.MjData,
         config: WorldConfig,
-        asset: ObjectAsset | None,
+        assets: Sequence[ObjectAsset],
         rest_poses: ArmRestPoses,
     ) -> None:
         self.model = model
         self.data = data
         self.config = config
-        self.asset = asset
+        self.objects = tuple(ObjectBody.of(model, a, i) for i, a in enumerate(assets))
+        self.focused = 0
         self.rest_poses = rest_poses
         self.arm_qpos_ids = np.array([model.joint(j).qposadr[0] for j in ARM_JOINTS])
         self.arm_dof_ids = np.array([model.joint(j).dofadr[0] for j in ARM_JOINTS])
@@ -152,18 +202,29 @@ class World:
         )
         table_top = model.geom("table_top")
         self.table_height_m = float(table_top.pos[2] + table_top.size[2])
-        if asset is not None:
-            body = model.body(OBJECT_BODY)
-            joint = model.joint(f"{OBJECT_BODY}_free")
-            self.object_body_id = body.id
-            self._object_qpos = slice(joint.qposadr[0], joint.qposadr[0] + 7)
-            self._object_dofs = slice(joint.dofadr[0], joint.dofadr[0] + 6)
-            self.object_geom_ids = frozenset(
-                g for g in range(model.ngeom) if int(model.geom_bodyid[g]) == body.id
-            )
-        else:
-            self.object_body_id = -1
-            self.object_geom_ids = frozenset()
+
+    # --- which object ------------------------------------------------------------------
+
+    def focus(self, index: int) -> None:
+        """Make object ``index`` the one the object queries are about."""
+        if not 0 <= index < len(self.objects):
+            raise IndexError(f"object {index} of a world with {len(self.objects)}")
+        self.focused = index
+
+    @property
+    def asset(self) -> ObjectAsset | None:
+        """The focused object, or None in a world built without one."""
+        return self.objects[self.focused].asset if self.objects else None
+
+    @property
+    def object_geom_ids(self) -> frozenset[int]:
+        """Every geom of the focused object (none in a world without objects)."""
+        return self.objects[self.focused].geom_ids if self.objects else frozenset()
+
+    def _body(self) -> ObjectBody:
+        if not self.objects:
+            raise RuntimeError("this world was built without an object (build_world(None))")
+        return self.objects[self.focused]
 
     # --- state -------------------------------------------------------------------------
 
@@ -226,6 +287,28 @@ class World:
         T[:3, 3] = self.data.cam_xpos[camera_id]
         return T
 
+    def snapshot(self) -> WorldState:
+        """The whole simulation state (integration state, warm starts, controls, warnings),
+        for :meth:`restore`: stepping on from a restored snapshot repeats what followed it
+        exactly (MuJoCo is deterministic). The derived quantities are brought up to date
+        first (``mj_forward``), as :meth:`restore` does, so both start from the same data."""
+        mujoco.mj_forward(self.model, self.data)
+        kind = mujoco.mjtState.mjSTATE_INTEGRATION
+        state = np.empty(mujoco.mj_stateSize(self.model, kind))
+        mujoco.mj_getState(self.model, self.data, state, kind)
+        warnings = np.array([w.number for w in self.data.warning])
+        return WorldState(state, warnings, self.focused)
+
+    def restore(self, snapshot: WorldState) -> None:
+        """Put the simulation back in the state of ``snapshot`` (and its focus)."""
+        mujoco.mj_setState(
+            self.model, self.data, snapshot.state, mujoco.mjtState.mjSTATE_INTEGRATION
+        )
+        for warning, number in zip(self.data.warning, snapshot.warnings, strict=True):
+            warning.number = int(number)
+        self.focused = snapshot.focused
+        mujoco.mj_forward(self.model, self.data)
+
     def step(self, n_steps: int = 1) -> None:
         """Advance the physics by ``n_steps`` timesteps with the current controls."""
         mujoco.mj_step(self.model, self.data, nstep=n_steps)
@@ -243,14 +326,9 @@ class World:
 
     # --- the object --------------------------------------------------------------------
 
-    def _require_object(self) -> None:
-        if self.asset is None:
-            raise RuntimeError("this world was built without an object (build_world(None))")
-
     def object_pose(self) -> tuple[np.ndarray, np.ndarray]:
         """The object frame's position ``(3,)`` [m] and orientation ``(4,)`` (w, x, y, z)."""
-        self._require_object()
-        qpos = self.data.qpos[self._object_qpos]
+        qpos = self.data.qpos[self._body().qpos]
         return qpos[:3].copy(), qpos[3:].copy()
 
     def T_world_object(self) -> np.ndarray:
@@ -259,33 +337,30 @@ class World:
 
     def object_speed(self) -> tuple[float, float]:
         """The object's linear [m/s] and angular [rad/s] speed."""
-        self._require_object()
-        qvel = self.data.qvel[self._object_dofs]
+        qvel = self.data.qvel[self._body().dofs]
         return float(np.linalg.norm(qvel[:3])), float(np.linalg.norm(qvel[3:]))
 
     def set_object_pose(self, position_m: np.ndarray, quat_wxyz: np.ndarray) -> None:
         """Teleport the object frame to a pose, at rest."""
-        self._require_object()
+        body = self._body()
         quat = np.asarray(quat_wxyz, dtype=np.float64)
         quat = quat / np.linalg.norm(quat)
-        self.data.qpos[self._object_qpos] = np.concatenate([position_m, quat])
-        self.data.qvel[self._object_dofs] = 0.0
+        self.data.qpos[body.qpos] = np.concatenate([position_m, quat])
+        self.data.qvel[body.dofs] = 0.0
         mujoco.mj_forward(self.model, self.data)
 
     def set_object_friction(self, friction: float) -> None:
-        """Give every collision part of the object the sliding friction ``friction``
+        """Give every collision part of the focused object the sliding friction ``friction``
         (the object's contacts take it: the parts have the highest contact priority)."""
-        self._require_object()
-        set_object_friction(self.model, friction)
+        set_object_friction(self.model, friction, self._body().body_id)
 
     def sample_object_pose(self, rng: np.random.Generator) -> tuple[np.ndarray, np.ndarray]:
         """A random resting pose: random yaw, and a centre drawn so that the yawed
         footprint (the bounding box of the object frame's x-y extents) stays inside the
         workspace square; released ``spawn_drop_m`` above the table."""
-        self._require_object()
-        assert self.asset is not None  # _require_object raised otherwise
+        size_m = self._body().asset.size_m
         yaw_rad = float(rng.uniform(-np.pi, np.pi))
-        half_x, half_y = 0.5 * self.asset.size_m[0], 0.5 * self.asset.size_m[1]
+        half_x, half_y = 0.5 * size_m[0], 0.5 * size_m[1]
         c, s = abs(np.cos(yaw_rad)), abs(np.sin(yaw_rad))
         extent_m = np.array([c * half_x + s * half_y, s * half_x + c * half_y])
         slack_m = np.maximum(0.5 * self.config.workspace_size_m - extent_m, 0.0)
@@ -302,9 +377,9 @@ class World:
         return self.object_pose()
 
     def settle(self, max_time_s: float | None = None) -> bool:
-        """Step the physics until the object is at rest (or ``max_time_s`` passed, default
-        ``config.settle_max_s``); True if it came to rest."""
-        if self.asset is None:
+        """Step the physics until every object is at rest (or ``max_time_s`` passed, default
+        ``config.settle_max_s``); True if they came to rest."""
+        if not self.objects:
             return True
         max_time_s = self.config.settle_max_s if max_time_s is None else max_time_s
         dt = self.model.opt.timestep
@@ -313,18 +388,20 @@ class World:
         calm = 0
         for _ in range(n_checks):
             self.step(chunk)
-            linear, angular = self.object_speed()
-            calm = (
-                calm + 1
-                if (
-                    linear < self.config.settle_speed_m_s
-                    and angular < self.config.settle_angular_speed_rad_s
-                )
-                else 0
-            )
+            calm = calm + 1 if self._objects_at_rest() else 0
             if calm >= 3:
                 return True
         return False
+
+    def _objects_at_rest(self) -> bool:
+        for body in self.objects:
+            qvel = self.data.qvel[body.dofs]
+            if (
+                np.linalg.norm(qvel[:3]) >= self.config.settle_speed_m_s
+                or np.linalg.norm(qvel[3:]) >= self.config.settle_angular_speed_rad_s
+            ):
+                return False
+        return True
 
     # --- contacts ----------------------------------------------------------------------
 
@@ -377,18 +454,20 @@ class World:
         return False
 
 
-def object_collision_geoms(model: mujoco.MjModel) -> np.ndarray:
-    """Ids of the collision parts of the free body ``object`` in a compiled ``model``."""
-    body = model.body(OBJECT_BODY).id
+def object_collision_geoms(model: mujoco.MjModel, body_id: int | None = None) -> np.ndarray:
+    """Ids of the collision parts of body ``body_id`` (default: the free body ``object``) in a
+    compiled ``model``."""
+    body = model.body(OBJECT_BODY).id if body_id is None else body_id
     return np.flatnonzero(
         (model.geom_bodyid == body) & ((model.geom_contype != 0) | (model.geom_conaffinity != 0))
     )
 
 
-def set_object_friction(model: mujoco.MjModel, friction: float) -> None:
-    """Give every collision part of the object the sliding friction ``friction``; its
-    contacts take it (the parts have the highest contact priority)."""
-    model.geom_friction[object_collision_geoms(model), 0] = float(friction)
+def set_object_friction(model: mujoco.MjModel, friction: float, body_id: int | None = None) -> None:
+    """Give every collision part of body ``body_id`` (default: the free body ``object``) the
+    sliding friction ``friction``; its contacts take it (the parts have the highest contact
+    priority)."""
+    model.geom_friction[object_collision_geoms(model, body_id), 0] = float(friction)
 
 
 def pose_matrix(position_m: np.ndarray, quat_wxyz: np.ndarray) -> np.ndarray:

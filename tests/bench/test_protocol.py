@@ -23,11 +23,11 @@ pytestmark = pytest.mark.sim
 
 
 def test_an_unknown_protocol_lists_the_valid_ones():
-    with pytest.raises(UserError, match="valid protocols: paper, ideal"):
-        get_protocol("clutter")
+    with pytest.raises(UserError, match="valid protocols: paper, ideal, clutter"):
+        get_protocol("pile")
 
 
-@pytest.mark.parametrize("name", list(PROTOCOLS))
+@pytest.mark.parametrize("name", [n for n in PROTOCOLS if not get_protocol(n).clutter])
 def test_each_preset_runs_and_is_recorded_in_every_row_and_run_json(box, tmp_path, name):
     config = TrialConfig(protocol=get_protocol(name))
     specs = trial_list([box], trials=2, run_seed=0)
