@@ -163,6 +163,8 @@ def _grasp_until_clear(
             "objects": names,
             "on_table": [names[i] for i in on_table],
         }
+        for index in on_table:  # ground truth in the stable pose each rests nearest to
+            session.rest_as_settled(index)
         attempt = Attempt(
             policy_name,
             policy,

@@ -18,6 +18,7 @@ judged on is its *target*: the object most seen inside the executed rectangle
 
 from __future__ import annotations
 
+import tempfile
 import zlib
 from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field, replace
@@ -59,6 +60,12 @@ from simgrasp.sim.grasp_labels import (
 )
 from simgrasp.sim.objects.asset import ObjectAsset
 from simgrasp.sim.objects.materials import get_material
+from simgrasp.sim.objects.resting_poses import (
+    RestingPose,
+    closest_resting_pose,
+    other_resting_pose,
+    posed_mesh_file,
+)
 from simgrasp.sim.perturbation import LightsAndCamera, Perturbation, PerturbationConfig
 from simgrasp.sim.robot import HEAD_CAMERA, SIDE_CAMERA
 from simgrasp.sim.world import World, WorldConfig
@@ -128,17 +135,51 @@ class ObjectSession(ArmScene):
         self.media_dir = media_dir
         self.lights_and_camera = LightsAndCamera(self.world.model, HEAD_CAMERA)
         self.video = VideoRecorder(self.world.model, SIDE_CAMERA) if media_dir else None
-        by_name = {
-            asset.name: cached_object_grasp_candidates(
-                asset.visual_mesh,
-                zlib.crc32(asset.name.encode()),
-                object_labels(asset, config.labels),
-                default_cache_dir(),
-            )
-            for asset in self.assets
-        }
-        #: Each object's candidates, in the world's order.
-        self.candidates: list[ObjectGraspCandidates] = [by_name[a.name] for a in self.assets]
+        self._labels = config.labels
+        self._natural = {a.name: self._object_candidates(a, a.visual_mesh) for a in self.assets}
+        #: Each object's candidates, in the world's order, in its rest frame.
+        self.candidates: list[ObjectGraspCandidates] = [self._natural[a.name] for a in self.assets]
+        #: Each object's rest frame (:mod:`~simgrasp.sim.objects.resting_poses`): identity
+        #: while it rests in its natural pose.
+        self.T_rest_object: list[np.ndarray] = [np.eye(4) for _ in self.assets]
+        self._posed: dict[tuple[str, str], ObjectGraspCandidates] = {}
+
+    def _object_candidates(self, asset: ObjectAsset, mesh: Path) -> ObjectGraspCandidates:
+        return cached_object_grasp_candidates(
+            mesh,
+            zlib.crc32(asset.name.encode()),
+            object_labels(asset, self._labels),
+            default_cache_dir(),
+        )
+
+    def rest_in(self, index: int, resting: RestingPose | None) -> None:
+        """Object ``index`` rests in the stable pose ``resting`` (None: its natural pose):
+        its ground-truth candidates are those of its mesh in that pose's rest frame
+        (computed on first use, cached like the natural ones)."""
+        asset = self.assets[index]
+        if resting is None:
+            self.candidates[index], self.T_rest_object[index] = self._natural[asset.name], np.eye(4)
+            return
+        key = (asset.name, resting.key())
+        if key not in self._posed:
+            folder = default_cache_dir()
+            folder = (folder / "posed_meshes") if folder is not None else self._scratch()
+            posed = posed_mesh_file(asset.visual_mesh, resting, folder)
+            self._posed[key] = self._object_candidates(asset, posed)
+        self.candidates[index], self.T_rest_object[index] = self._posed[key], resting.T_rest_object
+
+    def rest_as_settled(self, index: int) -> None:
+        """:meth:`rest_in` the stable pose nearest to object ``index``'s orientation now
+        (in a clutter scene an object tips over, or leans on another: its ground truth is
+        then that of the nearest stable pose, exact where it rests in one)."""
+        self.world.focus(index)
+        R = self.world.T_world_object()[:3, :3]
+        self.rest_in(index, closest_resting_pose(self.assets[index].visual_mesh, R))
+
+    def _scratch(self) -> Path:
+        if not hasattr(self, "_scratch_dir"):
+            self._scratch_dir = tempfile.TemporaryDirectory(prefix="simgrasp-posed-")
+        return Path(self._scratch_dir.name)
 
     def media_path(self, stem: str, suffix: str) -> Path:
         assert self.media_dir is not None
@@ -149,6 +190,8 @@ class ObjectSession(ArmScene):
         super().close()
         if self.video is not None:
             self.video.close()
+        if hasattr(self, "_scratch_dir"):
+            self._scratch_dir.cleanup()
 
 
 def _rounded(values: np.ndarray, digits: int = 6) -> list[float]:
@@ -237,7 +280,13 @@ def run_trial(
     friction = get_material(asset.material).draw_friction(material_rng)
     world.set_object_friction(friction)
     row["object_friction"] = round(friction, 6)
-    position, quat = world.spawn_object(spawn_rng)
+    resting = None
+    if perturbation.resting_pose_quantile:
+        resting = other_resting_pose(asset.visual_mesh, perturbation.resting_pose_quantile[0])
+        if resting is not None:  # the object-frame axis that points up
+            row["perturbation"]["resting_pose_up"] = _rounded(resting.T_rest_object[2, :3])
+    session.rest_in(0, resting)
+    position, quat = world.spawn_object(spawn_rng, resting)
     row["object_pose"] = {"position_m": _rounded(position), "quat_wxyz": _rounded(quat)}
     timer.lap("settle")
     attempt = Attempt(
@@ -343,8 +392,9 @@ def view_ground_truth(
     rects, scores = [], []
     for index in on_table:
         world.focus(index)
+        T_world_rest = world.T_world_object() @ np.linalg.inv(session.T_rest_object[index])
         r, s = ground_truth_rectangles(
-            session.candidates[index], world.T_world_object(), world.table_height_m, frame, labels
+            session.candidates[index], T_world_rest, world.table_height_m, frame, labels
         )
         rects.append(r)
         scores.append(s)

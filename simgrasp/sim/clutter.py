@@ -1,10 +1,11 @@
 """Clutter scenes: several objects placed together on the table, as in VGN's ``pile`` and
 ``packed`` scenarios (Breyer et al. 2020).
 
-- ``pile``: the objects are dropped one after another, each in a uniformly random
-  orientation, from just above the pile's current top at a random point within
-  ``pile_radius_m`` of the workspace centre, and left to settle: they lean on and lie across
-  each other.
+- ``pile``: the objects are dropped one after another, each in one of its stable poses
+  (drawn with the poses' drop probabilities, :mod:`simgrasp.sim.objects.resting_poses`)
+  and a random yaw, from just above the pile's current top at a random point within
+  ``pile_radius_m`` of the workspace centre, and left to settle: they tip over, lean on and
+  lie across each other.
 - ``packed``: each object stands in its natural resting pose with a random yaw at a random
   point of the workspace (its footprint inside it), rejected while it overlaps an object
   already placed (``placement_tries`` poses per object); then all settle.
@@ -23,7 +24,8 @@ from dataclasses import dataclass
 import mujoco
 import numpy as np
 
-from simgrasp.sim.world import World
+from simgrasp.sim.objects.resting_poses import any_resting_pose
+from simgrasp.sim.world import World, pose_matrix
 
 #: The scene kinds.
 ARRANGEMENTS = ("pile", "packed")
@@ -121,29 +123,26 @@ def _top_m(world: World, indices: list[int]) -> float:
     return top
 
 
-def _random_quat(rng: np.random.Generator) -> np.ndarray:
-    quat = rng.normal(size=4)
-    return quat / np.linalg.norm(quat)
-
-
 def _drop_pile(world: World, config: ClutterConfig, rng: np.random.Generator) -> list[int]:
     placed: list[int] = []
     centre = np.asarray(world.config.workspace_center_m)
     for index in range(len(world.objects)):
+        asset = world.objects[index].asset
+        pose = any_resting_pose(asset.visual_mesh, float(rng.uniform()))
+        yaw = rng.uniform(-np.pi, np.pi)
         radius_m = config.pile_radius_m * np.sqrt(rng.uniform())
         angle = rng.uniform(-np.pi, np.pi)
         xy = centre + radius_m * np.array([np.cos(angle), np.sin(angle)])
-        size = np.asarray(world.objects[index].asset.size_m)
-        half_diagonal_m = 0.5 * float(np.linalg.norm(size))
-        z = _top_m(world, placed) + half_diagonal_m + config.pile_drop_gap_m
-        quat = _random_quat(rng)
-        # the object frame's origin is at the footprint centre: drop the bounding box centre
-        R = np.zeros(9)
-        mujoco.mju_quat2Mat(R, quat)
-        box_centre_object = np.array([0.0, 0.0, 0.5 * size[2]])
-        position = np.array([xy[0], xy[1], z]) - R.reshape(3, 3) @ box_centre_object
+        drop_m = _top_m(world, placed) - world.table_height_m + config.pile_drop_gap_m
+        T_world_rest = pose_matrix(
+            np.array([xy[0], xy[1], world.table_height_m + drop_m]),
+            np.array([np.cos(yaw / 2), 0.0, 0.0, np.sin(yaw / 2)]),
+        )
+        T_world_object = T_world_rest @ (np.eye(4) if pose is None else pose.T_rest_object)
+        quat = np.zeros(4)
+        mujoco.mju_mat2Quat(quat, np.ascontiguousarray(T_world_object[:3, :3]).ravel())
         world.focus(index)
-        world.set_object_pose(position, quat)
+        world.set_object_pose(T_world_object[:3, 3], quat)
         world.settle()
         placed.append(index)
     return placed

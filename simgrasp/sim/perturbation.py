@@ -1,5 +1,5 @@
-"""Perturbations of the scene a trial is seen in: the head camera bumped after calibration and
-other lighting, each drawn per trial and applied to the compiled model.
+"""Perturbations of the scene a trial is seen in: the head camera bumped after calibration,
+other lighting, and the object in another of its stable poses, each drawn per trial.
 
 :class:`LightsAndCamera` sets the lights of ``scenes/table_workspace.xml`` and one camera
 relative to their compiled values (so one setting after another never accumulates, and the
@@ -8,6 +8,9 @@ physics is untouched); the dataset's appearance variation uses it too. A
 :data:`PERTURBATION_KNOBS` (``simgrasp run --perturb camera,lighting``) combine into one.
 A camera moved after calibration is what makes this a perturbation: the trial still maps
 grasps with the calibration of the unmoved camera, as a robot whose camera was knocked would.
+The ``pose`` knob rests the object in a stable pose other than its natural one
+(:mod:`simgrasp.sim.objects.resting_poses`: a flipped pair of scissors, a cup on its side),
+drawn with the poses' drop probabilities; the trial applies it when it spawns the object.
 """
 
 from __future__ import annotations
@@ -71,6 +74,9 @@ class Perturbation:
     camera_rotation_vector_rad: tuple[float, float, float] = (0.0, 0.0, 0.0)
     key_light_shift_m: tuple[float, float] = (0.0, 0.0)
     light_scale: tuple[float, float] = (1.0, 1.0)
+    #: ``(q,)`` with q in [0, 1): which other stable pose (by its drop probability); ``()``
+    #: for the natural pose.
+    resting_pose_quantile: tuple[float, ...] = ()
 
     def apply(self, target: LightsAndCamera) -> None:
         target.set(
@@ -81,7 +87,9 @@ class Perturbation:
         )
 
     def as_dict(self) -> dict[str, list[float]]:
-        return {f.name: [round(float(v), 6) for v in getattr(self, f.name)] for f in fields(self)}
+        """Each drawn value, rounded (a knob that was not drawn is left out)."""
+        values = {f.name: [round(float(v), 6) for v in getattr(self, f.name)] for f in fields(self)}
+        return {name: v for name, v in values.items() if v}
 
 
 @dataclass(frozen=True)
@@ -93,12 +101,14 @@ class PerturbationConfig:
         camera_tilt_deg: it turns up to this far about a random axis [deg].
         light_scale: each light's diffuse intensity is scaled by a factor in this range.
         key_light_shift_m: the key light moves up to this far in x and y [m].
+        other_resting_pose: the object rests in a stable pose other than its natural one.
     """
 
     camera_shift_m: float = 0.0
     camera_tilt_deg: float = 0.0
     light_scale: tuple[float, float] = (1.0, 1.0)
     key_light_shift_m: float = 0.0
+    other_resting_pose: bool = False
 
     @property
     def active(self) -> bool:
@@ -111,11 +121,13 @@ class PerturbationConfig:
         shift = rng.uniform(-1.0, 1.0, 3) * self.camera_shift_m
         key = rng.uniform(-1.0, 1.0, 2) * self.key_light_shift_m
         scale = rng.uniform(*self.light_scale, 2)
+        quantile = (float(rng.uniform()),) if self.other_resting_pose else ()
         return Perturbation(
             camera_shift_m=(float(shift[0]), float(shift[1]), float(shift[2])),
             camera_rotation_vector_rad=(float(turn[0]), float(turn[1]), float(turn[2])),
             key_light_shift_m=(float(key[0]), float(key[1])),
             light_scale=(float(scale[0]), float(scale[1])),
+            resting_pose_quantile=quantile,
         )
 
 
@@ -125,6 +137,7 @@ PERTURBATION_KNOBS.register("camera", PerturbationConfig(camera_shift_m=0.005, c
 PERTURBATION_KNOBS.register(
     "lighting", PerturbationConfig(light_scale=(0.4, 1.6), key_light_shift_m=0.5)
 )
+PERTURBATION_KNOBS.register("pose", PerturbationConfig(other_resting_pose=True))
 
 
 def combined_perturbations(names: Sequence[str]) -> PerturbationConfig:

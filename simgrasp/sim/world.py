@@ -24,6 +24,7 @@ import mujoco
 import numpy as np
 
 from simgrasp.sim.objects.asset import ObjectAsset
+from simgrasp.sim.objects.resting_poses import RestingPose
 from simgrasp.sim.robot import (
     ARM_ACTUATORS,
     ARM_JOINTS,
@@ -354,11 +355,14 @@ class World:
         (the object's contacts take it: the parts have the highest contact priority)."""
         set_object_friction(self.model, friction, self._body().body_id)
 
-    def sample_object_pose(self, rng: np.random.Generator) -> tuple[np.ndarray, np.ndarray]:
+    def sample_object_pose(
+        self, rng: np.random.Generator, resting: RestingPose | None = None
+    ) -> tuple[np.ndarray, np.ndarray]:
         """A random resting pose: random yaw, and a centre drawn so that the yawed
-        footprint (the bounding box of the object frame's x-y extents) stays inside the
-        workspace square; released ``spawn_drop_m`` above the table."""
-        size_m = self._body().asset.size_m
+        footprint (the bounding box of the x-y extents) stays inside the workspace square;
+        released ``spawn_drop_m`` above the table. The object rests in its natural pose, or
+        in the stable pose ``resting`` (whose rest frame is then yawed and placed)."""
+        size_m = self._body().asset.size_m if resting is None else resting.size_m
         yaw_rad = float(rng.uniform(-np.pi, np.pi))
         half_x, half_y = 0.5 * size_m[0], 0.5 * size_m[1]
         c, s = abs(np.cos(yaw_rad)), abs(np.sin(yaw_rad))
@@ -367,12 +371,20 @@ class World:
         xy = np.asarray(self.config.workspace_center_m) + rng.uniform(-slack_m, slack_m)
         position = np.array([xy[0], xy[1], self.table_height_m + self.config.spawn_drop_m])
         quat = np.array([np.cos(yaw_rad / 2.0), 0.0, 0.0, np.sin(yaw_rad / 2.0)])
-        return position, quat
+        if resting is None:
+            return position, quat
+        T_world_object = pose_matrix(position, quat) @ resting.T_rest_object
+        object_quat = np.zeros(4)
+        mujoco.mju_mat2Quat(object_quat, np.ascontiguousarray(T_world_object[:3, :3]).ravel())
+        return T_world_object[:3, 3].copy(), object_quat
 
-    def spawn_object(self, rng: np.random.Generator) -> tuple[np.ndarray, np.ndarray]:
-        """Drop the object at :meth:`sample_object_pose` and let it settle; returns the
-        settled pose (position [m], quaternion w, x, y, z)."""
-        self.set_object_pose(*self.sample_object_pose(rng))
+    def spawn_object(
+        self, rng: np.random.Generator, resting: RestingPose | None = None
+    ) -> tuple[np.ndarray, np.ndarray]:
+        """Drop the object at :meth:`sample_object_pose` (in its natural pose, or in the
+        stable pose ``resting``) and let it settle; returns the settled pose (position [m],
+        quaternion w, x, y, z)."""
+        self.set_object_pose(*self.sample_object_pose(rng, resting))
         self.settle()
         return self.object_pose()
 

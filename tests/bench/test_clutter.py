@@ -57,7 +57,7 @@ def test_packed_objects_stand_apart_upright_and_piled_objects_fall_in_any_orient
 ):
     scene = ArmScene(small_boxes, WorldConfig())
     world = scene.world
-    placed = place_objects(world, ClutterConfig(arrangement="packed"), np.random.default_rng(1))
+    placed = place_objects(world, ClutterConfig("packed"), np.random.default_rng(1))
     assert placed == [0, 1, 2]
     assert _object_contacts(world) == 0
     centre, half = np.array(world.config.workspace_center_m), world.config.workspace_size_m / 2
@@ -67,15 +67,13 @@ def test_packed_objects_stand_apart_upright_and_piled_objects_fall_in_any_orient
         assert abs(xyz[2] - world.table_height_m) < 0.003  # upright on the table, settled
     tilted = 0
     for seed in range(4):
-        placed = place_objects(
-            world, ClutterConfig(arrangement="pile"), np.random.default_rng(seed)
-        )
+        placed = place_objects(world, ClutterConfig("pile"), np.random.default_rng(seed))
         assert all(in_scene(world, i, 0.03) for i in placed)
         for index in placed:
             world.focus(index)
             tilted += world.T_world_object()[2, 2] < np.cos(np.deg2rad(30))
         assert max(np.abs(world.object_speed())) < 0.05  # settled
-    assert tilted >= 4  # dropped in random orientations: many rest on another face
+    assert tilted >= 4  # dropped in any of their stable poses: many rest on another face
     scene.close()
 
 
@@ -178,7 +176,7 @@ def test_a_rewound_world_repeats_an_execution_exactly(small_boxes):
 def test_the_target_is_the_object_most_seen_inside_the_rectangle(small_boxes):
     scene = ArmScene(small_boxes, WorldConfig())
     world = scene.world
-    placed = place_objects(world, ClutterConfig(arrangement="packed"), np.random.default_rng(1))
+    placed = place_objects(world, ClutterConfig("packed"), np.random.default_rng(1))
     frame = scene.camera.capture(world.data)
     for index in placed:
         pixels = np.argwhere(np.isin(frame.geom_ids, list(world.objects[index].geom_ids)))
