@@ -362,3 +362,26 @@ def test_a_decomposition_that_crashes_skips_its_mesh_and_keeps_the_others(tmp_pa
     )
     assert [line.split(":")[0] for line in lines] == ["mesh 1/2 block.stl", "mesh 2/2 holder.obj"]
     assert "1 convex parts" in lines[0] and "skipped" in lines[1]
+
+
+def test_a_mesh_that_would_topple_as_given_is_turned_onto_a_stable_pose(tmp_path):
+    folder = tmp_path / "meshes"
+    folder.mkdir()
+    cone = trimesh.creation.cone(radius=0.03, height=0.06)  # base on z = 0, apex up
+    upside_down = cone.copy()
+    upside_down.apply_transform(trimesh.transformations.rotation_matrix(np.pi, [1, 0, 0]))
+    cone.export(folder / "cone.obj")
+    upside_down.export(folder / "balanced_on_its_tip.obj")
+
+    assets, warnings = load_objects_dir(folder, cache_dir=tmp_path / "cache")
+
+    by_name = {a.name: a for a in assets}
+    text = "\n".join(warnings)
+    assert "balanced_on_its_tip.obj: it does not rest stably z up as given" in text
+    assert "cone.obj" not in text  # resting on its base is stable: kept as given
+    np.testing.assert_allclose(by_name["cone"].size_m, [0.06, 0.06, 0.06], atol=1e-3)
+    turned = trimesh.load(by_name["balanced_on_its_tip"].visual_mesh, force="mesh")
+    # now it rests on its base (the cone's most likely pose) or its side, not on the tip:
+    # the lowest 2 mm of the mesh hold more than a point's worth of vertices
+    low = turned.vertices[turned.vertices[:, 2] < 0.002]
+    assert np.ptp(low[:, 0]) > 0.02 or np.ptp(low[:, 1]) > 0.02

@@ -51,7 +51,12 @@ class RestingPose:
 @functools.lru_cache(maxsize=64)
 def resting_poses(mesh_path: Path) -> tuple[RestingPose, ...]:
     """The stable poses of the mesh at ``mesh_path`` (object frame), most likely first."""
-    mesh = cast(trimesh.Trimesh, trimesh.load(str(mesh_path), force="mesh"))
+    return mesh_resting_poses(cast(trimesh.Trimesh, trimesh.load(str(mesh_path), force="mesh")))
+
+
+def mesh_resting_poses(mesh: trimesh.Trimesh) -> tuple[RestingPose, ...]:
+    """The stable poses of ``mesh`` (its own frame taken as the object frame), most likely
+    first."""
     transforms, probabilities = trimesh.poses.compute_stable_poses(mesh)
     poses = []
     for T, probability in zip(transforms, probabilities, strict=True):

@@ -9,8 +9,11 @@ Rules, in order, for each ``*.obj`` / ``*.stl`` file (case-insensitive) directly
 2. The mesh must load, have finite vertices, be watertight, enclose at least
    :data:`MIN_VOLUME_M3`, be at least :data:`MIN_THICKNESS_M` thick and :data:`MIN_SIZE_M`
    long, else it is skipped with a warning that says which.
-3. The mesh rests as given (z up); it is moved so its footprint is centred at the origin and
-   its lowest vertex is at z = 0.
+3. The mesh rests as given (z up) if that is one of its stable poses
+   (:mod:`~simgrasp.sim.objects.resting_poses`); otherwise, since it would topple and roll
+   for seconds after it is put down, it is turned into its most likely stable pose and a
+   warning says so. It is moved so its footprint is centred at the origin and its lowest
+   vertex is at z = 0.
 4. It must fit the gripper: the smaller side of its horizontal bounding box must not exceed
    ``max_opening_m``, else it is skipped with a warning.
 5. Mass = :data:`DENSITY_KG_M3` x volume, clamped to [:data:`MIN_MASS_KG`,
@@ -41,6 +44,7 @@ from simgrasp.sim.objects.decompose import convex_decomposition
 from simgrasp.sim.objects.isolated import DEFAULT_TIMEOUT_S, IsolatedStepError, run_isolated
 from simgrasp.sim.objects.materials import DEFAULT_MATERIAL
 from simgrasp.sim.objects.meshfile import load_mesh, write_object_meshes
+from simgrasp.sim.objects.resting_poses import mesh_resting_poses
 from simgrasp.sim.objects.shapes import Solid, to_object_frame
 
 MESH_SUFFIXES = (".obj", ".stl")
@@ -57,7 +61,7 @@ MIN_THICKNESS_M = 5e-4
 #: A mesh whose largest side is shorter than this cannot be grasped by the 2 cm pads [m].
 MIN_SIZE_M = 0.015
 #: Changes whenever processing changes, so stale cache entries are not reused.
-_PIPELINE_VERSION = "user-mesh-1"
+_PIPELINE_VERSION = "user-mesh-2"
 
 
 def default_cache_dir() -> Path:
@@ -192,6 +196,13 @@ def _checked_mesh(file: Path, max_opening_m: float) -> tuple[trimesh.Trimesh | N
             f"{max(mesh.extents) * 1000:.1f} mm, the least is {MIN_SIZE_M * 1000:.0f} mm "
             "(is it in metres?)"
         ]
+    poses = mesh_resting_poses(mesh)
+    if poses and not any(p.natural for p in poses):
+        mesh.apply_transform(poses[0].T_rest_object)
+        notes.append(
+            f"{file}: it does not rest stably z up as given; turned onto its most likely "
+            f"stable pose ({100 * poses[0].probability:.0f}% of random drops)"
+        )
     mesh = to_object_frame(Solid(visual=mesh, convex_parts=())).visual
     width_m = float(min(mesh.extents[:2]))
     if width_m > max_opening_m:
