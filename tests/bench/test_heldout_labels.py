@@ -26,7 +26,9 @@ def heldout_assets(tmp_path_factory):
         (folder / kind).mkdir()
         write_obj(meshes[0], folder / kind / f"{kind}_0.obj")
     assets, warnings = load_objects_dir(folder, cache_dir=tmp_path_factory.mktemp("cache"))
-    assert warnings == []
+    # every kind is accepted; the only warning: a blob that would topple as given is turned
+    assert len(assets) == len(HELDOUT_KINDS)
+    assert all("turned onto its most likely stable pose" in w for w in warnings)
     return {asset.category: asset for asset in assets}
 
 
