@@ -56,7 +56,8 @@ def test_every_mesh_passes_the_user_mesh_checks(meshes, tmp_path):
         folder, cache_dir=tmp_path / "cache", preparation=MeshPreparation(decompose=hull_only)
     )
 
-    assert warnings == []
+    # the only warnings: blobs that would topple as generated are turned onto a stable pose
+    assert all("turned onto its most likely stable pose" in w for w in warnings)
     assert sorted((a.category, a.name) for a in assets) == sorted(
         (kind, f"{kind}_{seed}") for kind, seed in meshes
     )
