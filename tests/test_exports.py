@@ -5,6 +5,7 @@ import importlib
 import pytest
 
 PACKAGES = [
+    "simgrasp",
     "simgrasp.analysis",
     "simgrasp.bench",
     "simgrasp.control",

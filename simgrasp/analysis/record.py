@@ -25,6 +25,8 @@ _OPTIONAL = (
     "table_height_m",
     "perturbation",
     "scene",
+    "privileged",
+    "grasp_kind",
 )
 
 
@@ -65,6 +67,9 @@ class TrialRecord:
             a successful grasp (or None), those that left the table during it, and on the
             scene's last attempt why it ended (``cleared``, ``failures``, ``error``; else
             None).
+        privileged: True when the policy read ground truth (the oracle); None otherwise.
+        grasp_kind: ``pose`` when the policy returned 6-DoF grasp poses (their image
+            rectangle is ``grasp``); None for rectangles.
     """
 
     object: str
@@ -92,6 +97,8 @@ class TrialRecord:
     execution: dict[str, Any] | None = None
     error: str | None = None
     scene: dict[str, Any] | None = None
+    privileged: bool | None = None
+    grasp_kind: str | None = None
 
     @property
     def key(self) -> tuple[str, int]:

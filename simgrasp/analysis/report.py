@@ -176,6 +176,7 @@ def summarize(rows: Sequence[TrialRecord]) -> dict:
     errors = sorted({r.calibration_error_mm for r in rows if r.calibration_error_mm is not None})
     return {
         "policies": sorted({policy for policy, _ in runs}),
+        "privileged_policies": sorted({r.policy for r in rows if r.privileged}),
         "protocols": sorted({r.protocol or "unrecorded" for r in rows}),
         "depth_sensors": sorted({sensor for _, sensor in runs}),
         "calibration_residual_mm": residuals[0] if len(residuals) == 1 else residuals,
@@ -196,10 +197,13 @@ def _one_or_all(values: list[float]) -> float | list[float] | None:
 
 
 def format_header(summary: dict) -> str:
-    """One line above the table: the protocol, depth sensor and calibration it ran with."""
+    """One line above the table: the protocol, depth sensor and calibration it ran with (and
+    a mark when the policy is privileged: it read ground truth)."""
     error = summary.get("calibration_error_mm")
+    privileged = summary.get("privileged_policies") or []
+    mark = f"PRIVILEGED policy {', '.join(privileged)} (reads ground truth); " if privileged else ""
     return (
-        f"protocol {', '.join(summary.get('protocols', ['unrecorded']))}; depth "
+        f"{mark}protocol {', '.join(summary.get('protocols', ['unrecorded']))}; depth "
         f"{', '.join(summary['depth_sensors'])}; calibration error "
         f"{'n/a' if error is None else error} mm RMS over the workspace (residual "
         f"{summary['calibration_residual_mm']} mm)\n"
@@ -364,6 +368,7 @@ def summarize_clutter(rows: Sequence[TrialRecord]) -> dict:
     return {
         "clutter": True,
         "policies": sorted({r.policy for r in rows}),
+        "privileged_policies": sorted({r.policy for r in rows if r.privileged}),
         "protocols": sorted({r.protocol or "unrecorded" for r in rows}),
         "arrangements": sorted({str(r.scene["id"]).split("-")[0] for r in rows if r.scene}),
         "depth_sensors": sorted({r.depth_sensor for r in rows}),

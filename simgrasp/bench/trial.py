@@ -34,9 +34,14 @@ from simgrasp.analysis.record import TrialRecord
 from simgrasp.bench.protocol import DEFAULT_PROTOCOL, Protocol, get_protocol
 from simgrasp.control.arm_scene import ArmScene
 from simgrasp.control.execution import ExecutionConfig, execute_grasp
-from simgrasp.grasp.lifting import GraspPointConfig, NoDepthError, grasp_from_rectangle
+from simgrasp.grasp.lifting import (
+    GraspPointConfig,
+    NoDepthError,
+    grasp_from_rectangle,
+    pose_rectangles,
+)
 from simgrasp.grasp.outcome import Failure
-from simgrasp.grasp.pose import GraspPose
+from simgrasp.grasp.pose import GraspPose, GraspPoses
 from simgrasp.grasp.rectangle import (
     Detections,
     GraspRectangle,
@@ -46,7 +51,7 @@ from simgrasp.grasp.rectangle import (
 from simgrasp.grasp.selection import CANDIDATE_SCORE, select_grasp
 from simgrasp.grasp.table_plane import PlaneFitConfig, TablePlane, estimate_table_plane
 from simgrasp.phase_timer import PhaseTimer
-from simgrasp.policies.base import Policy, View
+from simgrasp.policies.base import Policy, PrivilegedView, View, is_privileged
 from simgrasp.sim.calibration import Calibration
 from simgrasp.sim.camera import CameraFrame, CameraIntrinsics
 from simgrasp.sim.candidate_cache import cached_object_grasp_candidates, default_cache_dir
@@ -319,39 +324,46 @@ def grasp_attempt(
     table = believed_table(depth_m, frame.intrinsics, calibration, world, config, streams.table)
     timer.lap("render")
 
-    verify = grasp_verifier(session, frame, depth_m, table, attempt)
+    view = View(frame.rgb, depth_m, frame.intrinsics, calibration.T_robot_camera.copy())
+    if is_privileged(attempt.policy):
+        row["privileged"] = True
+        verify = grasp_verifier(session, frame, depth_m, table, attempt)
 
-    def chords() -> np.ndarray:
-        return silhouette_chords(frame, world, attempt.on_table, config.labels, streams.chord)
+        def chords() -> np.ndarray:
+            return silhouette_chords(frame, world, attempt.on_table, config.labels, streams.chord)
 
-    view = View(frame.rgb, depth_m, frame.intrinsics, gt_rects, gt_scores, verify, chords)
+        view = PrivilegedView(
+            view.rgb, view.depth_m, view.intrinsics, view.T_robot_camera,
+            gt_rects, gt_scores, verify, chords,
+        )  # fmt: skip
     try:
-        detections: Detections = attempt.policy(view, streams.policy)
+        output = attempt.policy(view, streams.policy)
     except Exception as error:  # noqa: BLE001 - the policy's fault, recorded in its row
         return finish(Failure.POLICY_ERROR, error=f"{type(error).__name__}: {error}")
     timer.lap("policy")
-    if not (np.all(np.isfinite(detections.rects)) and np.all(np.isfinite(detections.scores))):
-        return finish(
-            Failure.POLICY_ERROR,
-            error="the policy returned a rectangle or score that is not finite",
-        )
-    if len(detections) == 0:
+    candidates = policy_candidates(output, frame.intrinsics, config.labels.plate_m)
+    if isinstance(candidates, str):
+        return finish(Failure.POLICY_ERROR, error=candidates)
+    rects, scores = candidates
+    if len(rects) == 0:
         return finish(Failure.NO_CANDIDATE)
 
-    chosen = select_grasp(
-        detections.rects, detections.scores, top1_fallback=config.protocol.top1_fallback
-    )
+    chosen = select_grasp(rects, scores, top1_fallback=config.protocol.top1_fallback)
     if chosen is None:  # none scored above 0.5: the paper executes nothing
-        row["score"] = round(float(detections.scores.max()), 6)
+        row["score"] = round(float(scores.max()), 6)
         return finish(Failure.NO_CANDIDATE)
-    rect = detections.rects[chosen]
+    rect = rects[chosen]
     row["grasp"] = GraspRectangle.from_array(rect).as_dict()
-    row["score"] = round(float(detections.scores[chosen]), 6)
+    row["score"] = round(float(scores[chosen]), 6)
     row["detection_ok"] = bool(rectangle_metric(rect, gt_rects)) if len(gt_rects) else None
     if session.media_dir is not None:
-        _save_grasp_picture(session, attempt.media_stem, frame.rgb, detections, chosen)
+        _save_grasp_picture(session, attempt.media_stem, frame.rgb, rects, scores, chosen)
 
-    grasp_robot = robot_grasp(rect, depth_m, frame.intrinsics, calibration, config)
+    if isinstance(output, GraspPoses):
+        row["grasp_kind"] = "pose"
+        grasp_robot = robot_grasp_from_pose(output.pose(chosen), calibration, config)
+    else:
+        grasp_robot = robot_grasp(rect, depth_m, frame.intrinsics, calibration, config)
     if isinstance(grasp_robot, Failure):
         return finish(grasp_robot)
     row["grasp_pose_robot"] = grasp_robot.as_dict()
@@ -519,6 +531,18 @@ def robot_grasp(
         return Failure.NO_DEPTH
     if not grasp_camera.is_finite():
         return Failure.NO_GRASP_POSE
+    return robot_grasp_from_pose(grasp_camera, calibration, config)
+
+
+def robot_grasp_from_pose(
+    grasp_camera: GraspPose, calibration: Calibration, config: TrialConfig
+) -> GraspPose | Failure:
+    """A grasp in the optical camera frame mapped to the robot frame through the *estimated*
+    calibration, its jaw levelled and its approach limited to ``max_approach_tilt_deg`` from
+    straight down (the cone the arm executes reliably: a 6-DoF policy's grasp outside it is
+    turned into it, as a lifted rectangle's is); ``no_grasp_pose`` if it is not finite."""
+    if not grasp_camera.is_finite():
+        return Failure.NO_GRASP_POSE
     grasp = (
         grasp_camera.transformed(calibration.T_robot_camera)
         .with_level_jaw(DOWN)
@@ -527,12 +551,46 @@ def robot_grasp(
     return grasp if grasp.is_finite() else Failure.NO_GRASP_POSE
 
 
+def policy_candidates(
+    output: object, intrinsics: CameraIntrinsics, plate_m: float
+) -> tuple[np.ndarray, np.ndarray] | str:
+    """The image rectangles ``(N, 5)`` and scores ``(N,)`` the paper's selection chooses
+    among: a policy's :class:`~simgrasp.grasp.rectangle.Detections` as they are, its
+    :class:`~simgrasp.grasp.pose.GraspPoses` through their image rectangles
+    (:func:`~simgrasp.grasp.lifting.pose_rectangles`, one finger plate ``plate_m`` tall);
+    or why the output cannot be used (the row's ``policy_error``)."""
+    if isinstance(output, GraspPoses):
+        if not output.is_finite():
+            return "the policy returned a grasp pose or score that is not finite"
+        if len(output) == 0:
+            return np.zeros((0, 5)), np.zeros(0)
+        if np.any(output.position_m[:, 2] <= 0):
+            return "the policy returned a grasp pose behind the camera (z <= 0)"
+        rects = pose_rectangles(
+            output.position_m, output.jaw_axis, output.opening_m, intrinsics, plate_m
+        )
+        return rects, output.scores
+    if isinstance(output, Detections):
+        if not (np.all(np.isfinite(output.rects)) and np.all(np.isfinite(output.scores))):
+            return "the policy returned a rectangle or score that is not finite"
+        return output.rects, output.scores
+    return (
+        f"the policy returned {type(output).__name__}; a policy returns Detections "
+        "(image rectangles) or GraspPoses (6-DoF grasps in the camera frame)"
+    )
+
+
 def _save_grasp_picture(
-    session: ObjectSession, stem: str, rgb: np.ndarray, detections: Detections, chosen: int
+    session: ObjectSession,
+    stem: str,
+    rgb: np.ndarray,
+    rects: np.ndarray,
+    scores: np.ndarray,
+    chosen: int,
 ) -> None:
     """The view with its candidates (score > 0.5) and the chosen rectangle drawn."""
-    shown = np.union1d(np.flatnonzero(detections.scores > CANDIDATE_SCORE), [chosen])
-    drawn = draw_grasps(rgb, detections.rects[shown], int(np.flatnonzero(shown == chosen)[0]))
+    shown = np.union1d(np.flatnonzero(scores > CANDIDATE_SCORE), [chosen])
+    drawn = draw_grasps(rgb, rects[shown], int(np.flatnonzero(shown == chosen)[0]))
     imageio.imwrite(session.media_path(stem, "_grasps.png"), drawn)
 
 

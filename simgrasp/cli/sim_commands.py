@@ -29,8 +29,9 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     run.add_argument(
         "--policy",
         default=DEFAULT_POLICY,
-        help="a registered policy (oracle, pca) or a detector checkpoint path "
-        "(default: the shipped checkpoint policies/default.pt)",
+        help="a policy spec: a name (oracle, pca, or one an installed package adds), NAME:ARG, "
+        "a checkpoint file (dispatched by the model type it stores), or "
+        "package.module:factory[:ARG] (default: the shipped checkpoint policies/default.pt)",
     )
     run.add_argument(
         "--seeds",
@@ -52,7 +53,9 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         description="Each policy runs the same objects, poses and seeds; prints success rates "
         "with Wilson 95%% intervals and an exact McNemar test for each pair.",
     )
-    compare.add_argument("policies", nargs="+", help="two or more policies or checkpoints")
+    compare.add_argument(
+        "policies", nargs="+", help="two or more policy specs (as run's --policy takes)"
+    )
     _add_trial_arguments(compare, default_trials=20)
     compare.set_defaults(func=compare_command)
 
@@ -63,7 +66,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         "and fails (exit 1) if the success count drops below the baseline's binomial "
         "tolerance. --update records a new baseline instead.",
     )
-    regress.add_argument("--policy", default=DEFAULT_POLICY, help="policy or checkpoint")
+    regress.add_argument("--policy", default=DEFAULT_POLICY, help="a policy spec (as run's)")
     regress.add_argument("--update", action="store_true", help="write the baseline from this run")
     regress.add_argument("--out", type=Path, help="run folder (default results/<run-id>)")
     _add_folder_arguments(regress)

@@ -23,7 +23,7 @@ import cv2
 import numpy as np
 
 from simgrasp.grasp.pose import GraspPose
-from simgrasp.grasp.rectangle import jaw_axis, rectangle_corners
+from simgrasp.grasp.rectangle import jaw_axis, rectangle_corners, wrap_angle_deg
 from simgrasp.sim.camera import CameraIntrinsics, point_cloud, surface_normals
 
 
@@ -169,3 +169,28 @@ def consensus_normal(
     agreeing = window[window @ median > np.cos(np.deg2rad(consensus_deg))]
     mean = agreeing.mean(axis=0) if len(agreeing) else median
     return mean / np.linalg.norm(mean)
+
+
+def pose_rectangles(
+    position_m: np.ndarray,
+    jaw_axis_camera: np.ndarray,
+    opening_m: np.ndarray,
+    intrinsics: CameraIntrinsics,
+    plate_m: float,
+) -> np.ndarray:
+    """Image rectangles ``(N, 5)`` [px, deg] of 6-DoF grasps in the optical camera frame: the
+    centre is the grasp point's pixel, the jaw ends (the point +- half the opening along the
+    jaw axis) give ``w`` and ``theta``, and ``h`` is one finger plate (``plate_m`` [m]) at the
+    grasp point's depth. How a grasp pose is selected (the paper's rule) and judged by the
+    rectangle metric (Det./Tr.), the way a lifted rectangle is.
+    """
+    position = np.asarray(position_m, dtype=np.float64).reshape(-1, 3)
+    jaw = np.asarray(jaw_axis_camera, dtype=np.float64).reshape(-1, 3)
+    half = 0.5 * np.asarray(opening_m, dtype=np.float64).reshape(-1, 1) * jaw
+    centre = intrinsics.project(position)
+    a, b = intrinsics.project(position - half), intrinsics.project(position + half)
+    d = b - a
+    w = np.linalg.norm(d, axis=1)
+    theta = -np.degrees(np.arctan2(d[:, 1], d[:, 0]))
+    h = plate_m * intrinsics.fx / position[:, 2]
+    return np.column_stack([centre, w, h, np.atleast_1d(wrap_angle_deg(theta))])

@@ -105,6 +105,61 @@ class GraspPose:
         }
 
 
+@dataclass(frozen=True)
+class GraspPoses:
+    """6-DoF grasps a policy returns instead of image rectangles, in the head camera's
+    *optical* frame (x right, y down, z forward; the frame of the view's intrinsics and of
+    ``View.T_robot_camera``).
+
+    Row ``i`` of every array is one grasp, as :class:`GraspPose` describes it: the point the
+    fingers close around, the approach into the object, the jaw axis and the opening; and its
+    graspable score in ``[0, 1]`` (the paper's selection keeps those above 0.5).
+
+    Attributes:
+        position_m: ``(N, 3)`` [m]; approach, jaw_axis: ``(N, 3)`` unit vectors;
+        opening_m: ``(N,)`` [m]; scores: ``(N,)``.
+    """
+
+    position_m: np.ndarray
+    approach: np.ndarray
+    jaw_axis: np.ndarray
+    opening_m: np.ndarray
+    scores: np.ndarray
+
+    def __post_init__(self) -> None:
+        for name in ("position_m", "approach", "jaw_axis"):
+            value = np.asarray(getattr(self, name), dtype=np.float64).reshape(-1, 3)
+            object.__setattr__(self, name, value)
+        for name in ("opening_m", "scores"):
+            object.__setattr__(self, name, np.asarray(getattr(self, name), np.float64).ravel())
+        n = len(self.position_m)
+        if not all(
+            len(getattr(self, f)) == n for f in ("approach", "jaw_axis", "opening_m", "scores")
+        ):
+            raise ValueError("GraspPoses: every array needs one row per grasp")
+
+    @classmethod
+    def empty(cls) -> GraspPoses:
+        return cls(np.zeros((0, 3)), np.zeros((0, 3)), np.zeros((0, 3)), np.zeros(0), np.zeros(0))
+
+    def __len__(self) -> int:
+        return len(self.scores)
+
+    def is_finite(self) -> bool:
+        """Whether every number is finite."""
+        arrays = (self.position_m, self.approach, self.jaw_axis, self.opening_m, self.scores)
+        return all(bool(np.all(np.isfinite(a))) for a in arrays)
+
+    def pose(self, index: int) -> GraspPose:
+        """Grasp ``index`` as a :class:`GraspPose` (optical camera frame)."""
+        return GraspPose(
+            self.position_m[index],
+            self.approach[index],
+            self.jaw_axis[index],
+            float(self.opening_m[index]),
+        )
+
+
 def _rotate(vector: np.ndarray, axis: np.ndarray, angle_rad: float) -> np.ndarray:
     """``vector`` rotated by ``angle_rad`` about the unit ``axis`` (Rodrigues)."""
     c, s = np.cos(angle_rad), np.sin(angle_rad)

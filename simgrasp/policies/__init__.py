@@ -1,11 +1,28 @@
-"""Grasp policies: one callable signature (:mod:`.base`), found by name in :mod:`.registry`.
+"""Grasp policies: one calling convention (:mod:`.base`), found by spec in :mod:`.registry`.
 
-Importing this package registers the built-in policies (``oracle``, ``pca``); any other
-``--policy`` value is a detector checkpoint path (:mod:`.learned`).
+Importing this package registers the built-in policies (``oracle``, ``pca``) and the
+oriented-anchor detector's checkpoint model type (:mod:`.learned`).
 """
 
-from simgrasp.policies import oracle, pca  # noqa: F401 - registers the policies
-from simgrasp.policies.base import Policy, View
-from simgrasp.policies.registry import make_policy, policy_names, register_policy
+from simgrasp.policies import learned, oracle, pca  # noqa: F401 - registers them
+from simgrasp.policies.base import NamedPolicy, Policy, PrivilegedView, View, is_privileged
+from simgrasp.policies.registry import (
+    make_policy,
+    parse_policy_spec,
+    policy_names,
+    register_checkpoint_format,
+    register_policy,
+)
 
-__all__ = ["Policy", "View", "make_policy", "policy_names", "register_policy"]
+__all__ = [
+    "NamedPolicy",
+    "Policy",
+    "PrivilegedView",
+    "View",
+    "is_privileged",
+    "make_policy",
+    "parse_policy_spec",
+    "policy_names",
+    "register_checkpoint_format",
+    "register_policy",
+]

@@ -1,4 +1,5 @@
-"""A trained oriented-anchor-box detector as a policy: ``--policy PATH/TO/checkpoint.pt``."""
+"""A trained oriented-anchor-box detector as a policy: ``--policy PATH/TO/checkpoint.pt``
+(a checkpoint whose stored model type is ``simgrasp-detector``)."""
 
 from __future__ import annotations
 
@@ -8,6 +9,11 @@ import numpy as np
 
 from simgrasp.grasp.rectangle import Detections
 from simgrasp.policies.base import View
+from simgrasp.policies.registry import register_checkpoint_format
+
+#: The ``format`` field of an oriented-anchor detector checkpoint
+#: (:mod:`simgrasp.detector.checkpoint`).
+DETECTOR_MODEL_TYPE = "simgrasp-detector"
 
 #: torch CPU threads of a detector in a benchmark run. The result of a convolution depends
 #: on how its sums are split over threads (scores differ by ~1e-5 between 1 and 2 threads,
@@ -24,8 +30,9 @@ class LearnedPolicy:
     top-1; the trial's selection rule then picks the rectangle to execute.
     """
 
-    def __init__(self, detector) -> None:
+    def __init__(self, detector, name: str = "detector") -> None:
         self.detector = detector
+        self.name = name
 
     @classmethod
     def from_checkpoint(cls, path: Path, threads: int = DETECTOR_THREADS) -> LearnedPolicy:
@@ -36,8 +43,13 @@ class LearnedPolicy:
         from simgrasp.detector import Detector
 
         torch.set_num_threads(threads)
-        return cls(Detector.from_checkpoint(path))
+        return cls(Detector.from_checkpoint(path), Path(path).stem)
 
     def __call__(self, view: View, rng: np.random.Generator) -> Detections:
         del rng
         return self.detector.detect(view.rgb, view.depth_m)
+
+
+@register_checkpoint_format(DETECTOR_MODEL_TYPE)
+def load_detector_policy(path: Path) -> LearnedPolicy:
+    return LearnedPolicy.from_checkpoint(path)

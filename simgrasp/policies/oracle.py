@@ -24,14 +24,14 @@ import numpy as np
 
 from simgrasp.grasp.rectangle import Detections
 from simgrasp.grasp.selection import centre_order
-from simgrasp.policies.base import Policy, View
-from simgrasp.policies.registry import register_policy
+from simgrasp.policies.base import NamedPolicy, Policy, PrivilegedView
+from simgrasp.policies.registry import no_argument, register_policy
 
 #: Most ground-truth rectangles, and most chord rectangles, verified per view.
 MAX_TRIED = 24
 
 
-def oracle_grasps(view: View, rng: np.random.Generator) -> Detections:
+def oracle_grasps(view: PrivilegedView, rng: np.random.Generator) -> Detections:
     """The first verified ground-truth rectangle (see the module docstring)."""
     del rng
     rects, scores = view.ground_truth, view.ground_truth_scores
@@ -46,5 +46,7 @@ def oracle_grasps(view: View, rng: np.random.Generator) -> Detections:
 
 
 @register_policy("oracle")
-def make_oracle_policy() -> Policy:
-    return oracle_grasps
+def make_oracle_policy(arg: str | None = None) -> Policy:
+    """The oracle: privileged (it is given the view's ground truth and ``verify``)."""
+    no_argument("oracle", arg)
+    return NamedPolicy("oracle", oracle_grasps, privileged=True)  # type: ignore[arg-type]  # given a PrivilegedView

@@ -14,8 +14,8 @@ import numpy as np
 
 from simgrasp.grasp.rectangle import Detections, grasp_corners_3d, rectangles_from_corners
 from simgrasp.grasp.table_plane import MIN_PLANE_POINTS, PlaneFitConfig, fit_table_plane
-from simgrasp.policies.base import Policy, View
-from simgrasp.policies.registry import register_policy
+from simgrasp.policies.base import NamedPolicy, Policy, View
+from simgrasp.policies.registry import no_argument, register_policy
 from simgrasp.sim.camera import point_cloud
 
 
@@ -86,5 +86,6 @@ def pca_grasp(view: View, rng: np.random.Generator, config: PcaConfig = PcaConfi
 
 
 @register_policy("pca")
-def make_pca_policy() -> Policy:
-    return pca_grasp
+def make_pca_policy(arg: str | None = None) -> Policy:
+    no_argument("pca", arg)
+    return NamedPolicy("pca", pca_grasp)

@@ -15,7 +15,7 @@ from simgrasp.bench.trial import TrialConfig
 from simgrasp.errors import UserError
 from simgrasp.grasp.outcome import Failure
 from simgrasp.grasp.rectangle import Detections
-from simgrasp.policies import make_policy
+from simgrasp.policies import NamedPolicy, make_policy
 from simgrasp.sim.objects.materials import get_material
 from simgrasp.sim.perturbation import combined_perturbations
 
@@ -60,7 +60,8 @@ def _low_scores(view, rng) -> Detections:
 def test_only_ideal_falls_back_to_the_top1_rectangle(box, tmp_path, name, executed):
     config = TrialConfig(protocol=get_protocol(name))
     specs = trial_list([box], trials=1, run_seed=0)
-    run_benchmark(specs, "low", _low_scores, tmp_path / name, config)
+    low = NamedPolicy("low", _low_scores, privileged=True)  # it reads the ground truth
+    run_benchmark(specs, "low", low, tmp_path / name, config)
     (row,) = read_trials(tmp_path / name)
     assert row.n_ground_truth > 0
     if executed:

@@ -19,7 +19,7 @@ def _view() -> View:
     depth_m[140:180, 110:210] = 0.97
     rgb = np.clip(rgb + rng.integers(-8, 9, rgb.shape), 0, 255).astype(np.uint8)
     intrinsics = CameraIntrinsics.from_fovy(320, 320, 20.0)
-    return View(rgb, depth_m, intrinsics, np.zeros((0, 5)), np.zeros(0))
+    return View(rgb, depth_m, intrinsics)
 
 
 def test_the_policy_pins_torch_threads_and_its_output_is_identical_whatever_they_were():
