@@ -93,13 +93,16 @@ class Benchmark:
         out: Path | str | None = None,
         label: str | None = None,
         resume: bool = False,
+        workers: int = 1,
     ) -> RunResult:
         """Run ``policy`` (a :class:`Policy`, or a spec as ``--policy`` takes) into ``out``
-        (default: a new temporary folder); ``resume`` continues a run folder."""
+        (default: a new temporary folder); ``resume`` continues a run folder; ``workers``
+        processes run the trials (a Policy object must then be picklable)."""
         from simgrasp.policies.registry import make_policy, parse_policy_spec
 
-        source = None
+        source, policy_spec = None, None
         if isinstance(policy, str):
+            policy_spec = policy
             spec = parse_policy_spec(policy)
             label, source, policy = label or spec.label, spec.source, make_policy(policy)
         label = label or policy.name
@@ -114,10 +117,12 @@ class Benchmark:
             scenes = scene_list(self.assets(), self.trials, self.seed, clutter)
             config = replace(config, clutter=clutter)
             summary = run_clutter_benchmark(
-                scenes, label, policy, run_dir, config, mode=mode, origin=origin
-            )
+                scenes, label, policy, run_dir, config, mode=mode, origin=origin,
+                workers=workers, policy_spec=policy_spec,
+            )  # fmt: skip
         else:
             summary = run_benchmark(
-                self.trial_list(), label, policy, run_dir, config, mode=mode, origin=origin
-            )
+                self.trial_list(), label, policy, run_dir, config, mode=mode, origin=origin,
+                workers=workers, policy_spec=policy_spec,
+            )  # fmt: skip
         return RunResult(run_dir, read_trials(run_dir), summary)

@@ -23,6 +23,7 @@ import time
 import traceback
 from collections.abc import Callable, Iterator, Sequence
 from dataclasses import dataclass, replace
+from functools import partial
 from pathlib import Path
 from typing import Any
 
@@ -39,6 +40,7 @@ from simgrasp.bench.trial import (
     grasp_attempt,
     trial_header,
 )
+from simgrasp.bench.workers import run_in_workers
 from simgrasp.grasp.outcome import Failure
 from simgrasp.phase_timer import PhaseTimer
 from simgrasp.policies.base import Policy
@@ -221,6 +223,23 @@ def _attempt_header(
     return header
 
 
+def _scene_task(
+    spec: SceneSpec,
+    policy_name: str,
+    calibration: Calibration,
+    config: TrialConfig,
+    run_dir: Path,
+    save_media: bool,
+    policy: Policy,
+) -> SceneResult:
+    """One scene, its failure to build recorded as its row (a worker task, too)."""
+    media = run_dir / "media" if save_media else None
+    try:
+        return run_scene(spec, policy_name, policy, calibration, config, media)
+    except Exception as error:  # noqa: BLE001 - the scene's one row records it
+        return _error_result(spec, policy_name, config, calibration, error, run_dir)
+
+
 def _error_result(
     spec: SceneSpec,
     policy_name: str,
@@ -283,12 +302,14 @@ def run_clutter_benchmark(
     calibration: Calibration | None = None,
     save_media: bool = False,
     origin: RunOrigin = RunOrigin(),
+    workers: int = 1,
+    policy_spec: str | None = None,
 ) -> dict:
     """Run the clutter scenes ``specs`` into the run folder ``run_dir``; return the summary.
 
     The run folder behaves as :func:`~simgrasp.bench.runner.run_benchmark`'s (lock,
-    ``run.json``, resume, signals); a scene is skipped (a warning, no rows) when too few of
-    its objects come to rest in the workspace.
+    ``run.json``, resume, signals, ``workers``: one scene per worker task); a scene is
+    skipped (a warning, no rows) when too few of its objects come to rest in the workspace.
     """
     if config.clutter is None:
         config = replace(config, clutter=ClutterConfig())
@@ -302,14 +323,15 @@ def run_clutter_benchmark(
     def batches(folder: RunFolder) -> Iterator[list[TrialRecord]]:
         done_scenes = {r.scene["id"] for r in folder.rows if r.scene is not None}
         finished.extend(done_scenes)
-        for spec in specs:
-            if spec.id in done_scenes:
-                continue
-            media = folder.path / "media" if save_media else None
-            try:
-                result = run_scene(spec, policy_name, policy, calibration, config, media)
-            except Exception as error:  # noqa: BLE001 - the scene's one row records it
-                result = _error_result(spec, policy_name, config, calibration, error, folder.path)
+        todo = [s for s in specs if s.id not in done_scenes]
+        settings = (policy_name, calibration, config, folder.path, save_media)
+        if workers > 1:
+            tasks = [partial(_scene_task, spec, *settings) for spec in todo]
+            results = run_in_workers(tasks, workers, policy, policy_spec)
+        else:
+            results = (_scene_task(spec, *settings, policy) for spec in todo)
+        for result in results:
+            spec = result.spec
             finished.append(spec.id)
             if result.skipped is not None:
                 print(f"warning: scene {spec.id} skipped: {result.skipped}", file=sys.stderr)

@@ -16,6 +16,7 @@ import traceback
 from collections.abc import Callable, Iterator, Sequence
 from contextlib import contextmanager
 from dataclasses import dataclass
+from functools import partial
 from pathlib import Path
 from typing import TextIO
 
@@ -25,6 +26,7 @@ from simgrasp.analysis.record import TrialRecord
 from simgrasp.analysis.report import TRIALS_FILE, summarize, write_report
 from simgrasp.bench.run_folder import FolderMode, RunFolder, open_run_folder, run_inputs
 from simgrasp.bench.trial import ObjectSession, TrialConfig, run_trial, trial_header, trial_seed
+from simgrasp.bench.workers import run_in_workers
 from simgrasp.errors import RunInterrupted, UserError
 from simgrasp.grasp.outcome import Failure
 from simgrasp.policies.base import Policy
@@ -75,6 +77,7 @@ class Progress:
         successes: successes among the ``done`` trials.
         row: the record of the trial just finished.
         elapsed_s: wall time since this process started the run [s].
+        done_here: trials this process has run (``done`` less those kept from before).
     """
 
     done: int
@@ -82,21 +85,33 @@ class Progress:
     successes: int
     row: TrialRecord
     elapsed_s: float
+    done_here: int = 1
+
+    @property
+    def trials_per_minute(self) -> float:
+        return 60.0 * self.done_here / max(self.elapsed_s, 1e-9)
+
+    @property
+    def eta_s(self) -> float:
+        """Seconds left at the rate so far."""
+        return (self.total - self.done) * self.elapsed_s / max(self.done_here, 1)
 
 
 ProgressFn = Callable[[Progress], None]
 
 
 def print_progress(stream: TextIO | None = None) -> ProgressFn:
-    """A progress callback printing one line per finished trial and the running success rate
-    (to ``stream``, default: the standard error of the moment)."""
+    """A progress callback printing one line per finished trial, the running success rate,
+    the rate [trials/min] and the time left (to ``stream``, default: the standard error of
+    the moment)."""
 
     def report(p: Progress) -> None:
         failure = p.row.failure
         outcome = "success" if failure is None else failure.value
         print(
             f"[{p.done:>4}/{p.total}] {p.row.object:<18} #{p.row.trial:<3} {outcome:<18} "
-            f"running success {100 * p.successes / p.done:5.1f}%  ({p.elapsed_s:6.1f} s)",
+            f"running success {100 * p.successes / p.done:5.1f}%  ({p.elapsed_s:6.1f} s, "
+            f"{p.trials_per_minute:5.1f}/min, ETA {p.eta_s / 60:5.1f} min)",
             file=stream or sys.stderr,
             flush=True,
         )
@@ -129,6 +144,8 @@ def run_benchmark(
     calibration: Calibration | None = None,
     save_media: bool = False,
     origin: RunOrigin = RunOrigin(),
+    workers: int = 1,
+    policy_spec: str | None = None,
 ) -> dict:
     """Run ``specs`` with ``policy`` into the run folder ``run_dir``; return the summary.
 
@@ -139,7 +156,10 @@ def run_benchmark(
     ``errors.log``) and the run goes on. SIGINT or SIGTERM end the run after the current
     trial (a second one discards it): the report is written for the rows done and
     :class:`~simgrasp.errors.RunInterrupted` raised. ``save_media`` writes each trial's view
-    with its grasps and a side-camera video into ``run_dir/media/``.
+    with its grasps and a side-camera video into ``run_dir/media/``. With ``workers`` > 1,
+    each object's pending trials run on one of that many spawned processes
+    (:mod:`.workers`), each building its policy from ``policy_spec`` (or the pickled
+    ``policy``); the rows are the same, in the same order.
     """
     if config.protocol.clutter:
         raise ValueError("a clutter protocol runs scenes: use bench.clutter.run_clutter_benchmark")
@@ -153,19 +173,55 @@ def run_benchmark(
     def batches(folder: RunFolder) -> Iterator[list[TrialRecord]]:
         done_keys = {r.key for r in folder.rows}
         pending = [s for s in specs if (s.asset.name, s.trial) not in done_keys]
-        for record in _run_trials(
-            pending, policy_name, policy, config, calibration, folder.path, save_media
-        ):
-            if progress is not None:
-                successes = sum(r.success for r in folder.rows) + record.success
-                elapsed = time.perf_counter() - started
-                progress(Progress(len(folder.rows) + 1, len(specs), successes, record, elapsed))
-            yield [record]
+        settings = (policy_name, config, calibration, folder.path, save_media)
+        if workers > 1:
+            tasks = [partial(_trial_chunk, chunk, *settings) for chunk in _object_chunks(pending)]
+            chunks = run_in_workers(tasks, workers, policy, policy_spec)
+        else:
+            chunks = ([r] for r in _run_trials(pending, policy_name, policy, *settings[1:]))
+        done, successes = len(folder.rows), sum(r.success for r in folder.rows)
+        here = 0
+        for chunk in chunks:
+            for record in chunk:
+                done, successes, here = done + 1, successes + record.success, here + 1
+                if progress is not None:
+                    elapsed = time.perf_counter() - started
+                    progress(Progress(done, len(specs), successes, record, elapsed, here))
+            yield chunk
 
     def done(folder: RunFolder) -> str:
         return f"{len(folder.rows)} of {len(specs)} trials"
 
     return run_into_folder(Path(run_dir), inputs, mode, calibration, origin, batches, done)
+
+
+#: Most trials of one object in one worker task (what a dead worker can take with it).
+TRIALS_PER_TASK = 10
+
+
+def _object_chunks(specs: Sequence[TrialSpec]) -> list[list[TrialSpec]]:
+    """``specs`` in runs of consecutive trials of one object, at most
+    :data:`TRIALS_PER_TASK` each (one world built per task)."""
+    chunks: list[list[TrialSpec]] = []
+    for spec in specs:
+        if chunks and chunks[-1][0].asset == spec.asset and len(chunks[-1]) < TRIALS_PER_TASK:
+            chunks[-1].append(spec)
+        else:
+            chunks.append([spec])
+    return chunks
+
+
+def _trial_chunk(
+    chunk: Sequence[TrialSpec],
+    policy_name: str,
+    config: TrialConfig,
+    calibration: Calibration,
+    run_dir: Path,
+    save_media: bool,
+    policy: Policy,
+) -> list[TrialRecord]:
+    """A worker task: the records of ``chunk``'s trials, run with the worker's ``policy``."""
+    return list(_run_trials(chunk, policy_name, policy, config, calibration, run_dir, save_media))
 
 
 def run_into_folder(
@@ -185,10 +241,14 @@ def run_into_folder(
     hint = origin.resume_hint or f"the same command with --resume --out {run_dir}"
     with open_run_folder(run_dir, inputs, mode, hint, calibration.as_dict()) as folder:
         with _signals_end_the_run() as stop_signal:
-            for batch in batches(folder):
-                folder.append(*batch)
-                if stop_signal() is not None:
-                    break
+            try:
+                for batch in batches(folder):
+                    folder.append(*batch)
+                    if stop_signal() is not None:
+                        break
+            except UserError as error:  # a worker died: report the rows kept, then say so
+                _write_report(folder)
+                raise UserError(f"{error} ({done(folder)} done; {hint})") from None
         summary = _write_report(folder)
         signal_number = stop_signal()
         if signal_number is not None:

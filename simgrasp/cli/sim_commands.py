@@ -69,6 +69,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     regress.add_argument("--policy", default=DEFAULT_POLICY, help="a policy spec (as run's)")
     regress.add_argument("--update", action="store_true", help="write the baseline from this run")
     regress.add_argument("--out", type=Path, help="run folder (default results/<run-id>)")
+    _add_workers(regress)
     _add_folder_arguments(regress)
     regress.set_defaults(func=regress_command)
 
@@ -179,7 +180,18 @@ def _add_trial_arguments(parser: argparse.ArgumentParser, default_trials: int) -
     )
     parser.add_argument("--out", type=Path, help="output folder (default results/<run-id>)")
     parser.add_argument("--quiet", action="store_true", help="no per-trial progress lines")
+    _add_workers(parser)
     _add_folder_arguments(parser)
+
+
+def _add_workers(parser: argparse.ArgumentParser) -> None:
+    parser.add_argument(
+        "--workers",
+        type=positive_int,
+        default=1,
+        help="worker processes running trials (1): each builds the policy from its spec; the "
+        "rows are the same as with one",
+    )
 
 
 def _add_decompose_timeout(parser: argparse.ArgumentParser) -> None:
@@ -349,6 +361,8 @@ def _run_one_seed(args, objects, policy_name, policy, config, seed, run_dir, mod
             mode=mode,
             save_media=args.save_media,
             origin=origin,
+            workers=args.workers,
+            policy_spec=args.policy,
         )
     return run_benchmark(
         trial_list(objects, args.trials, seed),
@@ -360,6 +374,8 @@ def _run_one_seed(args, objects, policy_name, policy, config, seed, run_dir, mod
         mode=mode,
         save_media=args.save_media,
         origin=origin,
+        workers=args.workers,
+        policy_spec=args.policy,
     )
 
 
@@ -394,7 +410,17 @@ def compare_command(args: argparse.Namespace) -> int:
         progress = None if args.quiet else print_progress()
         origin = _origin(args, spec, args.seed, out)
         run_benchmark(
-            specs, label, policy, out / label, config, progress, mode, calibration, origin=origin
+            specs,
+            label,
+            policy,
+            out / label,
+            config,
+            progress,
+            mode,
+            calibration,
+            origin=origin,
+            workers=args.workers,
+            policy_spec=spec,
         )
         runs[label] = read_trials(out / label)
     scope = args.objects_dir.name if args.objects_dir else f"{args.objects} objects"
@@ -438,6 +464,8 @@ def regress_command(args: argparse.Namespace) -> int:
         TrialConfig(protocol=get_protocol(spec.protocol)),
         mode=mode,
         origin=_origin(args, args.policy, spec.seed, run_dir),
+        workers=args.workers,
+        policy_spec=args.policy,
     )
     successes, trials = summary["overall"]["successes"], summary["overall"]["trials"]
     if args.update:
