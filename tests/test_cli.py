@@ -115,3 +115,18 @@ def test_a_refused_run_leaves_no_folder_behind(capsys, tmp_path, monkeypatch):
     assert main(["run", "--objects", "bananna", "--trials", "1", "--out", str(out)]) == 2
     capsys.readouterr()
     assert list(tmp_path.iterdir()) == []  # neither results/<run-id> nor the --out folder
+
+
+def test_top_level_help_imports_no_command_module_nor_mujoco_or_torch():
+    code = (
+        "import sys\n"
+        "from simgrasp.cli.main import main\n"
+        "try:\n    main(['--help'])\nexcept SystemExit as stop:\n    assert stop.code == 0\n"
+        "heavy = [m for m in ('mujoco', 'torch', 'trimesh', 'simgrasp.cli.sim_commands') "
+        "if m in sys.modules]\n"
+        "assert not heavy, heavy\n"
+    )
+    result = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True)
+    assert result.returncode == 0, result.stderr
+    for name in ("run", "compare", "regress", "train", "dataset"):
+        assert name in result.stdout

@@ -7,6 +7,7 @@ import dataclasses
 from pathlib import Path
 
 from simgrasp.cli.arguments import positive_int
+from simgrasp.cli.commands import command_help
 from simgrasp.output_paths import writable_folder
 
 
@@ -26,7 +27,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     defaults, split_defaults = DatasetConfig(), SplitConfig()
     parser = subparsers.add_parser(
         "dataset",
-        help="render a simulated grasp dataset with physics-verified labels (Cornell layout)",
+        help=command_help("dataset"),
         description="Render single-object scenes of procedurally varied training objects "
         "(never the benchmark's instances, never an unseen category) from the head camera; "
         "label the geometric grasp candidates by free-gripper trials; write DIR/images in "

@@ -13,6 +13,7 @@ import numpy as np
 import torch
 
 from simgrasp.cli.arguments import positive_int
+from simgrasp.cli.commands import command_help
 from simgrasp.data.cornell import CornellDataset
 from simgrasp.data.splits import SPLITS
 from simgrasp.data.synthetic import write_bar_dataset
@@ -274,7 +275,7 @@ def _bench_detector(args: argparse.Namespace) -> int:
 
 def register(subparsers: argparse._SubParsersAction) -> None:
     """Add the detector's commands to ``simgrasp``'s sub-parsers."""
-    p = subparsers.add_parser("train", help="train the grasp detector on a Cornell-layout dataset")
+    p = subparsers.add_parser("train", help=command_help("train"))
     _add_training(p)
     p.add_argument("--out", type=Path, required=True, help="checkpoint file to write")
     p.add_argument("--log", type=Path, help="JSON-lines log (default: OUT with .log.jsonl)")
@@ -284,9 +285,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     )
     p.set_defaults(func=_train)
 
-    p = subparsers.add_parser(
-        "eval", help="top-1 accuracy tables (paper's III, IV) of a checkpoint"
-    )
+    p = subparsers.add_parser("eval", help=command_help("eval"))
     p.add_argument("--data", type=Path, required=True)
     p.add_argument("--checkpoint", type=Path, required=True)
     p.add_argument("--images", help=_IMAGES_HELP)
@@ -295,14 +294,14 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     _add_runtime(p)
     p.set_defaults(func=_eval)
 
-    p = subparsers.add_parser("cv", help="k-fold cross-validation, image- or object-wise")
+    p = subparsers.add_parser("cv", help=command_help("cv"))
     _add_training(p)
     p.add_argument("--split", default="image", help=f"one of {', '.join(SPLITS)}")
     p.add_argument("--folds", type=int, default=5)
     p.add_argument("--out", type=Path, required=True, help="folder for checkpoints, logs, cv.json")
     p.set_defaults(func=_cv)
 
-    bench = subparsers.add_parser("bench", help="matching (Table I) and detector speed benchmarks")
+    bench = subparsers.add_parser("bench", help=command_help("bench"))
     kinds = bench.add_subparsers(dest="bench", required=True, parser_class=type(bench))
     p = kinds.add_parser("matching", help="Angle vs Jaccard Matching, the paper's Table I")
     p.add_argument("--data", type=Path, help="Cornell-layout dataset (default: generated bars)")

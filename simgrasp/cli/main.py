@@ -17,14 +17,8 @@ from collections.abc import Sequence
 from typing import NoReturn
 
 import simgrasp  # noqa: F401 - sets the MUJOCO_GL default before MuJoCo is imported
+from simgrasp.cli.commands import COMMANDS
 from simgrasp.errors import RunInterrupted, UserError, opengl_backend_error
-
-#: Modules that register commands, in the order ``simgrasp --help`` lists them.
-COMMAND_MODULES: tuple[str, ...] = (
-    "simgrasp.cli.sim_commands",
-    "simgrasp.cli.detector_commands",
-    "simgrasp.cli.dataset_commands",
-)
 
 
 class _Parser(argparse.ArgumentParser):
@@ -34,16 +28,28 @@ class _Parser(argparse.ArgumentParser):
         self.exit(2, f"{self.prog}: error: {message}\n")
 
 
-def build_parser() -> argparse.ArgumentParser:
+def build_parser(argv: Sequence[str] = ()) -> argparse.ArgumentParser:
+    """The parser for ``argv``: every command's full parser from the module of the command
+    ``argv`` names (:mod:`simgrasp.cli.commands`), the others as one help line each, so
+    ``simgrasp --help`` imports no command module."""
     parser = _Parser(
         prog="simgrasp",
         description="simgrasp: closed-loop MuJoCo grasp benchmark around the oriented-anchor-box "
         "grasp detector.",
     )
     subparsers = parser.add_subparsers(dest="command", required=True, parser_class=_Parser)
-    for module_name in COMMAND_MODULES:
-        importlib.import_module(module_name).register(subparsers)
+    chosen = _command_in(argv)
+    if chosen in COMMANDS:
+        importlib.import_module(COMMANDS[chosen][0]).register(subparsers)
+    for name, (_, help_line) in COMMANDS.items():
+        if name not in subparsers.choices:
+            subparsers.add_parser(name, help=help_line)
     return parser
+
+
+def _command_in(argv: Sequence[str]) -> str | None:
+    """The command ``argv`` names (its first token that is not an option), if any."""
+    return next((token for token in argv if not token.startswith("-")), None)
 
 
 def _load_mujoco() -> None:
@@ -55,13 +61,14 @@ def _load_mujoco() -> None:
 
 
 def main(argv: Sequence[str] | None = None) -> int:
-    try:
-        _load_mujoco()
-    except UserError as error:
-        print(f"simgrasp: error: {error}", file=sys.stderr)
-        return 2
     argv = list(sys.argv[1:] if argv is None else argv)
-    args = build_parser().parse_args(argv)
+    if _command_in(argv) in COMMANDS:  # a command's modules import MuJoCo: check it first
+        try:
+            _load_mujoco()
+        except UserError as error:
+            print(f"simgrasp: error: {error}", file=sys.stderr)
+            return 2
+    args = build_parser(argv).parse_args(argv)
     args.argv = argv
     try:
         return int(args.func(args) or 0)

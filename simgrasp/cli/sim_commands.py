@@ -9,6 +9,7 @@ import time
 from pathlib import Path
 
 from simgrasp.cli.arguments import positive_float, positive_int, seed_list
+from simgrasp.cli.commands import command_help
 from simgrasp.errors import UserError
 from simgrasp.output_paths import writable_folder, write_text_atomically
 from simgrasp.policies.registry import DEFAULT_CHECKPOINT, policy_label, policy_source
@@ -21,7 +22,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
 
     run = subparsers.add_parser(
         "run",
-        help="run closed-loop grasp trials and print the paper's robot table",
+        help=command_help("run"),
         description="Run grasp trials in simulation; writes results/<run-id>/trials.jsonl, "
         "summary.json and table.md.",
     )
@@ -49,7 +50,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
 
     compare = subparsers.add_parser(
         "compare",
-        help="run several policies on the identical trial list and test their difference",
+        help=command_help("compare"),
         description="Each policy runs the same objects, poses and seeds; prints success rates "
         "with Wilson 95%% intervals and an exact McNemar test for each pair.",
     )
@@ -61,7 +62,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
 
     regress = subparsers.add_parser(
         "regress",
-        help="the regression benchmark: a small fixed run checked against a committed baseline",
+        help=command_help("regress"),
         description="Runs the baseline's trial list (default: every object x 2 trials, seed 0) "
         "and fails (exit 1) if the success count drops below the baseline's binomial "
         "tolerance. --update records a new baseline instead.",
@@ -75,7 +76,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
 
     endurance = subparsers.add_parser(
         "endurance",
-        help="many seeded trials in one process: crashes and memory (a benchmark, not a test)",
+        help=command_help("endurance"),
         description="Runs every library object x --trials with each policy in one process, "
         "one run folder per policy under --out, sampling resident memory after each trial; "
         "prints the error rows and the memory growth and writes endurance.json.",
@@ -88,14 +89,14 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     endurance.add_argument("--out", type=Path, required=True, help="output folder")
     endurance.set_defaults(func=endurance_command)
 
-    objects = subparsers.add_parser("objects", help="list the object library")
+    objects = subparsers.add_parser("objects", help=command_help("objects"))
     objects.add_argument("--objects-dir", type=Path, help="list a folder of your own meshes")
     _add_decompose_timeout(objects)
     objects.set_defaults(func=objects_command)
 
     calibrate = subparsers.add_parser(
         "calibrate",
-        help="run the 4-point camera-robot calibration and print its residual and error",
+        help=command_help("calibrate"),
     )
     calibrate.add_argument(
         "--protocol", default="paper", help="paper (markers seen by the sensor) or ideal"
@@ -103,9 +104,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     calibrate.add_argument("--seed", type=int, default=0, help="the sensor noise's seed (0)")
     calibrate.set_defaults(func=calibrate_command)
 
-    report = subparsers.add_parser(
-        "report", help="recompute summary.json and table.md of a run from its trials.jsonl"
-    )
+    report = subparsers.add_parser("report", help=command_help("report"))
     report.add_argument(
         "run_dirs",
         type=Path,
