@@ -43,46 +43,70 @@ class Checkpoint:
     training_state: dict | None = None
 
 
-def save_checkpoint(path: Path, checkpoint: Checkpoint) -> None:
-    """Write ``checkpoint`` to ``path`` atomically, creating parent folders."""
+def write_checkpoint_file(
+    path: Path, model_type: str, version: int, config: dict, model_state: dict,
+    metadata: dict, training_state: dict | None,
+) -> None:  # fmt: skip
+    """Write a checkpoint of any model family to ``path`` atomically (temporary file +
+    rename), creating parent folders; ``model_type`` goes into its ``format`` field."""
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
     payload = {
-        "format": FORMAT,
-        "version": VERSION,
-        "config": checkpoint.config.to_dict(),
-        "model": checkpoint.model_state,
-        "metadata": checkpoint.metadata,
-        "training_state": checkpoint.training_state,
+        "format": model_type,
+        "version": version,
+        "config": config,
+        "model": model_state,
+        "metadata": metadata,
+        "training_state": training_state,
     }
     temporary = path.with_name(path.name + ".tmp")
     torch.save(payload, temporary)
     os.replace(temporary, path)
 
 
-def load_checkpoint(path: Path) -> Checkpoint:
-    """Read a checkpoint; :class:`CheckpointError` says what is wrong with a bad file."""
+def read_checkpoint_file(path: Path, model_type: str, version: int, train_command: str) -> dict:
+    """The payload of a checkpoint of ``model_type`` at ``version``; a :class:`CheckpointError`
+    says what is wrong with a missing, unsafe, damaged or other file (``train_command``: how
+    to make one)."""
     path = Path(path)
     if not path.is_file():
-        raise CheckpointError(
-            f"no checkpoint file at {path}; train one with `simgrasp train --out {path}`"
-        )
+        raise CheckpointError(f"no checkpoint file at {path}; train one with `{train_command}`")
     try:
         payload = load_tensors(path)
     except UnsafeFileError as error:
-        raise CheckpointError(f"{error}; use a checkpoint written by `simgrasp train`") from None
+        raise CheckpointError(f"{error}; use a checkpoint written by `{train_command}`") from None
     except Exception as error:  # torch raises many types for damaged zips and pickles
         raise CheckpointError(
             f"{path} is corrupted or truncated and cannot be read ({type(error).__name__}); "
             "use another checkpoint or retrain"
         ) from None
-    if not isinstance(payload, dict) or payload.get("format") != FORMAT:
-        raise CheckpointError(f"{path} is not a simgrasp detector checkpoint")
-    if payload.get("version") != VERSION:
+    found = payload.get("format") if isinstance(payload, dict) else None
+    if found != model_type:
         raise CheckpointError(
-            f"{path} has checkpoint version {payload.get('version')!r}; "
-            f"this simgrasp reads version {VERSION}"
+            f"{path} is not a {model_type} checkpoint (its model type is {found!r}); "
+            "`simgrasp.make_policy(PATH)` loads any model type"
         )
+    assert isinstance(payload, dict)
+    if payload.get("version") != version:
+        raise CheckpointError(
+            f"{path} has {model_type} checkpoint version {payload.get('version')!r}; "
+            f"this simgrasp reads version {version}"
+        )
+    return payload
+
+
+def save_checkpoint(path: Path, checkpoint: Checkpoint) -> None:
+    """Write ``checkpoint`` to ``path`` atomically, creating parent folders."""
+    write_checkpoint_file(
+        path, FORMAT, VERSION, checkpoint.config.to_dict(), checkpoint.model_state,
+        checkpoint.metadata, checkpoint.training_state,
+    )  # fmt: skip
+
+
+def load_checkpoint(path: Path) -> Checkpoint:
+    """Read a checkpoint; :class:`CheckpointError` says what is wrong with a bad file."""
+    path = Path(path)
+    payload = read_checkpoint_file(path, FORMAT, VERSION, f"simgrasp train --out {path}")
     try:
         config = DetectorConfig.from_dict(payload["config"])
         return Checkpoint(config, payload["model"], payload["metadata"], payload["training_state"])

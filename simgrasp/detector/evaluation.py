@@ -11,14 +11,15 @@ from __future__ import annotations
 
 from collections.abc import Sequence
 from dataclasses import asdict, dataclass
+from typing import Protocol
 
 import numpy as np
 
 from simgrasp.data.cornell import CornellDataset
-from simgrasp.detector.inference import Detector
 from simgrasp.grasp.rectangle import (
     METRIC_ANGLE_DEG,
     METRIC_JACCARD,
+    Detections,
     angle_difference_deg,
     rotated_iou,
 )
@@ -71,8 +72,20 @@ def evaluation_row(
     )
 
 
+class BatchDetector(Protocol):
+    """What :func:`evaluate` runs: :class:`~simgrasp.detector.inference.Detector`, or any
+    detector family with its ``detect_batch`` (top-1 first, at least one per image)."""
+
+    def detect_batch(
+        self,
+        rgbs: Sequence[np.ndarray],
+        depths_m: Sequence[np.ndarray | None],
+        score_threshold: float = ...,
+    ) -> list[Detections]: ...
+
+
 def evaluate(
-    detector: Detector,
+    detector: BatchDetector,
     dataset: CornellDataset,
     indices: Sequence[int] | np.ndarray,
     batch_size: int = 8,

@@ -216,8 +216,11 @@ def rotated_iou(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     """Jaccard index ``(N, M)`` of rotated rectangles ``a (N, 5)`` and ``b (M, 5)``."""
     a = np.asarray(a, dtype=np.float64).reshape(-1, 5)
     b = np.asarray(b, dtype=np.float64).reshape(-1, 5)
-    inter = intersection_area(a, b)
-    union = (a[:, 2] * a[:, 3])[:, None] + (b[:, 2] * b[:, 3])[None, :] - inter
+    area_a, area_b = np.abs(a[:, 2] * a[:, 3])[:, None], np.abs(b[:, 2] * b[:, 3])[None, :]
+    # No intersection exceeds the smaller rectangle: the clamp keeps a degenerate (zero-width)
+    # rectangle, whose corners coincide and fool the hull, at Jaccard 0 instead of above 1.
+    inter = np.minimum(intersection_area(a, b), np.minimum(area_a, area_b))
+    union = area_a + area_b - inter
     return np.where(union > 0, inter / np.maximum(union, 1e-12), 0.0)
 
 

@@ -50,7 +50,7 @@ def test_truncated_and_garbage_files_are_reported(tmp_path):
 def test_foreign_and_incompatible_files_are_reported(tmp_path):
     path = tmp_path / "other.pt"
     torch.save({"weights": torch.zeros(3)}, path)
-    with pytest.raises(CheckpointError, match="not a simgrasp detector checkpoint"):
+    with pytest.raises(CheckpointError, match="not a simgrasp-detector checkpoint"):
         load_checkpoint(path)
     _, good = _saved(tmp_path)
     payload = torch.load(good, weights_only=True)

@@ -129,3 +129,17 @@ def test_detections_select_like_a_container_and_stay_sorted():
     np.testing.assert_array_equal(detections[mask].scores, [0.9, 0.4])
     np.testing.assert_array_equal(detections[np.array([3, 0])].scores, [0.9, 0.2])
     assert len(Detections.empty()) == 0 and Detections.empty().rects.shape == (0, 5)
+
+
+def test_a_degenerate_rectangle_has_jaccard_zero_never_above_one():
+    box = np.array([[50.0, 50.0, 40.0, 20.0, 0.0]])
+    for theta in (0.0, 30.0, 90.0):
+        segment = np.array([[50.0, 50.0, 0.0, 10.0, theta]])  # zero width: no area
+        assert rotated_iou(segment, box)[0, 0] == 0.0
+        assert rotated_iou(box, segment)[0, 0] == 0.0
+    rng = np.random.default_rng(0)
+    rects = np.column_stack(
+        [rng.uniform(0, 100, (50, 2)), rng.uniform(0, 40, (50, 2)), rng.uniform(-90, 90, 50)]
+    )
+    iou = rotated_iou(rects, rects)
+    assert np.all((iou >= 0) & (iou <= 1 + 1e-9))
