@@ -64,15 +64,15 @@ def write_checkpoint_file(
     os.replace(temporary, path)
 
 
-def read_checkpoint_file(path: Path, model_type: str, version: int, train_command: str) -> dict:
-    """The payload of a checkpoint of ``model_type`` at ``version``; a :class:`CheckpointError`
-    says what is wrong with a missing, unsafe, damaged or other file (``train_command``: how
-    to make one)."""
+def read_checkpoint_payload(path: Path, train_command: str) -> object:
+    """The unpickled content of a checkpoint file (tensors and plain containers only); a
+    :class:`CheckpointError` for a missing, unsafe or damaged file (``train_command``: how to
+    make one)."""
     path = Path(path)
     if not path.is_file():
         raise CheckpointError(f"no checkpoint file at {path}; train one with `{train_command}`")
     try:
-        payload = load_tensors(path)
+        return load_tensors(path)
     except UnsafeFileError as error:
         raise CheckpointError(f"{error}; use a checkpoint written by `{train_command}`") from None
     except Exception as error:  # torch raises many types for damaged zips and pickles
@@ -80,6 +80,13 @@ def read_checkpoint_file(path: Path, model_type: str, version: int, train_comman
             f"{path} is corrupted or truncated and cannot be read ({type(error).__name__}); "
             "use another checkpoint or retrain"
         ) from None
+
+
+def read_checkpoint_file(path: Path, model_type: str, version: int, train_command: str) -> dict:
+    """The payload of a checkpoint of ``model_type`` at ``version``; a :class:`CheckpointError`
+    says what is wrong with a missing, unsafe, damaged or other file (``train_command``: how
+    to make one)."""
+    payload = read_checkpoint_payload(path, train_command)
     found = payload.get("format") if isinstance(payload, dict) else None
     if found != model_type:
         raise CheckpointError(

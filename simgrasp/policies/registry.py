@@ -193,17 +193,9 @@ def no_argument(name: str, arg: str | None) -> None:
 def checkpoint_model_type(path: Path) -> str:
     """The model type a checkpoint stores (its ``format`` field); a :class:`UserError` for a
     file that is not a checkpoint simgrasp can read."""
-    from simgrasp.detector.safe_load import UnsafeFileError, load_tensors
+    from simgrasp.detector.checkpoint import read_checkpoint_payload
 
-    try:
-        payload = load_tensors(path)
-    except UnsafeFileError as error:
-        raise UserError(f"{error}; use a checkpoint written by simgrasp") from None
-    except Exception as error:  # torch raises many types for damaged or foreign files
-        raise UserError(
-            f"{path} cannot be read as a checkpoint ({type(error).__name__}); "
-            f"valid model types: {', '.join(_CHECKPOINT_FORMATS)}"
-        ) from None
+    payload = read_checkpoint_payload(path, "simgrasp train")
     model_type = payload.get("format") if isinstance(payload, dict) else None
     if not isinstance(model_type, str):
         raise UserError(
