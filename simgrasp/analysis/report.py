@@ -370,7 +370,7 @@ def summarize_clutter(rows: Sequence[TrialRecord]) -> dict:
         "policies": sorted({r.policy for r in rows}),
         "privileged_policies": sorted({r.policy for r in rows if r.privileged}),
         "protocols": sorted({r.protocol or "unrecorded" for r in rows}),
-        "arrangements": sorted({str(r.scene["id"]).split("-")[0] for r in rows if r.scene}),
+        "arrangements": sorted({str(r.scene["arrangement"]) for r in rows if r.scene}),
         "depth_sensors": sorted({r.depth_sensor for r in rows}),
         "calibration_residual_mm": _one_or_all(sorted({r.calibration_residual_mm for r in rows})),
         "calibration_error_mm": _one_or_all(errors),

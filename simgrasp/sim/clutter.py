@@ -25,7 +25,7 @@ import mujoco
 import numpy as np
 
 from simgrasp.sim.objects.resting_poses import any_resting_pose
-from simgrasp.sim.world import World, pose_matrix
+from simgrasp.sim.world import World, object_collision_geoms, pose_matrix
 
 #: The scene kinds.
 ARRANGEMENTS = ("pile", "packed")
@@ -107,16 +107,11 @@ def remove_departed(world: World, indices: list[int], margin_m: float) -> list[i
     return staying
 
 
-def _collision_geoms(world: World, index: int) -> np.ndarray:
-    ids = np.array(sorted(world.objects[index].geom_ids))
-    return ids[world.model.geom_contype[ids] != 0]
-
-
 def _top_m(world: World, indices: list[int]) -> float:
     """The height of the highest bounding sphere top of the objects ``indices`` [m]."""
     top = world.table_height_m
     for index in indices:
-        geoms = _collision_geoms(world, index)
+        geoms = object_collision_geoms(world.model, world.objects[index].body_id)
         top = max(
             top, float(np.max(world.data.geom_xpos[geoms, 2] + world.model.geom_rbound[geoms]))
         )
