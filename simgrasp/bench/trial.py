@@ -148,6 +148,8 @@ class ObjectSession(ArmScene):
         #: while it rests in its natural pose.
         self.T_rest_object: list[np.ndarray] = [np.eye(4) for _ in self.assets]
         self._posed: dict[tuple[str, str], ObjectGraspCandidates] = {}
+        #: Where posed meshes go when the cache is off (made on first use).
+        self._scratch_dir: tempfile.TemporaryDirectory[str] | None = None
 
     def _object_candidates(self, asset: ObjectAsset, mesh: Path) -> ObjectGraspCandidates:
         return cached_object_grasp_candidates(
@@ -182,7 +184,7 @@ class ObjectSession(ArmScene):
         self.rest_in(index, closest_resting_pose(self.assets[index].visual_mesh, R))
 
     def _scratch(self) -> Path:
-        if not hasattr(self, "_scratch_dir"):
+        if self._scratch_dir is None:
             self._scratch_dir = tempfile.TemporaryDirectory(prefix="simgrasp-posed-")
         return Path(self._scratch_dir.name)
 
@@ -195,7 +197,7 @@ class ObjectSession(ArmScene):
         super().close()
         if self.video is not None:
             self.video.close()
-        if hasattr(self, "_scratch_dir"):
+        if self._scratch_dir is not None:
             self._scratch_dir.cleanup()
 
 
