@@ -15,6 +15,7 @@ import mujoco
 import numpy as np
 
 from simgrasp.grasp.rectangle import rectangle_corners
+from simgrasp.sim.camera import open_renderer
 
 #: RGB colours: finger plates (h edges) red, opening edges (w edges) yellow.
 PLATE_RGB = (230, 30, 30)
@@ -54,7 +55,7 @@ class VideoRecorder:
         self.camera = camera
         self.period_s = 1.0 / fps
         self.fps = fps
-        self._renderer = mujoco.Renderer(model, height=height, width=width)
+        self._renderer = open_renderer(model, height=height, width=width)
         self._next_s = 0.0
         self.frames: list[np.ndarray] = []
 
@@ -62,8 +63,7 @@ class VideoRecorder:
         """The execution recorder callback: grab a frame when its time has come."""
         del phase
         if world.data.time + 1e-9 >= self._next_s:
-            self._renderer.update_scene(world.data, camera=self.camera)
-            self.frames.append(self._renderer.render().copy())
+            self.frames.append(self._renderer.rgb(world.data, self.camera))
             self._next_s = world.data.time + self.period_s
 
     def save(self, path: Path) -> None:

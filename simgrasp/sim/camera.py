@@ -5,7 +5,7 @@ Frames:
 - *camera* (optical, OpenCV-style): x right, y down, z forward along the optical axis [m].
   MuJoCo's own camera frame looks along its -z with +y up; ``R_MJCAM_OPTICAL`` converts.
 - ``depth_m`` is the z coordinate in the camera frame (metric z-depth, what
-  ``mujoco.Renderer`` returns with depth rendering enabled), NaN where there is no return.
+  MuJoCo's depth buffer gives), NaN where there is no return.
 """
 
 from __future__ import annotations
@@ -16,6 +16,7 @@ import mujoco
 import numpy as np
 
 from simgrasp.errors import opengl_backend_error
+from simgrasp.sim.offscreen import OffscreenRenderer
 
 #: Rotation from the optical camera frame to MuJoCo's camera frame (and back: it is its own
 #: inverse): x stays, y and z flip.
@@ -124,17 +125,8 @@ class RGBDCamera:
 
     def capture(self, data: mujoco.MjData) -> CameraFrame:
         """Render the current state of ``data``; depth beyond the far plane becomes NaN."""
-        renderer = self._renderer
-        renderer.update_scene(data, camera=self.camera)
-        rgb = renderer.render().copy()
-        renderer.enable_depth_rendering()
-        renderer.update_scene(data, camera=self.camera)
-        depth = renderer.render().astype(np.float32)
-        renderer.disable_depth_rendering()
-        renderer.enable_segmentation_rendering()
-        renderer.update_scene(data, camera=self.camera)
-        segmentation = renderer.render()
-        renderer.disable_segmentation_rendering()
+        rgb = self._renderer.rgb(data, self.camera)
+        depth, segmentation = self._renderer.depth_and_segmentation(data, self.camera)
         far_m = float(self.model.vis.map.zfar * self.model.stat.extent)
         depth[depth >= 0.999 * far_m] = np.nan
         geom_ids = np.where(
@@ -158,10 +150,11 @@ class RGBDCamera:
         self.close()
 
 
-def open_renderer(model: mujoco.MjModel, height: int, width: int) -> mujoco.Renderer:
-    """A ``mujoco.Renderer``, or a :class:`UserError` naming the backends to try."""
+def open_renderer(model: mujoco.MjModel, height: int, width: int) -> OffscreenRenderer:
+    """An :class:`~simgrasp.sim.offscreen.OffscreenRenderer`, or a :class:`UserError` naming
+    the backends to try."""
     try:
-        return mujoco.Renderer(model, height=height, width=width)
+        return OffscreenRenderer(model, height=height, width=width)
     except Exception as error:  # noqa: BLE001 - any GL failure means the same to the user
         raise opengl_backend_error(error) from error
 

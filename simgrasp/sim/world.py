@@ -17,7 +17,7 @@ camera looks along its -z axis, image right is +x and image up is +y.
 
 from __future__ import annotations
 
-from collections.abc import Sequence
+from collections.abc import Iterable, Sequence
 from dataclasses import dataclass
 
 import mujoco
@@ -38,6 +38,16 @@ from simgrasp.sim.robot import (
     TABLE_GEOMS,
     TCP_SITE,
     ArmRestPoses,
+)
+
+#: The MuJoCo warnings that mean the simulation diverged (MuJoCo resets the state on them).
+_DIVERGENCE_WARNINGS = np.array(
+    [
+        mujoco.mjtWarning.mjWARN_BADQACC,
+        mujoco.mjtWarning.mjWARN_BADQPOS,
+        mujoco.mjtWarning.mjWARN_BADQVEL,
+    ],
+    dtype=int,
 )
 
 
@@ -203,6 +213,12 @@ class World:
         )
         table_top = model.geom("table_top")
         self.table_height_m = float(table_top.pos[2] + table_top.size[2])
+        # boolean masks over the geoms, for the contact queries of every control tick
+        self._no_geoms = np.zeros(model.ngeom, dtype=bool)
+        self._robot_mask = _geom_mask(model, self.robot_geom_ids)
+        self._table_mask = _geom_mask(model, self.table_geom_ids)
+        self._pad_masks = tuple(_geom_mask(model, [g]) for g in self.pad_geom_ids)
+        self._object_masks = [_geom_mask(model, body.geom_ids) for body in self.objects]
 
     # --- which object ------------------------------------------------------------------
 
@@ -316,14 +332,9 @@ class World:
 
     def has_diverged(self) -> bool:
         """True if the state is not finite or MuJoCo raised a simulation warning."""
-        if not np.all(np.isfinite(self.data.qpos)) or not np.all(np.isfinite(self.data.qvel)):
+        if not (np.isfinite(self.data.qpos).all() and np.isfinite(self.data.qvel).all()):
             return True
-        bad = (
-            mujoco.mjtWarning.mjWARN_BADQACC,
-            mujoco.mjtWarning.mjWARN_BADQPOS,
-            mujoco.mjtWarning.mjWARN_BADQVEL,
-        )
-        return any(self.data.warning[w].number > 0 for w in bad)
+        return bool(self.data.warning.number[_DIVERGENCE_WARNINGS].any())
 
     # --- the object --------------------------------------------------------------------
 
@@ -417,53 +428,42 @@ class World:
 
     # --- contacts ----------------------------------------------------------------------
 
-    def _contact_pairs(self) -> list[tuple[int, int]]:
-        n = self.data.ncon
-        if n == 0:
-            return []
-        geom = self.data.contact.geom[:n]
-        return [(int(a), int(b)) for a, b in geom]
+    def _contacts_between(self, first: np.ndarray, second: np.ndarray) -> np.ndarray:
+        """Which active contacts join a geom of mask ``first`` to one of mask ``second``
+        (boolean masks over the model's geoms; either order), one flag per contact."""
+        geom = self.data.contact.geom[: self.data.ncon]
+        a, b = geom[:, 0], geom[:, 1]
+        return (first[a] & second[b]) | (first[b] & second[a])
 
     def object_touches_pads(self) -> tuple[bool, bool]:
         """Whether the object touches the (left, right) finger pad."""
-        left_pad, right_pad = self.pad_geom_ids
-        left = right = False
-        for a, b in self._contact_pairs():
-            other = b if a in (left_pad, right_pad) else a if b in (left_pad, right_pad) else -1
-            if other in self.object_geom_ids:
-                left |= left_pad in (a, b)
-                right |= right_pad in (a, b)
-        return left, right
+        on_object = self._object_masks[self.focused] if self.objects else self._no_geoms
+        left, right = (self._contacts_between(pad, on_object).any() for pad in self._pad_masks)
+        return bool(left), bool(right)
 
     def pad_object_contact_normals(self) -> np.ndarray:
         """``(N, 3)`` unit normals (world frame) of the contacts between a finger pad and the
         object."""
-        pads = set(self.pad_geom_ids)
-        normals = [
-            self.data.contact.frame[i, :3].copy()
-            for i, (a, b) in enumerate(self._contact_pairs())
-            if (a in pads and b in self.object_geom_ids)
-            or (b in pads and a in self.object_geom_ids)
-        ]
-        return np.array(normals).reshape(-1, 3)
+        on_object = self._object_masks[self.focused] if self.objects else self._no_geoms
+        either_pad = self._pad_masks[0] | self._pad_masks[1]
+        touching = self._contacts_between(either_pad, on_object)
+        return self.data.contact.frame[: self.data.ncon][touching, :3].copy()
 
     def robot_touches_table(self) -> bool:
         """Whether any geom of the arm or gripper touches the table top or the floor."""
-        for a, b in self._contact_pairs():
-            if (a in self.robot_geom_ids and b in self.table_geom_ids) or (
-                b in self.robot_geom_ids and a in self.table_geom_ids
-            ):
-                return True
-        return False
+        return bool(self._contacts_between(self._robot_mask, self._table_mask).any())
 
     def object_touches_robot(self) -> bool:
         """Whether the object touches any geom of the arm or gripper."""
-        for a, b in self._contact_pairs():
-            if (a in self.robot_geom_ids and b in self.object_geom_ids) or (
-                b in self.robot_geom_ids and a in self.object_geom_ids
-            ):
-                return True
-        return False
+        on_object = self._object_masks[self.focused] if self.objects else self._no_geoms
+        return bool(self._contacts_between(self._robot_mask, on_object).any())
+
+
+def _geom_mask(model: mujoco.MjModel, geom_ids: Iterable[int]) -> np.ndarray:
+    """``(ngeom,)`` True at ``geom_ids``."""
+    mask = np.zeros(model.ngeom, dtype=bool)
+    mask[list(geom_ids)] = True
+    return mask
 
 
 def object_collision_geoms(model: mujoco.MjModel, body_id: int | None = None) -> np.ndarray:

@@ -167,6 +167,11 @@ def _checked_mesh(file: Path, max_opening_m: float) -> tuple[trimesh.Trimesh | N
         # trimesh reports undecodable bytes as a missing text-encoding module: say what it is.
         detail = "damaged, or not OBJ/STL" if isinstance(error, ImportError) else str(error)
         return None, [f"{file}: skipped, cannot read it as a mesh ({detail})"]
+    if len(unprocessed.vertices) == 0:  # parsed, but nothing in it (with an encoding module
+        # installed, trimesh parses undecodable bytes as an empty text file)
+        return None, [
+            f"{file}: skipped, cannot read it as a mesh (no vertices: damaged, or not OBJ/STL)"
+        ]
     if not np.all(np.isfinite(np.asarray(unprocessed.vertices))):
         return None, [f"{file}: skipped, it has NaN or infinite vertex coordinates"]
     if len(mesh.faces) == 0:
