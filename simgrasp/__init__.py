@@ -22,6 +22,7 @@ _PUBLIC = {
     # the benchmark and its results
     "Benchmark": "simgrasp.bench.benchmark",
     "RunResult": "simgrasp.bench.benchmark",
+    "RayBackend": "simgrasp.bench.ray_backend",
     "TrialRecord": "simgrasp.analysis.record",
     "read_trials": "simgrasp.analysis.report",
     "summarize": "simgrasp.analysis.report",

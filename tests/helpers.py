@@ -2,6 +2,7 @@
 
 from __future__ import annotations
 
+from dataclasses import replace
 from pathlib import Path
 
 import trimesh
@@ -26,3 +27,8 @@ def box_asset(folder: Path, size_m=(0.05, 0.05, 0.05), mass_kg: float = 0.2) -> 
         size_m=tuple(float(s) for s in size_m),
         rgba=(0.8, 0.3, 0.2, 1.0),
     )
+
+
+def records_without_timings(rows):
+    """Trial records with their timings cleared: rows of two runs compare equal without them."""
+    return [replace(r, timings={}) for r in rows]

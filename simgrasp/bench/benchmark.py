@@ -19,9 +19,11 @@ from pathlib import Path
 from simgrasp.analysis.record import TrialRecord
 from simgrasp.analysis.report import read_trials
 from simgrasp.bench.protocol import DEFAULT_PROTOCOL, get_protocol
+from simgrasp.bench.ray_backend import RayBackend
 from simgrasp.bench.run_folder import FolderMode
 from simgrasp.bench.runner import RunOrigin, TrialSpec, run_benchmark, trial_list
 from simgrasp.bench.trial import TrialConfig
+from simgrasp.errors import UserError
 from simgrasp.policies.base import Policy
 from simgrasp.sim.clutter import ClutterConfig
 from simgrasp.sim.objects.asset import ObjectAsset
@@ -93,11 +95,14 @@ class Benchmark:
         out: Path | str | None = None,
         label: str | None = None,
         resume: bool = False,
-        workers: int = 1,
+        workers: int | None = 1,
+        backend: RayBackend | None = None,
     ) -> RunResult:
         """Run ``policy`` (a :class:`Policy`, or a spec as ``--policy`` takes) into ``out``
         (default: a new temporary folder); ``resume`` continues a run folder; ``workers``
-        processes run the trials (a Policy object must then be picklable)."""
+        processes run the trials (a Policy object must then be picklable), or with a
+        :class:`~simgrasp.bench.ray_backend.RayBackend`, that many Ray actors (None: one per
+        CPU of the cluster; single-object protocols only)."""
         from simgrasp.policies.registry import make_policy, parse_policy_spec
 
         source, policy_spec = None, None
@@ -113,16 +118,18 @@ class Benchmark:
         if config.protocol.clutter:
             from simgrasp.bench.clutter import run_clutter_benchmark, scene_list
 
+            if backend is not None:
+                raise UserError("clutter scenes run on this machine's workers, not on Ray")
             clutter = config.clutter or ClutterConfig()
             scenes = scene_list(self.assets(), self.trials, self.seed, clutter)
             config = replace(config, clutter=clutter)
             summary = run_clutter_benchmark(
                 scenes, label, policy, run_dir, config, mode=mode, origin=origin,
-                workers=workers, policy_spec=policy_spec,
+                workers=workers or 1, policy_spec=policy_spec,
             )  # fmt: skip
         else:
             summary = run_benchmark(
                 self.trial_list(), label, policy, run_dir, config, mode=mode, origin=origin,
-                workers=workers, policy_spec=policy_spec,
+                workers=workers, policy_spec=policy_spec, backend=backend,
             )  # fmt: skip
         return RunResult(run_dir, read_trials(run_dir), summary)

@@ -24,6 +24,7 @@ import numpy as np
 
 from simgrasp.analysis.record import TrialRecord
 from simgrasp.analysis.report import TRIALS_FILE, summarize, write_report
+from simgrasp.bench.ray_backend import RayBackend, run_on_ray
 from simgrasp.bench.run_folder import FolderMode, RunFolder, open_run_folder, run_inputs
 from simgrasp.bench.trial import ObjectSession, TrialConfig, run_trial, trial_header, trial_seed
 from simgrasp.bench.workers import run_in_workers
@@ -144,8 +145,9 @@ def run_benchmark(
     calibration: Calibration | None = None,
     save_media: bool = False,
     origin: RunOrigin = RunOrigin(),
-    workers: int = 1,
+    workers: int | None = 1,
     policy_spec: str | None = None,
+    backend: RayBackend | None = None,
 ) -> dict:
     """Run ``specs`` with ``policy`` into the run folder ``run_dir``; return the summary.
 
@@ -159,10 +161,14 @@ def run_benchmark(
     with its grasps and a side-camera video into ``run_dir/media/``. With ``workers`` > 1,
     each object's pending trials run on one of that many spawned processes
     (:mod:`.workers`), each building its policy from ``policy_spec`` (or the pickled
-    ``policy``); the rows are the same, in the same order.
+    ``policy``); the rows are the same, in the same order. With a Ray ``backend``, the
+    tasks go to ``workers`` Ray actors instead (None: one per CPU of the cluster;
+    :mod:`.ray_backend`).
     """
     if config.protocol.clutter:
         raise ValueError("a clutter protocol runs scenes: use bench.clutter.run_clutter_benchmark")
+    if backend is not None and save_media:
+        raise UserError("--save-media writes media on this machine: run it without --backend ray")
     trial_keys = [[s.asset.name, s.trial, s.seed] for s in specs]
     inputs = run_inputs(
         [s.asset for s in specs], trial_keys, policy_name, origin.policy_source, config, origin.seed
@@ -174,11 +180,20 @@ def run_benchmark(
         done_keys = {r.key for r in folder.rows}
         pending = [s for s in specs if (s.asset.name, s.trial) not in done_keys]
         settings = (policy_name, config, calibration, folder.path, save_media)
-        if workers > 1:
+        if backend is not None:
+            run_chunk = partial(
+                _trial_chunk, policy_name=policy_name, config=config, calibration=calibration,
+                save_media=False,
+            )  # fmt: skip
+            chunks: Iterator[list[TrialRecord]] = run_on_ray(
+                _object_chunks(pending), run_chunk, policy, policy_spec, backend, workers,
+                folder.path / "errors.log",
+            )  # fmt: skip
+        elif (workers or 1) > 1:
             tasks = [partial(_trial_chunk, chunk, *settings) for chunk in _object_chunks(pending)]
-            chunks = run_in_workers(tasks, workers, policy, policy_spec)
+            chunks = run_in_workers(tasks, workers or 1, policy, policy_spec)
         else:
-            chunks = ([r] for r in _run_trials(pending, policy_name, policy, *settings[1:]))
+            chunks = ([r] for r in run_trials(pending, policy_name, policy, *settings[1:]))
         done, successes = len(folder.rows), sum(r.success for r in folder.rows)
         here = 0
         for chunk in chunks:
@@ -221,7 +236,7 @@ def _trial_chunk(
     policy: Policy,
 ) -> list[TrialRecord]:
     """A worker task: the records of ``chunk``'s trials, run with the worker's ``policy``."""
-    return list(_run_trials(chunk, policy_name, policy, config, calibration, run_dir, save_media))
+    return list(run_trials(chunk, policy_name, policy, config, calibration, run_dir, save_media))
 
 
 def run_into_folder(
@@ -260,7 +275,7 @@ def run_into_folder(
     return summary
 
 
-def _run_trials(
+def run_trials(
     pending: Sequence[TrialSpec],
     policy_name: str,
     policy: Policy,

@@ -29,7 +29,7 @@ COMMANDS: dict[str, tuple[str, str]] = {
     "train": (DETECTOR, "train the grasp detector on a Cornell-layout dataset"),
     "eval": (DETECTOR, "top-1 accuracy tables (paper's III, IV) of a checkpoint"),
     "cv": (DETECTOR, "k-fold cross-validation, image- or object-wise"),
-    "bench": (DETECTOR, "matching (Table I) and detector speed benchmarks"),
+    "bench": (DETECTOR, "benchmarks: matching (Table I), detector speed, a trial's cost"),
     "dataset": (
         DATASET,
         "render a simulated grasp dataset with physics-verified labels (Cornell layout)",

@@ -1,4 +1,5 @@
-"""The grasp detector's commands: train, eval, cv, bench matching, bench detector."""
+"""The grasp detector's commands: train, eval, cv, and ``bench`` (matching and detector
+speed here; ``bench trials``, the closed loop's cost, from :mod:`.sim_commands`)."""
 
 from __future__ import annotations
 
@@ -14,6 +15,7 @@ import torch
 
 from simgrasp.cli.arguments import positive_int
 from simgrasp.cli.commands import command_help
+from simgrasp.cli.sim_commands import add_bench_trials_arguments
 from simgrasp.data.cornell import CornellDataset
 from simgrasp.data.splits import SPLITS
 from simgrasp.data.synthetic import write_bar_dataset
@@ -329,3 +331,10 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     p.add_argument("--json", type=Path)
     _add_runtime(p)
     p.set_defaults(func=_bench_detector)
+
+    p = kinds.add_parser(
+        "trials",
+        help="where a closed-loop trial's time goes (physics, IK, render, policy, other) "
+        "and trials per minute at 1..N workers",
+    )
+    add_bench_trials_arguments(p)

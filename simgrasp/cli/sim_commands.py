@@ -11,7 +11,7 @@ from pathlib import Path
 from simgrasp.cli.arguments import positive_float, positive_int, seed_list
 from simgrasp.cli.commands import command_help
 from simgrasp.errors import UserError
-from simgrasp.output_paths import writable_folder, write_text_atomically
+from simgrasp.output_paths import writable_file, writable_folder, write_text_atomically
 from simgrasp.policies.registry import DEFAULT_CHECKPOINT, policy_label, policy_source
 
 #: ``--policy`` when none is given: the shipped detector checkpoint (``policies/default.pt``).
@@ -187,10 +187,34 @@ def _add_workers(parser: argparse.ArgumentParser) -> None:
     parser.add_argument(
         "--workers",
         type=positive_int,
-        default=1,
-        help="worker processes running trials (1): each builds the policy from its spec; the "
-        "rows are the same as with one",
+        help="worker processes running trials (default 1; with --backend ray, one per CPU of "
+        "the cluster): each builds the policy from its spec; the rows are the same as with one",
     )
+    parser.add_argument(
+        "--backend",
+        choices=["local", "ray"],
+        default="local",
+        help="'local': worker processes of this machine (default); 'ray': Ray actors, on a "
+        'local Ray runtime or the cluster of --address (needs pip install -e ".[ray]")',
+    )
+    parser.add_argument(
+        "--address",
+        metavar="ADDR",
+        help="with --backend ray: the cluster to join ('auto' for the one 'ray start' joined "
+        "here, or HOST:PORT of its head); default: start a local Ray runtime",
+    )
+
+
+def _parallelism(args: argparse.Namespace) -> dict:
+    """``workers`` and ``backend`` for the run functions, from ``--workers``, ``--backend``
+    and ``--address``."""
+    from simgrasp.bench.ray_backend import RayBackend
+
+    if args.backend != "ray":
+        if args.address is not None:
+            raise UserError("--address names a Ray cluster: use it with --backend ray")
+        return {"workers": args.workers or 1, "backend": None}
+    return {"workers": args.workers, "backend": RayBackend(args.address)}
 
 
 def _add_decompose_timeout(parser: argparse.ArgumentParser) -> None:
@@ -312,6 +336,7 @@ def run_command(args: argparse.Namespace) -> int:
     from simgrasp.policies import make_policy
 
     mode = _folder_mode(args)
+    parallel = _parallelism(args)
     policy_name = policy_label(args.policy)
     seeds = args.seeds or [args.seed]
     kind_seed = args.seed if args.seeds is None else "s".join(map(str, args.seeds))
@@ -331,7 +356,9 @@ def run_command(args: argparse.Namespace) -> int:
             f"{config.depth_sensor}) -> {run_dir}",
             file=sys.stderr,
         )
-        summary = _run_one_seed(args, objects, policy_name, policy, config, seed, run_dir, mode)
+        summary = _run_one_seed(
+            args, objects, policy_name, policy, config, seed, run_dir, mode, parallel
+        )
         summaries.append(summary)
         print(format_report(summary), end="")
         print(f"results: {run_dir}")
@@ -343,13 +370,17 @@ def run_command(args: argparse.Namespace) -> int:
     return 0
 
 
-def _run_one_seed(args, objects, policy_name, policy, config, seed, run_dir, mode) -> dict:
+def _run_one_seed(
+    args, objects, policy_name, policy, config, seed, run_dir, mode, parallel
+) -> dict:
     """One run of ``simgrasp run``: single-object trials, or clutter scenes."""
     from simgrasp.bench.clutter import print_scene_progress, run_clutter_benchmark, scene_list
     from simgrasp.bench.runner import print_progress, run_benchmark, trial_list
 
     origin = _origin(args, args.policy, seed, run_dir)
     if config.protocol.clutter:
+        if parallel["backend"] is not None:
+            raise UserError("clutter scenes run on this machine's workers: use --backend local")
         return run_clutter_benchmark(
             scene_list(objects, args.trials, seed, config.clutter),
             policy_name,
@@ -360,7 +391,7 @@ def _run_one_seed(args, objects, policy_name, policy, config, seed, run_dir, mod
             mode=mode,
             save_media=args.save_media,
             origin=origin,
-            workers=args.workers,
+            workers=parallel["workers"],
             policy_spec=args.policy,
         )
     return run_benchmark(
@@ -373,8 +404,8 @@ def _run_one_seed(args, objects, policy_name, policy, config, seed, run_dir, mod
         mode=mode,
         save_media=args.save_media,
         origin=origin,
-        workers=args.workers,
         policy_spec=args.policy,
+        **parallel,
     )
 
 
@@ -397,6 +428,7 @@ def compare_command(args: argparse.Namespace) -> int:
     if len(set(labels)) != len(labels):
         raise UserError(f"policies must have distinct names, got {', '.join(labels)}")
     mode = _folder_mode(args)
+    parallel = _parallelism(args)
     out = writable_folder(args.out or _default_run_dir("compare", args.seed), "--out")
     objects = _select_objects(args)
     policies = [make_policy(spec) for spec in args.policies]  # fail early on a bad one
@@ -418,8 +450,8 @@ def compare_command(args: argparse.Namespace) -> int:
             mode,
             calibration,
             origin=origin,
-            workers=args.workers,
             policy_spec=spec,
+            **parallel,
         )
         runs[label] = read_trials(out / label)
     scope = args.objects_dir.name if args.objects_dir else f"{args.objects} objects"
@@ -447,6 +479,7 @@ def regress_command(args: argparse.Namespace) -> int:
     from simgrasp.sim.objects import load_library
 
     policy = make_policy(args.policy)  # an unknown policy is named as such, first
+    parallel = _parallelism(args)
     label = policy_label(args.policy)
     path = baseline_path(label)
     spec = RegressionSpec(policy=label)
@@ -463,8 +496,8 @@ def regress_command(args: argparse.Namespace) -> int:
         TrialConfig(protocol=get_protocol(spec.protocol)),
         mode=mode,
         origin=_origin(args, args.policy, spec.seed, run_dir),
-        workers=args.workers,
         policy_spec=args.policy,
+        **parallel,
     )
     successes, trials = summary["overall"]["successes"], summary["overall"]["trials"]
     if args.update:
@@ -570,4 +603,70 @@ def report_command(args: argparse.Namespace) -> int:
         print("\n" + format_seed_table(spread), end="")
         if args.seeds_json is not None:
             write_text_atomically(args.seeds_json, json.dumps(spread, indent=2) + "\n")
+    return 0
+
+
+def add_bench_trials_arguments(parser: argparse.ArgumentParser) -> None:
+    """The options of ``simgrasp bench trials``."""
+    from simgrasp.bench.protocol import DEFAULT_PROTOCOL, PROTOCOLS
+
+    parser.add_argument("--policy", default=DEFAULT_POLICY, help="a policy spec (as run's)")
+    parser.add_argument("--objects", default="all", help="objects, as run's --objects (all)")
+    parser.add_argument("--trials", type=positive_int, default=1, help="trials per object (1)")
+    parser.add_argument("--seed", type=int, default=0, help="run seed (0)")
+    parser.add_argument(
+        "--protocol",
+        choices=[name for name, p in PROTOCOLS.items() if not p.clutter],
+        default=DEFAULT_PROTOCOL,
+    )
+    parser.add_argument(
+        "--workers",
+        type=positive_int,
+        nargs="+",
+        default=[1, 2],
+        metavar="N",
+        help="worker counts to time whole runs at (1 2)",
+    )
+    parser.add_argument("--json", type=Path, help="write the report as JSON here")
+    parser.set_defaults(func=bench_trials_command, objects_dir=None)
+
+
+def bench_trials_command(args: argparse.Namespace) -> int:
+    import json
+
+    from simgrasp.bench.protocol import get_protocol
+    from simgrasp.bench.runner import trial_list
+    from simgrasp.bench.trial import TrialConfig
+    from simgrasp.bench.trial_cost import (
+        format_trial_cost,
+        measure_throughput,
+        measure_trial_cost,
+        trial_cost_report,
+    )
+    from simgrasp.policies import make_policy
+    from simgrasp.provenance import git_revision, machine_description
+
+    json_path = writable_file(args.json, "--json") if args.json else None
+    policy_name = policy_label(args.policy)
+    policy = make_policy(args.policy)
+    config = TrialConfig(protocol=get_protocol(args.protocol))
+    specs = trial_list(_select_objects(args), args.trials, args.seed)
+    print(f"simgrasp bench trials: {len(specs)} trials metered in this process", file=sys.stderr)
+    cost = measure_trial_cost(specs, policy_name, policy, config)
+    print(f"timing whole runs at {args.workers} workers", file=sys.stderr)
+    throughput = measure_throughput(specs, policy_name, policy, args.policy, config, args.workers)
+    about = {
+        "policy": policy_name,
+        "protocol": args.protocol,
+        "objects": args.objects,
+        "trials_per_object": args.trials,
+        "seed": args.seed,
+        "machine": machine_description(),
+        "revision": git_revision(),
+    }
+    report = trial_cost_report(cost, throughput, about)
+    print(format_trial_cost(report))
+    if json_path is not None:
+        write_text_atomically(json_path, json.dumps(report, indent=2) + "\n")
+        print(f"wrote {json_path}")
     return 0

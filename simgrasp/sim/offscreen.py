@@ -32,9 +32,17 @@ def shared_gl_context() -> mujoco.GLContext:
     context's own surface size does not matter."""
     global _shared_context
     if _shared_context is None:
-        _shared_context = mujoco.GLContext(64, 64)
+        backend = mujoco.GLContext
+        if isinstance(backend, type):  # kept to the process's end: no freeing in __del__,
+            # which would also print a second error when the backend fails to start
+            backend = type(f"Process{backend.__name__}", (backend,), {"__del__": _keep})
+        _shared_context = backend(64, 64)
     _shared_context.make_current()
     return _shared_context
+
+
+def _keep(context: object) -> None:
+    del context
 
 
 class OffscreenRenderer:

@@ -5,7 +5,6 @@ from __future__ import annotations
 
 import os
 import signal
-from dataclasses import replace
 from pathlib import Path
 
 import pytest
@@ -16,22 +15,9 @@ from simgrasp.bench.runner import run_benchmark, trial_list
 from simgrasp.errors import UserError
 from simgrasp.policies import make_policy
 from simgrasp.policies.pca import pca_grasp
-from tests.helpers import box_asset
+from tests.helpers import records_without_timings
 
 pytestmark = pytest.mark.sim
-
-
-@pytest.fixture()
-def two_boxes(tmp_path):
-    boxes = []
-    for i, size in enumerate([(0.05, 0.04, 0.04), (0.06, 0.035, 0.03)]):
-        (tmp_path / f"box{i}").mkdir()
-        boxes.append(replace(box_asset(tmp_path / f"box{i}", size, 0.1), name=f"box_{i}"))
-    return boxes
-
-
-def _without_timings(rows):
-    return [replace(r, timings={}) for r in rows]
 
 
 def test_two_workers_write_the_rows_of_one_process_in_its_order(two_boxes, tmp_path):
@@ -41,7 +27,7 @@ def test_two_workers_write_the_rows_of_one_process_in_its_order(two_boxes, tmp_p
             specs, "pca", make_policy("pca"), tmp_path / f"w{workers}", workers=workers,
             policy_spec="pca",
         )  # fmt: skip
-    one, two = (_without_timings(read_trials(tmp_path / f"w{n}")) for n in (1, 2))
+    one, two = (records_without_timings(read_trials(tmp_path / f"w{n}")) for n in (1, 2))
     assert one == two and len(one) == 6
 
 
@@ -98,7 +84,7 @@ def test_a_killed_worker_stops_the_run_and_resume_completes_it(two_boxes, tmp_pa
     kept = read_trials(run_dir) if (run_dir / "trials.jsonl").stat().st_size else []
     assert len(kept) < len(specs)
     run_benchmark(specs, "pca", policy, run_dir, mode=FolderMode.RESUME, workers=2)
-    resumed = {r.key: r for r in _without_timings(read_trials(run_dir))}
+    resumed = {r.key: r for r in records_without_timings(read_trials(run_dir))}
     run_benchmark(specs, "pca", make_policy("pca"), tmp_path / "whole")
-    whole = {r.key: r for r in _without_timings(read_trials(tmp_path / "whole"))}
+    whole = {r.key: r for r in records_without_timings(read_trials(tmp_path / "whole"))}
     assert resumed == whole
