@@ -29,7 +29,7 @@ import mink
 import mujoco
 import numpy as np
 
-from simgrasp.bench.runner import TrialSpec, protocol_calibration, run_benchmark
+from simgrasp.bench.runner import RunOrigin, TrialSpec, protocol_calibration, run_benchmark
 from simgrasp.bench.trial import ObjectSession, TrialConfig, run_trial
 from simgrasp.policies.base import Policy
 from simgrasp.sim.offscreen import OffscreenRenderer
@@ -149,11 +149,16 @@ class TrialCost:
 
 
 def measure_trial_cost(
-    specs: Sequence[TrialSpec], policy_name: str, policy: Policy, config: TrialConfig
+    specs: Sequence[TrialSpec],
+    policy_name: str,
+    policy: Policy,
+    config: TrialConfig,
+    run_seed: int = 0,
 ) -> TrialCost:
-    """Run ``specs`` in this process with the :class:`WorkMeter` installed (no run folder)."""
+    """Run ``specs`` in this process with the :class:`WorkMeter` installed (no run folder;
+    the calibration is the run's of ``run_seed``, as in a run)."""
     meter = WorkMeter()
-    calibration = protocol_calibration(config, 0)
+    calibration = protocol_calibration(config, run_seed)
     metered = meter.metered_policy(policy)
     trial_s, successes, setup_s, objects = 0.0, 0, 0.0, 0
     session: ObjectSession | None = None
@@ -210,6 +215,7 @@ def measure_throughput(
     policy_spec: str,
     config: TrialConfig,
     worker_counts: Sequence[int],
+    run_seed: int = 0,
 ) -> list[Throughput]:
     """Run ``specs`` once per worker count into a scratch run folder (deleted after);
     each worker builds its policy from ``policy_spec``."""
@@ -225,6 +231,7 @@ def measure_throughput(
                 config,
                 workers=workers,
                 policy_spec=policy_spec,
+                origin=RunOrigin(seed=run_seed),
             )
             results.append(Throughput(workers, time.perf_counter() - start, len(specs)))
     return results

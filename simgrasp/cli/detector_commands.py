@@ -243,9 +243,14 @@ def _bench_matching(args: argparse.Namespace) -> int:
         else:
             dataset = CornellDataset(args.data)
         table = matching_table(
-            dataset, args.k, args.features, args.batch_size, args.batches, args.seed
-        )
-    print(f"Table I on {args.batches} augmented batches of {args.batch_size} (median t_match):")
+            dataset, args.k, args.features, args.batch_size, args.batches, args.seed,
+            args.iteration_batches, args.backbone,
+        )  # fmt: skip
+    print(
+        f"Table I on {args.batches} augmented batches of {args.batch_size} (median t_match; "
+        f"t_iter: median of {args.iteration_batches} training steps of {args.backbone}, "
+        f"{args.threads} threads):"
+    )
     print(format_matching_table(table))
     _write_json(args.json, {"rows": [asdict(s) for s in table]})
     return 0
@@ -312,6 +317,15 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     p.add_argument("--features", nargs="+", choices=tuple(FEATURE_STRIDES), default=["c4", "c5"])
     p.add_argument("--batch-size", type=int, default=16)
     p.add_argument("--batches", type=int, default=20)
+    p.add_argument(
+        "--iteration-batches",
+        type=positive_int,
+        default=3,
+        help="training steps timed per setting and matcher, for t_iter (3)",
+    )
+    p.add_argument(
+        "--backbone", choices=tuple(BACKBONES), default="mobilenet_v3_small", help="for t_iter"
+    )
     p.add_argument("--seed", type=int, default=0)
     p.add_argument("--threads", type=positive_int, default=DEFAULT_THREADS)
     p.add_argument("--json", type=Path)

@@ -652,9 +652,11 @@ def bench_trials_command(args: argparse.Namespace) -> int:
     config = TrialConfig(protocol=get_protocol(args.protocol))
     specs = trial_list(_select_objects(args), args.trials, args.seed)
     print(f"simgrasp bench trials: {len(specs)} trials metered in this process", file=sys.stderr)
-    cost = measure_trial_cost(specs, policy_name, policy, config)
+    cost = measure_trial_cost(specs, policy_name, policy, config, args.seed)
     print(f"timing whole runs at {args.workers} workers", file=sys.stderr)
-    throughput = measure_throughput(specs, policy_name, policy, args.policy, config, args.workers)
+    throughput = measure_throughput(
+        specs, policy_name, policy, args.policy, config, args.workers, args.seed
+    )
     about = {
         "policy": policy_name,
         "protocol": args.protocol,

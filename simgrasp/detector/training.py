@@ -101,7 +101,7 @@ def _targets(
     return targets
 
 
-def _train_step(
+def train_step(
     model: GraspNet,
     optimizer: torch.optim.Optimizer,
     images: np.ndarray,
@@ -256,7 +256,7 @@ def train(
                 batch, gt_rects, gt_image = images.batch(
                     order[b * train_config.batch_size : (b + 1) * train_config.batch_size], rng
                 )
-                row = _train_step(
+                row = train_step(
                     model, optimizer, batch, gt_rects, gt_image, matcher, grid, coder, train_config
                 )
                 rows.append({"epoch": epoch, "step": step, **row})

@@ -12,6 +12,7 @@ import pytest
 from simgrasp.analysis.report import read_trials
 from simgrasp.bench.run_folder import FolderMode
 from simgrasp.bench.runner import run_benchmark, trial_list
+from simgrasp.bench.workers import NATIVE_THREAD_VARIABLES, run_in_workers
 from simgrasp.errors import UserError
 from simgrasp.policies import make_policy
 from simgrasp.policies.pca import pca_grasp
@@ -88,3 +89,17 @@ def test_a_killed_worker_stops_the_run_and_resume_completes_it(two_boxes, tmp_pa
     run_benchmark(specs, "pca", make_policy("pca"), tmp_path / "whole")
     whole = {r.key: r for r in records_without_timings(read_trials(tmp_path / "whole"))}
     assert resumed == whole
+
+
+def _native_threads(policy):
+    del policy
+    return {name: os.environ.get(name) for name in NATIVE_THREAD_VARIABLES}
+
+
+def test_workers_keep_to_one_native_thread_and_the_parent_is_unchanged(monkeypatch):
+    monkeypatch.delenv("OPENBLAS_NUM_THREADS", raising=False)
+    monkeypatch.setenv("OMP_NUM_THREADS", "3")  # the user's own setting is kept
+    seen = list(run_in_workers([_native_threads], 1, make_policy("pca"), "pca"))
+    assert seen[0]["OPENBLAS_NUM_THREADS"] == "1" and seen[0]["LP_NUM_THREADS"] == "1"
+    assert seen[0]["OMP_NUM_THREADS"] == "3"
+    assert "OPENBLAS_NUM_THREADS" not in os.environ and os.environ["OMP_NUM_THREADS"] == "3"
