@@ -29,6 +29,10 @@ COMMANDS: dict[str, tuple[str, str]] = {
     "train": (DETECTOR, "train the grasp detector on a Cornell-layout dataset"),
     "eval": (DETECTOR, "top-1 accuracy tables (paper's III, IV) of a checkpoint"),
     "cv": (DETECTOR, "k-fold cross-validation, image- or object-wise"),
+    "table2": (
+        DETECTOR,
+        "the paper's Table II ablation (RGB/RGD, C4/C5, k) at equal budgets on held-out splits",
+    ),
     "bench": (DETECTOR, "benchmarks: matching (Table I), detector speed, a trial's cost"),
     "dataset": (
         DATASET,

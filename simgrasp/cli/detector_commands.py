@@ -1,11 +1,13 @@
-"""The grasp detector's commands: train, eval, cv, and ``bench`` (matching and detector
-speed here; ``bench trials``, the closed loop's cost, from :mod:`.sim_commands`)."""
+"""The grasp detector's commands: train, eval, cv, table2 (the paper's Table II ablation), and
+``bench`` (matching and detector speed here; ``bench trials``, the closed loop's cost, from
+:mod:`.sim_commands`)."""
 
 from __future__ import annotations
 
 import argparse
 import json
 import os
+import sys
 import tempfile
 from dataclasses import asdict
 from pathlib import Path
@@ -19,6 +21,16 @@ from simgrasp.cli.sim_commands import add_bench_trials_arguments
 from simgrasp.data.cornell import CornellDataset
 from simgrasp.data.splits import SPLITS
 from simgrasp.data.synthetic import write_bar_dataset
+from simgrasp.detector.ablation import (
+    VARIANT_SETS,
+    Ablation,
+    Budget,
+    HeldOutSplit,
+    equal_schedule,
+    parse_variants,
+    refuse_existing,
+    run_ablation,
+)
 from simgrasp.detector.backbones import BACKBONES, FEATURE_STRIDES
 from simgrasp.detector.bench_matching import format_matching_table, matching_table
 from simgrasp.detector.bench_speed import benchmark_detector
@@ -32,6 +44,7 @@ from simgrasp.detector.model import GraspNet
 from simgrasp.detector.training import TrainConfig, train
 from simgrasp.errors import UserError
 from simgrasp.output_paths import writable_file, writable_folder, write_text_atomically
+from simgrasp.provenance import git_revision, machine_description
 
 #: Default torch threads: the machine's cores, at most 2 (a shared 2-core CPU).
 DEFAULT_THREADS = min(2, os.cpu_count() or 1)
@@ -79,24 +92,29 @@ _IMAGES_HELP = (
 )
 
 
-def selected_indices(dataset: CornellDataset, spec: str | None) -> list[int]:
-    """Dataset indices of the image ids that ``spec`` (``FILE`` or ``FILE:KEY``) lists."""
+def selected_indices(
+    dataset: CornellDataset, spec: str | None, option: str = "--images"
+) -> list[int]:
+    """Dataset indices of the image ids that ``spec`` (``FILE`` or ``FILE:KEY``) lists
+    (``option``: the option that gave it, for the messages)."""
     if spec is None:
         return list(range(len(dataset)))
     path, _, key = spec.partition(":")
     try:
         chosen = json.loads(Path(path).read_text())
     except (OSError, json.JSONDecodeError) as error:
-        raise UserError(f"--images: cannot read {path}: {error}") from None
+        raise UserError(f"{option}: cannot read {path}: {error}") from None
     for part in key.split(".") if key else ():
         if not isinstance(chosen, dict) or part not in chosen:
-            raise UserError(f"--images: {path} has no key {key!r}")
+            raise UserError(f"{option}: {path} has no key {key!r}")
         chosen = chosen[part]
+    if not isinstance(chosen, list):
+        raise UserError(f"{option}: {spec} is not a list of image ids")
     index_of = {image_id: i for i, image_id in enumerate(dataset.image_ids)}
     missing = [i for i in chosen if int(i) not in index_of]
     if missing:
         raise UserError(
-            f"--images: {len(missing)} listed ids are not in the dataset, e.g. {missing[0]}"
+            f"{option}: {len(missing)} listed ids are not in the dataset, e.g. {missing[0]}"
         )
     return [index_of[int(i)] for i in chosen]
 
@@ -107,6 +125,15 @@ def _add_training(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--images", help=_IMAGES_HELP)
     _add_model(parser)
     parser.add_argument("--epochs", type=int, default=defaults.epochs)
+    _add_regimen(parser, defaults.checkpoint_every_epochs)
+    parser.add_argument("--max-steps", type=int, help="stop after this many optimiser steps")
+    parser.add_argument("--pretrained", type=Path, help="torchvision state dict of the backbone")
+    _add_runtime(parser)
+
+
+def _add_regimen(parser: argparse.ArgumentParser, checkpoint_every: int) -> None:
+    """The training options besides data, model and length."""
+    defaults = TrainConfig()
     parser.add_argument("--batch-size", type=int, default=defaults.batch_size)
     parser.add_argument("--lr", type=float, help="default: 0.002 for rgd, 0.001 for rgb")
     parser.add_argument(
@@ -116,18 +143,14 @@ def _add_training(parser: argparse.ArgumentParser) -> None:
     parser.add_argument("--matching", choices=tuple(MATCHERS), default=defaults.matching)
     parser.add_argument("--no-augment", action="store_true", help="centre crop only")
     parser.add_argument("--seed", type=int, default=defaults.seed)
-    parser.add_argument("--checkpoint-every", type=int, default=defaults.checkpoint_every_epochs)
-    parser.add_argument("--max-steps", type=int, help="stop after this many optimiser steps")
-    parser.add_argument("--pretrained", type=Path, help="torchvision state dict of the backbone")
-    _add_runtime(parser)
-
-
-def _configs(args: argparse.Namespace) -> tuple[DetectorConfig, TrainConfig]:
-    model = DetectorConfig(
-        backbone=args.backbone, feature=args.feature, k=args.k, input_mode=args.input
+    parser.add_argument(
+        "--checkpoint-every", type=positive_int, default=checkpoint_every, help="epochs"
     )
-    training = TrainConfig(
-        epochs=args.epochs,
+
+
+def _train_config(args: argparse.Namespace, epochs: int, max_steps: int | None) -> TrainConfig:
+    return TrainConfig(
+        epochs=epochs,
         batch_size=args.batch_size,
         learning_rate=args.lr,
         lr_decay=args.lr_decay,
@@ -136,9 +159,15 @@ def _configs(args: argparse.Namespace) -> tuple[DetectorConfig, TrainConfig]:
         augment=not args.no_augment,
         seed=args.seed,
         checkpoint_every_epochs=args.checkpoint_every,
-        max_steps=args.max_steps,
+        max_steps=max_steps,
     )
-    return model, training
+
+
+def _configs(args: argparse.Namespace) -> tuple[DetectorConfig, TrainConfig]:
+    model = DetectorConfig(
+        backbone=args.backbone, feature=args.feature, k=args.k, input_mode=args.input
+    )
+    return model, _train_config(args, args.epochs, args.max_steps)
 
 
 def _print_progress(row: dict) -> None:
@@ -233,6 +262,89 @@ def _cv(args: argparse.Namespace) -> int:
     return 0
 
 
+def _test_splits(dataset: CornellDataset, specs: list[str]) -> list[HeldOutSplit]:
+    """The ``--test NAME=FILE[:KEY]`` splits."""
+    splits = []
+    for spec in specs:
+        name, equals, images = spec.partition("=")
+        if not equals or not images:
+            raise UserError(
+                f"--test {spec!r}: give NAME=FILE[:KEY], e.g. "
+                "image=DIR/generation.json:splits.image_test_images"
+            )
+        splits.append(
+            HeldOutSplit(name, tuple(selected_indices(dataset, images, f"--test {name}")))
+        )
+    return splits
+
+
+def _device_description(device: torch.device, threads: int) -> str:
+    if device.type == "cuda":
+        return f"cuda ({torch.cuda.get_device_name(device)})"
+    return f"cpu ({threads} torch threads)"
+
+
+def _table2(args: argparse.Namespace) -> int:
+    writable_folder(args.out, "--out")
+    if args.lr_per_input and (args.lr is not None or args.lr_decay is not None):
+        raise UserError("give --lr/--lr-decay (one schedule for all) or --lr-per-input, not both")
+    variants = parse_variants(args.variants)
+    if not args.resume:  # before any work: a finished run is not overwritten
+        refuse_existing(args.out, variants, [spec.partition("=")[0] for spec in args.test])
+    device = _setup(args)
+    dataset = CornellDataset(args.data)
+    train_indices = selected_indices(dataset, args.images)
+    tests = _test_splits(dataset, args.test)
+    for split in tests:
+        shared = set(split.indices) & set(train_indices)
+        if shared:
+            print(
+                f"simgrasp table2: warning: {len(shared)} of the {split.name} split's images "
+                "are also training images",
+                file=sys.stderr,
+            )
+    if args.steps is not None:
+        budget = Budget(args.steps, args.batch_size, len(train_indices))
+    else:
+        budget = Budget.from_epochs(args.epochs, args.batch_size, len(train_indices))
+    base = DetectorConfig(backbone=args.backbone)
+    train_config = budget.train_config(_train_config(args, 1, None))
+    if not args.lr_per_input:
+        train_config = equal_schedule(train_config, base)
+    ablation = Ablation(variants, base, train_config, budget)
+    print(
+        f"table2: {len(variants)} variants of {base.backbone}, {budget.steps} steps each "
+        f"(batch {budget.batch_size}, {len(train_indices)} images of {args.data}); "
+        f"test: {', '.join(f'{t.name} {len(t.indices)}' for t in tests)}",
+        file=sys.stderr,
+        flush=True,
+    )
+    result = run_ablation(
+        dataset,
+        train_indices,
+        tests,
+        ablation,
+        args.out,
+        resume=args.resume,
+        device=device,
+        pretrained=args.pretrained,
+        progress=_print_progress,
+        report=lambda line: print(f"table2 {line}", file=sys.stderr, flush=True),
+        provenance={
+            "train_images_spec": args.images,
+            "test_specs": dict(spec.partition("=")[::2] for spec in args.test),
+            "machine": machine_description(),
+            "device": _device_description(device, args.threads),
+            "revision": git_revision(),
+            "command": " ".join(["simgrasp", *args.argv]),
+        },
+    )
+    print((args.out / "table2.md").read_text(), end="")
+    print(f"wrote {args.out / 'table2.json'} and {args.out / 'table2.md'} "
+          f"({len(result['variants'])} variants)")  # fmt: skip
+    return 0
+
+
 def _bench_matching(args: argparse.Namespace) -> int:
     _check_outputs(args, "json")
     torch.set_num_threads(args.threads)
@@ -307,6 +419,45 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     p.add_argument("--folds", type=int, default=5)
     p.add_argument("--out", type=Path, required=True, help="folder for checkpoints, logs, cv.json")
     p.set_defaults(func=_cv)
+
+    p = subparsers.add_parser("table2", help=command_help("table2"))
+    p.add_argument("--data", type=Path, required=True, help="Cornell-layout dataset folder")
+    p.add_argument("--images", help=f"training images: {_IMAGES_HELP}")
+    p.add_argument(
+        "--test",
+        action="append",
+        required=True,
+        metavar="NAME=FILE[:KEY]",
+        help="a held-out split to score every variant on (repeat: image=..., object=...)",
+    )
+    p.add_argument("--out", type=Path, required=True, help="folder for checkpoints, logs, rows")
+    p.add_argument(
+        "--variants",
+        default="default",
+        help="comma list of <input>-<feature>-k<k> names and sets: "
+        + "; ".join(f"{name} = {','.join(names)}" for name, names in VARIANT_SETS.items()),
+    )
+    budget = p.add_mutually_exclusive_group(required=True)
+    budget.add_argument("--epochs", type=positive_int, help="every variant's budget, in epochs")
+    budget.add_argument("--steps", type=positive_int, help="every variant's budget, in steps")
+    p.add_argument(
+        "--backbone", default=DetectorConfig().backbone, help=f"one of {', '.join(BACKBONES)}"
+    )
+    _add_regimen(p, checkpoint_every=1)
+    p.add_argument(
+        "--lr-per-input",
+        action="store_true",
+        help="the paper's learning rate per input mode (rgb 0.001, rgd 0.002) instead of "
+        "one schedule (the base's, or --lr/--lr-decay) for every variant",
+    )
+    p.add_argument("--pretrained", type=Path, help="torchvision state dict of the backbone")
+    p.add_argument(
+        "--resume",
+        action="store_true",
+        help="continue the run in --out: keep complete variants, resume half-trained ones",
+    )
+    _add_runtime(p)
+    p.set_defaults(func=_table2)
 
     bench = subparsers.add_parser("bench", help=command_help("bench"))
     kinds = bench.add_subparsers(dest="bench", required=True, parser_class=type(bench))

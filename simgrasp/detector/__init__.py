@@ -1,6 +1,14 @@
 """The oriented anchor box grasp detector (Zhang et al.): model, matching, loss, training,
 inference, evaluation and benchmarks. See the README's detector section."""
 
+from simgrasp.detector.ablation import (
+    Ablation,
+    Budget,
+    HeldOutSplit,
+    Variant,
+    parse_variants,
+    run_ablation,
+)
 from simgrasp.detector.anchors import AnchorGrid, anchor_angles_deg, angle_bin
 from simgrasp.detector.backbones import BACKBONES, FEATURE_STRIDES, LIGHT_BACKBONE, build_backbone
 from simgrasp.detector.bench_matching import MatchingStats, format_matching_table, matching_table
@@ -44,7 +52,9 @@ __all__ = [
     "MATCHERS",
     "PAPER_OFFSET_STD",
     "PAPER_SCHEDULE",
+    "Ablation",
     "AnchorGrid",
+    "Budget",
     "Checkpoint",
     "CheckpointError",
     "Detections",
@@ -52,6 +62,7 @@ __all__ = [
     "DetectorConfig",
     "EvaluationRow",
     "GraspNet",
+    "HeldOutSplit",
     "LossTerms",
     "Match",
     "MatchingStats",
@@ -59,6 +70,7 @@ __all__ = [
     "SpeedResult",
     "TrainConfig",
     "TrainingImages",
+    "Variant",
     "accuracy",
     "anchor_angles_deg",
     "angle_bin",
@@ -80,7 +92,9 @@ __all__ = [
     "model_from_checkpoint",
     "normalise_depth",
     "paper_tables",
+    "parse_variants",
     "rotated_nms",
+    "run_ablation",
     "save_checkpoint",
     "train",
 ]

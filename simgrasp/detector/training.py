@@ -174,8 +174,10 @@ def train(
     """Train a detector on ``dataset[indices]``; write checkpoints to ``out``; return the last.
 
     ``log_path`` receives one JSON line per step (loss terms, positives, learning rate,
-    matching time [ms]). ``resume`` continues a run; ``init`` starts one from a detector
-    checkpoint's weights (the two exclude each other; the metadata records ``init``).
+    matching time ``match_ms`` and the whole step's wall time ``step_ms`` [ms], the batch's
+    loading and augmentation included). ``resume`` continues a run; ``init`` starts one from
+    a detector checkpoint's weights (the two exclude each other; the metadata records
+    ``init``).
     """
     if resume is not None and init is not None:
         raise UserError("give --resume (continue a run) or --init (start from weights), not both")
@@ -253,13 +255,15 @@ def train(
             for b in range(steps_per_epoch):
                 if train_config.max_steps is not None and step >= train_config.max_steps:
                     break
+                tic = time.perf_counter()
                 batch, gt_rects, gt_image = images.batch(
                     order[b * train_config.batch_size : (b + 1) * train_config.batch_size], rng
                 )
                 row = train_step(
                     model, optimizer, batch, gt_rects, gt_image, matcher, grid, coder, train_config
                 )
-                rows.append({"epoch": epoch, "step": step, **row})
+                step_ms = 1e3 * (time.perf_counter() - tic)
+                rows.append({"epoch": epoch, "step": step, **row, "step_ms": step_ms})
                 scheduler.step()
                 step += 1
                 if log is not None:
