@@ -9,7 +9,10 @@ families, not the benchmark's 24 objects themselves:
   ``LENGTH_SCALE_RANGE`` (the object's size, kept within the gripper) and the generator's
   own per-size ``spread`` widened by ``SPREAD_FACTOR``;
 - **generic** shapes (:data:`GENERIC_FAMILIES`): boxes, prisms and cylinders, random convex
-  blobs, and non-convex blobs made of two to four boxes and capsules.
+  blobs, non-convex blobs made of two to four boxes and capsules, and (from
+  :mod:`simgrasp.datagen.training_shapes`) hinged two-handled tools (plier-, scissor- and
+  clamp-like), thin-walled open containers (bowls, pans, trays, lidless boxes) and flat
+  tools (spatulas, knives, rulers, keys).
 
 No generator of an *unseen* object is ever used, and :func:`build_instance` refuses a mesh
 whose sha256 equals a benchmark object's (``visual_sha256`` of ``assets/objects``).
@@ -35,6 +38,14 @@ from typing import Any
 import numpy as np
 import trimesh
 
+from simgrasp.datagen.training_shapes import (
+    draw_flat_tool,
+    draw_hinged_tool,
+    draw_rim_container,
+    make_flat_tool,
+    make_hinged_tool,
+    make_rim_container,
+)
 from simgrasp.errors import UserError
 from simgrasp.registry import Registry
 from simgrasp.sim.candidate_cache import load_candidates, save_candidates
@@ -57,8 +68,9 @@ from simgrasp.sim.objects.shapes import (
 
 TRAINING_MANIFEST = "training_manifest.json"
 CANDIDATES_FILE = "grasp_candidates.npz"
-#: Bumped when the record layout or the way instances are drawn changes.
-TRAINING_MANIFEST_VERSION = 2
+#: Bumped when the record layout or the way instances are drawn changes (3: the hinged tool,
+#: rim container and flat tool families joined, so a library seed deals other instances).
+TRAINING_MANIFEST_VERSION = 3
 #: Category of the generic shapes (the benchmark's categories name the familiar families).
 GENERIC_CATEGORY = "generic"
 
@@ -261,14 +273,16 @@ def _make_nonconvex_blob(rng: np.random.Generator, p: NonConvexBlobParams) -> So
     return union(solids)
 
 
-def _generic(name: str, draw, make, density_kg_m3: float) -> TrainingFamily:
+def _generic(
+    name: str, draw, make, density_kg_m3: float, material: str = "plastic"
+) -> TrainingFamily:
     return TrainingFamily(
         name=name,
         category=GENERIC_CATEGORY,
         draw_params=draw,
         make=lambda rng, params: to_object_frame(rest_stably(make(rng, params))),
         density_kg_m3=density_kg_m3,
-        material="plastic",
+        material=material,
         rgba=(0.6, 0.6, 0.6, 1.0),
     )
 
@@ -281,6 +295,12 @@ GENERIC_FAMILIES: dict[str, TrainingFamily] = {
         _generic("generic_cylinder", _draw_cylinder, _make_cylinder, 600.0),
         _generic("generic_convex_blob", _draw_convex_blob, _make_convex_blob, 700.0),
         _generic("generic_nonconvex_blob", _draw_nonconvex_blob, _make_nonconvex_blob, 600.0),
+        # Steel jaws and pivot with lighter grips, like the benchmark's pliers.
+        _generic("generic_hinged_tool", draw_hinged_tool, make_hinged_tool, 4000.0, "metal"),
+        # Thin-walled plastic: about a polypropylene or ABS container's density.
+        _generic("generic_rim_container", draw_rim_container, make_rim_container, 1000.0),
+        # A metal blade on a plastic or wooden grip, averaged.
+        _generic("generic_flat_tool", draw_flat_tool, make_flat_tool, 3000.0, "metal"),
     )
 }
 
