@@ -8,6 +8,10 @@ no changes it reproduces each row's ``detection_ok`` and ``n_ground_truth`` (che
 mismatch is printed). Usage, from the repository root:
 
     python results/labels/relabel_coverage.py results/paper/pca [max_width_m=0.1 ...]
+    python results/labels/relabel_coverage.py results/heldout/pca library=/tmp/heldout
+
+(``library=DIR``: the run's objects come from that library folder, e.g. the held-out meshes
+made by ``python -m simgrasp.sim.objects.heldout --out DIR --seed 0 --per-kind 8``.)
 """
 
 from __future__ import annotations
@@ -24,11 +28,11 @@ from simgrasp.grasp.rectangle import rectangle_metric
 from simgrasp.sim.objects.library import load_library
 
 
-def main(run_dir: Path, changes: dict[str, float | int]) -> None:
+def main(run_dir: Path, changes: dict[str, float | int], library_dir: Path | None) -> None:
     base = TrialConfig()
     config = replace(base, labels=replace(base.labels, **changes))
     rows = [json.loads(line) for line in (run_dir / "trials.jsonl").read_text().splitlines()]
-    library = load_library()
+    library = load_library() if library_dir is None else load_library(library_dir)
     per_object: dict[str, list[int]] = defaultdict(lambda: [0, 0])
     mismatches = 0
     for name in dict.fromkeys(r["object"] for r in rows):
@@ -57,5 +61,10 @@ def main(run_dir: Path, changes: dict[str, float | int]) -> None:
 
 
 if __name__ == "__main__":
-    pairs = (arg.split("=", 1) for arg in sys.argv[2:])
-    main(Path(sys.argv[1]), {key: int(value) if value.isdigit() else float(value) for key, value in pairs})
+    pairs = dict(arg.split("=", 1) for arg in sys.argv[2:])
+    library_arg = pairs.pop("library", None)
+    main(
+        Path(sys.argv[1]),
+        {key: int(value) if value.isdigit() else float(value) for key, value in pairs.items()},
+        None if library_arg is None else Path(library_arg),
+    )

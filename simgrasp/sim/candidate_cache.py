@@ -27,13 +27,13 @@ from typing import cast
 import numpy as np
 import trimesh
 
-from simgrasp.sim import antipodal, grasp_labels
+from simgrasp.sim import antipodal, grasp_labels, plate_grasps
 from simgrasp.sim.grasp_labels import LabelConfig, ObjectGraspCandidates, object_grasp_candidates
 
 CACHE_ENV = "SIMGRASP_CACHE_DIR"
 CACHE_OFF = "off"
 #: Modules whose code decides the candidates: editing one invalidates every entry.
-_SOURCES = (antipodal, grasp_labels)
+_SOURCES = (antipodal, grasp_labels, plate_grasps)
 
 
 def default_cache_dir() -> Path | None:

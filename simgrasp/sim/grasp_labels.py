@@ -6,7 +6,10 @@ Two stages:
    from :mod:`simgrasp.sim.antipodal`, each with the height of the object's top surface above
    its centre and whether the fingers, open beside the contacts, would come down on the object
    (a vertical ray cast beside each contact, at the plate's edges); the top is the highest
-   surface over the footprint between the contacts.
+   surface over the footprint between the contacts. Then the top-down grasps of the plates
+   closing across the object's height profile (:mod:`simgrasp.sim.plate_grasps`), which need
+   no facing normals: a bar squeezed at a slant, a ring across its diameter, both handles of
+   pliers at once.
 2. :func:`ground_truth_rectangles` (per view, world and image frames): the candidates in the
    object's pose, kept if the jaw axis is near horizontal, the pads reach the contacts from
    above without the fingertips touching the table, and the grasp's top point is visible;
@@ -28,6 +31,7 @@ import trimesh
 from simgrasp.grasp.rectangle import grasp_corners_3d, jaw_axis, rectangles_from_corners
 from simgrasp.sim.antipodal import sample_antipodal_grasps
 from simgrasp.sim.camera import CameraFrame
+from simgrasp.sim.plate_grasps import PlateGeometry, sample_plate_grasps
 
 
 @dataclass(frozen=True)
@@ -36,8 +40,10 @@ class LabelConfig:
 
     Attributes:
         n_samples: surface points the antipodal sampler starts from.
+        n_plate_lines: closing lines the plate model draws across the object's footprint.
         max_width_m: widest object part the gripper may close on [m] (the executed opening
-            adds a 2 cm margin; the gripper opens 0.11 m).
+            adds a 2 cm margin and is clamped to the gripper's 0.11 m, which leaves at least
+            5 mm beside each contact).
         friction_coef: friction coefficient for the antipodal cone (conservative).
         max_jaw_tilt_deg: jaw axis may tilt this far from horizontal [deg].
         finger_reach_m: the pad centre may go this far below the grasp's top surface [m].
@@ -50,7 +56,8 @@ class LabelConfig:
     """
 
     n_samples: int = 800
-    max_width_m: float = 0.085
+    n_plate_lines: int = 1500
+    max_width_m: float = 0.10
     friction_coef: float = 0.4
     max_jaw_tilt_deg: float = 20.0
     finger_reach_m: float = 0.04
@@ -100,7 +107,8 @@ def _highest_surface_z(mesh: trimesh.Trimesh, xy: np.ndarray) -> np.ndarray:
 def object_grasp_candidates(
     mesh: trimesh.Trimesh, rng: np.random.Generator, config: LabelConfig = LabelConfig()
 ) -> ObjectGraspCandidates:
-    """Antipodal grasps of ``mesh`` (object frame) with their top heights and finger clearance."""
+    """Antipodal grasps of ``mesh`` (object frame) with their top heights and finger
+    clearance, then its plate grasps (always clear: the model checks the fingers' landing)."""
     grasps = sample_antipodal_grasps(
         mesh,
         rng,
@@ -135,8 +143,26 @@ def object_grasp_candidates(
     probe_xy = np.concatenate([p[:, :2] for p in probes])
     probe_top = _highest_surface_z(mesh, probe_xy).reshape(len(probes), -1)
     clear = np.all(probe_top < centre[None, :, 2], axis=0)
+    plates = sample_plate_grasps(
+        mesh,
+        rng,
+        config.n_plate_lines,
+        PlateGeometry(
+            max_width_m=config.max_width_m,
+            plate_m=config.plate_m,
+            finger_reach_m=config.finger_reach_m,
+            finger_clearance_m=config.finger_clearance_m,
+            min_centre_height_m=config.min_centre_height_m,
+            friction_coef=config.friction_coef,
+        ),
+    )
     return ObjectGraspCandidates(
-        centre, axis, grasps.width_m, grasps.quality, top_z - centre[:, 2], clear
+        centre=np.concatenate([centre, plates.centre]),
+        axis=np.concatenate([axis, plates.axis]),
+        width_m=np.concatenate([grasps.width_m, plates.width_m]),
+        quality=np.concatenate([grasps.quality, plates.quality]),
+        top_z=np.concatenate([top_z - centre[:, 2], plates.top_z]),
+        clear=np.concatenate([clear, np.ones(len(plates), dtype=bool)]),
     )
 
 

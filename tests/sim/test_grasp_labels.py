@@ -9,6 +9,7 @@ import trimesh
 from simgrasp.control import build_arm_world
 from simgrasp.sim.camera import RGBDCamera
 from simgrasp.sim.grasp_labels import (
+    LabelConfig,
     chord_rectangles,
     ground_truth_grasps,
     object_grasp_candidates,
@@ -29,10 +30,11 @@ def test_box_grasps_span_its_sides_along_its_axes(tmp_path):
     with RGBDCamera(world.model, HEAD_CAMERA, 320, 320) as camera:
         frame = camera.capture(world.data)
     mesh = trimesh.load(asset.visual_mesh, force="mesh")
-    candidates = object_grasp_candidates(mesh, np.random.default_rng(0))
-    grasps = ground_truth_grasps(candidates, world.T_world_object(), 0.0, frame)
+    antipodal_only = LabelConfig(n_plate_lines=0)
+    candidates = object_grasp_candidates(mesh, np.random.default_rng(0), antipodal_only)
+    grasps = ground_truth_grasps(candidates, world.T_world_object(), 0.0, frame, antipodal_only)
     assert len(grasps) > 20
-    # Widths are the box's sides; jaws lie along its (yawed) x or y axis.
+    # Antipodal widths are the box's sides; jaws lie along its (yawed) x or y axis.
     assert np.all(
         np.isclose(grasps.width_m, 0.05, atol=1e-6) | np.isclose(grasps.width_m, 0.07, atol=1e-6)
     )
@@ -44,13 +46,27 @@ def test_box_grasps_span_its_sides_along_its_axes(tmp_path):
     on_box = np.isin(frame.geom_ids, list(world.object_geom_ids))
     centres = np.round(grasps.rects[:, :2]).astype(int)
     assert on_box[centres[:, 1], centres[:, 0]].all()
+    # The plates add slanted grasps: no wider than the jaws, centred on the box in the image
+    # too, and (but for a rare corner pinched at a slant the friction rule lets through) no
+    # narrower than the box's short side less the grid.
+    with_plates = ground_truth_grasps(
+        object_grasp_candidates(mesh, np.random.default_rng(0)), world.T_world_object(), 0.0, frame
+    )
+    plates = with_plates.width_m[len(grasps) :]
+    assert len(plates) > 100
+    assert np.all(plates <= LabelConfig().max_width_m)
+    assert np.mean(plates >= 0.05 - 0.002) > 0.99
+    centres = np.round(with_plates.rects[:, :2]).astype(int)
+    assert on_box[centres[:, 1], centres[:, 0]].mean() > 0.99
 
 
 def test_object_without_any_antipodal_pair_has_no_labels_not_an_error():
     """Regression: the ray helper raised IndexError when no pair existed (too wide a box)."""
     mesh = trimesh.creation.box(extents=(0.2, 0.2, 0.2))
     mesh.apply_translation([0.0, 0.0, 0.1])
-    candidates = object_grasp_candidates(mesh, np.random.default_rng(0))
+    candidates = object_grasp_candidates(
+        mesh, np.random.default_rng(0), LabelConfig(n_plate_lines=0)
+    )
     assert len(candidates.width_m) == 0 and candidates.clear.shape == (0,)
 
 
