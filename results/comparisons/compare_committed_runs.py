@@ -28,9 +28,33 @@ SETS = {
     "finetune": (
         "all objects (paper)",
         {
-            "default": Path("results/paper/default"),
+            "previous default": Path("results/previous-default/paper"),
             "ft_sim_v3b": Path("results/finetune-sim_v3b"),
             "pca": Path("results/paper/pca"),
+        },
+    ),
+    "finetune_v4": (
+        "all objects (paper)",
+        {
+            "previous default": Path("results/previous-default/paper"),
+            "default (ft_sim_v4)": Path("results/finetune-sim_v4"),
+            "pca": Path("results/paper/pca"),
+        },
+    ),
+    "heldout_v4": (
+        "held-out meshes (paper)",
+        {
+            "previous default": Path("results/previous-default/heldout"),
+            "default (ft_sim_v4)": Path("results/heldout/default"),
+            "pca": Path("results/heldout/pca"),
+        },
+    ),
+    "finetune_v4_21": (
+        "all objects x 21 (paper)",
+        {
+            "previous default": Path("results/comparisons/default-pca-all-21/default"),
+            "default (ft_sim_v4)": Path("results/comparisons/ft_v4-all-21"),
+            "pca": Path("results/comparisons/default-pca-all-21/pca"),
         },
     ),
 }
