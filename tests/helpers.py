@@ -1,4 +1,5 @@
-"""Helpers shared by the tests: small real objects written to a folder."""
+"""Helpers shared by the tests: small real objects written to a folder, rows to compare, and
+the command line run in-process."""
 
 from __future__ import annotations
 
@@ -7,6 +8,7 @@ from pathlib import Path
 
 import trimesh
 
+from simgrasp.cli.main import main
 from simgrasp.sim.objects.asset import ObjectAsset
 
 
@@ -32,3 +34,14 @@ def box_asset(folder: Path, size_m=(0.05, 0.05, 0.05), mass_kg: float = 0.2) -> 
 def records_without_timings(rows):
     """Trial records with their timings cleared: rows of two runs compare equal without them."""
     return [replace(r, timings={}) for r in rows]
+
+
+def run_cli(capsys, *argv) -> tuple[int, str, str]:
+    """``simgrasp ARGV...`` in this process: its exit code (argparse's usage errors included)
+    and what it printed to stdout and stderr (``capsys`` is pytest's fixture)."""
+    try:
+        code = main([str(a) for a in argv])
+    except SystemExit as exit_:  # argparse's usage errors
+        code = exit_.code
+    out, err = capsys.readouterr()
+    return code, out, err

@@ -23,7 +23,8 @@ from pathlib import Path
 import numpy as np
 
 import simgrasp  # noqa: F401  (sets MUJOCO_GL before MuJoCo loads)
-from simgrasp.bench.trial import ObjectSession, TrialConfig, object_labels
+from simgrasp.bench.trial import TrialConfig, object_labels
+from simgrasp.control.arm_scene import ArmScene
 from simgrasp.control.free_gripper import FreeGripperWorld
 from simgrasp.datagen.label_verification import VerificationConfig, verify_grasps
 from simgrasp.sim.candidate_cache import cached_object_grasp_candidates, default_cache_dir
@@ -47,27 +48,29 @@ def main(views: int, per_view: int, out: Path | None, seed: int) -> None:
     totals = {name: [0, 0] for name in SOURCES}
     for name in library.names():
         asset = library.get(name)
-        session = ObjectSession(asset, base)
+        scene = ArmScene(asset, base.world)
         gripper = FreeGripperWorld(asset, base.world, verification.grasp)
         rng = np.random.default_rng([seed, len(name)])
+        sources = {}
+        for source, change in SOURCES.items():
+            labels = object_labels(asset, replace(base.labels, **change))
+            sources[source] = labels, cached_object_grasp_candidates(
+                asset.visual_mesh, zlib.crc32(name.encode()), labels, default_cache_dir()
+            )
         counts = {source: [0, 0] for source in SOURCES}
+        world = scene.world
         for _ in range(views):
-            world = session.world
             world.reset()
             position, quat = world.spawn_object(rng)
-            frame = session.camera.capture(world.data)
-            for source, change in SOURCES.items():
-                labels = object_labels(asset, replace(base.labels, **change))
-                candidates = cached_object_grasp_candidates(
-                    asset.visual_mesh, zlib.crc32(name.encode()), labels, default_cache_dir()
-                )
+            frame = scene.camera.capture(world.data)
+            for source, (labels, candidates) in sources.items():
                 grasps = ground_truth_grasps(
                     candidates, world.T_world_object(), world.table_height_m, frame, labels
                 )
                 verified = verify_grasps(gripper, position, quat, grasps, rng, verification)
                 counts[source][0] += len(verified.positives)
                 counts[source][1] += verified.n_tried
-        session.close()
+        scene.close()
         cells = []
         for source, (held, tried) in counts.items():
             totals[source][0] += held

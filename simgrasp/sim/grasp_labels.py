@@ -31,7 +31,7 @@ import trimesh
 from simgrasp.grasp.rectangle import grasp_corners_3d, jaw_axis, rectangles_from_corners
 from simgrasp.sim.antipodal import sample_antipodal_grasps
 from simgrasp.sim.camera import CameraFrame
-from simgrasp.sim.plate_grasps import PlateGeometry, sample_plate_grasps
+from simgrasp.sim.plate_grasps import PlateGeometry, highest_surface_z, sample_plate_grasps
 
 
 @dataclass(frozen=True)
@@ -89,21 +89,6 @@ class ObjectGraspCandidates:
     clear: np.ndarray
 
 
-def _highest_surface_z(mesh: trimesh.Trimesh, xy: np.ndarray) -> np.ndarray:
-    """``(N,)`` z [m] of the highest mesh surface above each ``xy (N, 2)``; -inf where none."""
-    top = np.full(len(xy), -np.inf)
-    if len(xy) == 0:
-        return top
-    start_z = float(mesh.bounds[1, 2]) + 0.05
-    origins = np.column_stack([xy, np.full(len(xy), start_z)])
-    directions = np.tile([0.0, 0.0, -1.0], (len(xy), 1))
-    locations, ray_ids, _ = mesh.ray.intersects_location(origins, directions, multiple_hits=False)
-    if len(ray_ids) == 0:  # trimesh returns a 1-D empty array when no ray hits
-        return top
-    np.maximum.at(top, ray_ids, np.reshape(locations, (-1, 3))[:, 2])
-    return top
-
-
 def object_grasp_candidates(
     mesh: trimesh.Trimesh, rng: np.random.Generator, config: LabelConfig = LabelConfig()
 ) -> ObjectGraspCandidates:
@@ -130,7 +115,7 @@ def object_grasp_candidates(
         for across in (-0.5 * config.plate_m, 0.0, 0.5 * config.plate_m)
     ]
     footprint_xy = np.concatenate([p[:, :2] for p in footprint])
-    top_z = _highest_surface_z(mesh, footprint_xy).reshape(len(footprint), -1).max(axis=0)
+    top_z = highest_surface_z(mesh, footprint_xy).reshape(len(footprint), -1).max(axis=0)
 
     # Beside each contact, over the whole footprint of the open finger (from the contact out to
     # ``finger_clearance_m``, one plate wide): the finger's column must stay clear of the
@@ -141,7 +126,7 @@ def object_grasp_candidates(
             for across in np.linspace(-0.5, 0.5, 5) * config.plate_m:
                 probes.append(contact + sign * horizontal * out + plate * across)
     probe_xy = np.concatenate([p[:, :2] for p in probes])
-    probe_top = _highest_surface_z(mesh, probe_xy).reshape(len(probes), -1)
+    probe_top = highest_surface_z(mesh, probe_xy).reshape(len(probes), -1)
     clear = np.all(probe_top < centre[None, :, 2], axis=0)
     plates = sample_plate_grasps(
         mesh,

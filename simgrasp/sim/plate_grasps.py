@@ -89,20 +89,30 @@ class HeightMap:
         return self.origin_xy_m + self.step_m * np.column_stack([cols, rows])
 
 
+def highest_surface_z(mesh: trimesh.Trimesh, xy: np.ndarray) -> np.ndarray:
+    """``(N,)`` z [m] of the highest mesh surface above each ``xy (N, 2)``; -inf where none."""
+    top = np.full(len(xy), -np.inf)
+    if len(xy) == 0:
+        return top
+    start_z = float(mesh.bounds[1, 2]) + 0.05
+    origins = np.column_stack([xy, np.full(len(xy), start_z)])
+    directions = np.tile([0.0, 0.0, -1.0], (len(xy), 1))
+    locations, ray_ids, _ = mesh.ray.intersects_location(origins, directions, multiple_hits=False)
+    if len(ray_ids) == 0:  # trimesh returns a 1-D empty array when no ray hits
+        return top
+    np.maximum.at(top, ray_ids, np.reshape(locations, (-1, 3))[:, 2])
+    return top
+
+
 def height_map(mesh: trimesh.Trimesh, step_m: float = PROFILE_STEP_M) -> HeightMap:
-    """The :class:`HeightMap` of ``mesh`` on a ``step_m`` grid over its xy bounds (one
-    vertical ray cast per cell, from above the mesh down)."""
+    """The :class:`HeightMap` of ``mesh`` on a ``step_m`` grid over its xy bounds
+    (:func:`highest_surface_z` at every cell centre)."""
     low, high = np.asarray(mesh.bounds[0, :2]), np.asarray(mesh.bounds[1, :2])
     nx, ny = (np.floor((high - low) / step_m).astype(int) + 1).tolist()
     xs = low[0] + step_m * np.arange(nx)
     ys = low[1] + step_m * np.arange(ny)
     grid = np.stack(np.meshgrid(xs, ys), axis=-1).reshape(-1, 2)
-    origins = np.column_stack([grid, np.full(len(grid), float(mesh.bounds[1, 2]) + 0.05)])
-    directions = np.tile([0.0, 0.0, -1.0], (len(grid), 1))
-    locations, rays, _ = mesh.ray.intersects_location(origins, directions, multiple_hits=False)
-    heights = np.full(len(grid), -np.inf)
-    if len(rays):
-        np.maximum.at(heights, rays, np.reshape(locations, (-1, 3))[:, 2])
+    heights = highest_surface_z(mesh, grid)
     return HeightMap(low.astype(np.float64), float(step_m), heights.reshape(ny, nx))
 
 

@@ -6,7 +6,6 @@ import json
 import numpy as np
 import pytest
 
-from simgrasp.cli.main import main
 from simgrasp.data import write_bar_dataset
 from simgrasp.detector.ablation import (
     BASE,
@@ -23,6 +22,7 @@ from simgrasp.detector.ablation import (
 from simgrasp.detector.config import DetectorConfig
 from simgrasp.detector.training import TrainConfig
 from simgrasp.errors import UserError
+from tests.helpers import run_cli
 
 STEPS, BATCH = 2, 4
 
@@ -50,22 +50,13 @@ def _argv(bars, out, *extra):
     ]  # fmt: skip
 
 
-def _run(capsys, argv):
-    try:
-        code = main([str(a) for a in argv])
-    except SystemExit as exit_:  # argparse's usage errors
-        code = exit_.code
-    out, err = capsys.readouterr()
-    return code, out, err
-
-
 def _mtimes(out):
     return {p.name: p.stat().st_mtime_ns for p in sorted(out.iterdir()) if p.suffix != ".md"}
 
 
 def test_table2_one_row_per_variant_equal_budgets(bars, tmp_path, capsys):
     out = tmp_path / "t2"
-    code, stdout, stderr = _run(capsys, _argv(bars, out, "--variants", "base,rgb-c4-k4"))
+    code, stdout, stderr = run_cli(capsys, *_argv(bars, out, "--variants", "base,rgb-c4-k4"))
     assert code == 0, stderr
     result = json.loads((out / "table2.json").read_text())
     variants = result["variants"]
@@ -103,12 +94,12 @@ def test_table2_one_row_per_variant_equal_budgets(bars, tmp_path, capsys):
 
 def test_table2_resume_trains_only_what_is_missing(bars, tmp_path, capsys):
     out = tmp_path / "t2"
-    code, _, stderr = _run(capsys, _argv(bars, out, "--variants", "base"))
+    code, _, stderr = run_cli(capsys, *_argv(bars, out, "--variants", "base"))
     assert code == 0, stderr
     before = _mtimes(out)
 
     # An interrupted run: the base is done, the C5 variant is missing.
-    code, _, stderr = _run(capsys, _argv(bars, out, "--variants", "base,rgd-c5-k4", "--resume"))
+    code, _, stderr = run_cli(capsys, *_argv(bars, out, "--variants", "base,rgd-c5-k4", "--resume"))
     assert code == 0, stderr
     assert "rgd-c5-k4: training" in stderr and "rgd-c4-k4: training" not in stderr
     after = _mtimes(out)
@@ -119,19 +110,19 @@ def test_table2_resume_trains_only_what_is_missing(bars, tmp_path, capsys):
     assert variants["rgd-c5-k4"]["differs_from_base"] == {"feature": "c5"}
 
     # A complete run resumed: nothing is trained or evaluated again.
-    code, _, stderr = _run(capsys, _argv(bars, out, "--variants", "base,rgd-c5-k4", "--resume"))
+    code, _, stderr = run_cli(capsys, *_argv(bars, out, "--variants", "base,rgd-c5-k4", "--resume"))
     assert code == 0 and "training" not in stderr
     assert {k: v for k, v in _mtimes(out).items() if k != "table2.json"} == {
         k: v for k, v in after.items() if k != "table2.json"
     }
 
     # Without --resume the outputs are refused in one line, before any work.
-    code, stdout, stderr = _run(capsys, _argv(bars, out, "--variants", "base"))
+    code, stdout, stderr = run_cli(capsys, *_argv(bars, out, "--variants", "base"))
     assert code == 2 and stdout == ""
     assert len(stderr.strip().splitlines()) == 1 and "--resume" in stderr
     # Resuming with other settings is refused too: the budgets would differ.
-    code, _, stderr = _run(
-        capsys, _argv(bars, out, "--variants", "base", "--resume", "--seed", "1")
+    code, _, stderr = run_cli(
+        capsys, *_argv(bars, out, "--variants", "base", "--resume", "--seed", "1")
     )
     assert code == 2 and "differ in seed" in stderr
 
@@ -204,6 +195,6 @@ def test_variant_lists_and_budgets():
     ],
 )
 def test_table2_bad_options_are_one_line_errors(bars, tmp_path, capsys, extra, message):
-    code, _, stderr = _run(capsys, _argv(bars, tmp_path / "t2", *extra))
+    code, _, stderr = run_cli(capsys, *_argv(bars, tmp_path / "t2", *extra))
     assert code == 2 and message in stderr and len(stderr.strip().splitlines()) == 1
     assert not (tmp_path / "t2").exists()

@@ -7,8 +7,8 @@ import numpy as np
 import pytest
 import torch
 
-from simgrasp.cli.main import main
 from simgrasp.data import write_bar_dataset
+from tests.helpers import run_cli
 
 
 @pytest.fixture(scope="module")
@@ -18,26 +18,19 @@ def bars(tmp_path_factory):
     return root
 
 
-def _run(capsys, *argv):
-    try:
-        code = main([str(a) for a in argv])
-    except SystemExit as exit_:  # argparse's usage errors
-        code = exit_.code
-    out, err = capsys.readouterr()
-    return code, out, err
-
-
 def test_train_eval_resume_and_benches(bars, tmp_path, capsys):
     ckpt = tmp_path / "m.pt"
     common = ("--data", bars, "--batch-size", "3", "--threads", "1", "--device", "cpu")
-    code, out, _ = _run(capsys, "train", *common, "--epochs", "1", "--out", ckpt)
+    code, out, _ = run_cli(capsys, "train", *common, "--epochs", "1", "--out", ckpt)
     assert code == 0 and "epoch    0" in out and ckpt.is_file()
     log = [json.loads(line) for line in ckpt.with_suffix(".log.jsonl").read_text().splitlines()]
     assert len(log) == 2 and {"loss", "cls", "reg", "positives", "lr", "match_ms"} <= set(log[0])
-    code, out, _ = _run(capsys, "train", *common, "--epochs", "2", "--out", ckpt, "--resume", ckpt)
+    code, out, _ = run_cli(
+        capsys, "train", *common, "--epochs", "2", "--out", ckpt, "--resume", ckpt
+    )
     assert code == 0 and "epoch    1" in out and "epoch    0" not in out
 
-    code, out, _ = _run(
+    code, out, _ = run_cli(
         capsys,
         "eval",
         "--data",
@@ -53,7 +46,7 @@ def test_train_eval_resume_and_benches(bars, tmp_path, capsys):
     tables = json.loads((tmp_path / "e.json").read_text())["tables"]
     assert set(tables) == {"jaccard", "angle"}
 
-    code, out, _ = _run(
+    code, out, _ = run_cli(
         capsys,
         "bench",
         "matching",
@@ -67,7 +60,7 @@ def test_train_eval_resume_and_benches(bars, tmp_path, capsys):
         "c4",
     )
     assert code == 0 and "k=4" in out and "JM/AM" in out
-    code, out, _ = _run(
+    code, out, _ = run_cli(
         capsys,
         "bench",
         "detector",
@@ -85,7 +78,7 @@ def test_train_eval_resume_and_benches(bars, tmp_path, capsys):
 
 def test_cross_validation_writes_per_fold_and_mean(bars, tmp_path, capsys):
     out_dir = tmp_path / "cv"
-    code, out, _ = _run(
+    code, out, _ = run_cli(
         capsys,
         "cv",
         "--data",
@@ -162,7 +155,7 @@ def test_cross_validation_writes_per_fold_and_mean(bars, tmp_path, capsys):
 def test_bad_input_is_a_one_line_error(bars, tmp_path, capsys, argv, message):
     (tmp_path / "bad.pt").write_bytes(b"PK\x03\x04 not really a zip")
     argv = [a.format(tmp=tmp_path, bars=bars) for a in argv]
-    code, _, err = _run(capsys, *argv)
+    code, _, err = run_cli(capsys, *argv)
     assert code == 2
     assert len(err.strip().splitlines()) == 1 and "Traceback" not in err
     assert re.search(message, err), err
@@ -170,7 +163,7 @@ def test_bad_input_is_a_one_line_error(bars, tmp_path, capsys, argv, message):
 
 @pytest.mark.skipif(torch.cuda.is_available(), reason="checks the no-CUDA message")
 def test_cuda_without_a_gpu_is_a_user_error(capsys):
-    code, _, err = _run(capsys, "bench", "detector", "--device", "cuda")
+    code, _, err = run_cli(capsys, "bench", "detector", "--device", "cuda")
     assert code == 2 and "no CUDA device is available; use --device cpu" in err
 
 
@@ -194,10 +187,11 @@ def test_images_option_selects_listed_ids(bars, tmp_path, capsys):
     ckpt = tmp_path / "m.pt"
     common = ("--data", bars, "--threads", "1", "--device", "cpu")
     assert (
-        _run(capsys, "train", *common, "--epochs", "1", "--batch-size", "3", "--out", ckpt)[0] == 0
+        run_cli(capsys, "train", *common, "--epochs", "1", "--batch-size", "3", "--out", ckpt)[0]
+        == 0
     )
     listing.write_text(json.dumps(chosen))
-    code, out, _ = _run(capsys, "eval", *common, "--checkpoint", ckpt, "--images", listing)
+    code, out, _ = run_cli(capsys, "eval", *common, "--checkpoint", ckpt, "--images", listing)
     assert code == 0 and "3 images of" in out
 
 
@@ -206,25 +200,29 @@ def test_init_starts_a_new_run_from_a_checkpoints_weights(bars, tmp_path, capsys
 
     source, copy, tuned = tmp_path / "source.pt", tmp_path / "copy.pt", tmp_path / "tuned.pt"
     common = ("--data", bars, "--batch-size", "3", "--threads", "1", "--device", "cpu")
-    assert _run(capsys, "train", *common, "--epochs", "2", "--out", source)[0] == 0
+    assert run_cli(capsys, "train", *common, "--epochs", "2", "--out", source)[0] == 0
     # no step taken: the new run's weights are the source's, and it starts at epoch 0
-    code, _, _ = _run(capsys, "train", *common, "--init", source, "--max-steps", "0", "--out", copy)
+    code, _, _ = run_cli(
+        capsys, "train", *common, "--init", source, "--max-steps", "0", "--out", copy
+    )
     assert code == 0
     before, after = load_checkpoint(source), load_checkpoint(copy)
     assert after.metadata["epoch"] == 0 and after.metadata["init"] == str(source)
     for name, tensor in before.model_state.items():
         torch.testing.assert_close(after.model_state[name], tensor, rtol=0, atol=0)
     # one epoch: a fresh schedule (step 0 at the initial learning rate), weights move
-    code, out, _ = _run(capsys, "train", *common, "--init", source, "--epochs", "1", "--out", tuned)
+    code, out, _ = run_cli(
+        capsys, "train", *common, "--init", source, "--epochs", "1", "--out", tuned
+    )
     assert code == 0 and "epoch    0" in out
     log = [json.loads(line) for line in tuned.with_suffix(".log.jsonl").read_text().splitlines()]
     assert log[0]["step"] == 0 and log[0]["lr"] == pytest.approx(0.002)
     moved = load_checkpoint(tuned).model_state
     assert any(not torch.equal(moved[n], t) for n, t in before.model_state.items())
     # --init with --resume, or with another model, is a one-line error
-    code, _, err = _run(
+    code, _, err = run_cli(
         capsys, "train", *common, "--init", source, "--resume", source, "--out", tuned
     )
     assert code == 2 and "not both" in err
-    code, _, err = _run(capsys, "train", *common, "--init", source, "--k", "6", "--out", tuned)
+    code, _, err = run_cli(capsys, "train", *common, "--init", source, "--k", "6", "--out", tuned)
     assert code == 2 and "cannot start from" in err and "Traceback" not in err
