@@ -28,6 +28,10 @@ COMMANDS: dict[str, tuple[str, str]] = {
     "report": (SIM, "recompute summary.json and table.md of a run from its trials.jsonl"),
     "train": (DETECTOR, "train the grasp detector on a Cornell-layout dataset"),
     "eval": (DETECTOR, "top-1 accuracy tables (paper's III, IV) of a checkpoint"),
+    "export": (
+        DETECTOR,
+        "a detector checkpoint for shipping: no optimiser state, optionally float16 weights",
+    ),
     "cv": (DETECTOR, "k-fold cross-validation, image- or object-wise"),
     "table2": (
         DETECTOR,

@@ -121,6 +121,19 @@ def load_checkpoint(path: Path) -> Checkpoint:
         raise CheckpointError(f"{path} is incompatible with this simgrasp: {error}") from error
 
 
+def shipping_copy(checkpoint: Checkpoint, half: bool = False) -> Checkpoint:
+    """``checkpoint`` without its optimiser state (it can no longer be resumed, only used or
+    fine-tuned with ``--init``); with ``half``, its floating-point tensors in float16 (a
+    ResNet-50 C4 detector: 34 MB -> 17 MB). Loading casts them back to the model's float32;
+    the metadata records ``exported: {"fp16": half}``."""
+    state = {
+        name: tensor.half() if half and tensor.is_floating_point() else tensor
+        for name, tensor in checkpoint.model_state.items()
+    }
+    metadata = checkpoint.metadata | {"exported": {"fp16": bool(half)}}
+    return Checkpoint(checkpoint.config, state, metadata, None)
+
+
 def model_from_checkpoint(checkpoint: Checkpoint, source: Path | str = "checkpoint") -> GraspNet:
     """Rebuild the network of ``checkpoint`` and load its weights (CPU, eval mode)."""
     model = GraspNet(checkpoint.config)

@@ -226,3 +226,32 @@ def test_init_starts_a_new_run_from_a_checkpoints_weights(bars, tmp_path, capsys
     assert code == 2 and "not both" in err
     code, _, err = run_cli(capsys, "train", *common, "--init", source, "--k", "6", "--out", tuned)
     assert code == 2 and "cannot start from" in err and "Traceback" not in err
+
+
+def test_export_writes_a_half_precision_copy_that_detects_as_the_original(bars, tmp_path, capsys):
+    from simgrasp.data.cornell import CornellDataset
+    from simgrasp.detector.checkpoint import load_checkpoint
+    from simgrasp.detector.inference import Detector
+
+    trained, shipped = tmp_path / "m.pt", tmp_path / "m16.pt"
+    common = ("--data", bars, "--batch-size", "3", "--threads", "1", "--device", "cpu")
+    assert run_cli(capsys, "train", *common, "--epochs", "1", "--out", trained)[0] == 0
+    code, out, _ = run_cli(capsys, "export", "--checkpoint", trained, "--out", shipped, "--fp16")
+    assert code == 0 and "float16" in out
+    exported = load_checkpoint(shipped)
+    assert exported.training_state is None and exported.metadata["exported"] == {"fp16": True}
+    floats = [t for t in exported.model_state.values() if t.is_floating_point()]
+    assert floats and all(t.dtype == torch.float16 for t in floats)
+    assert shipped.stat().st_size < 0.6 * trained.stat().st_size  # no momentum, half the bytes
+    sample = CornellDataset(bars)[0]
+    full, half = (
+        Detector.from_checkpoint(path, "cpu").detect(sample.rgb, sample.depth_m)
+        for path in (trained, shipped)
+    )
+    np.testing.assert_allclose(half.rects[0], full.rects[0], atol=0.5)  # top-1: 0.5 px / deg
+    assert half.scores[0] == pytest.approx(full.scores[0], abs=0.01)
+    # bad input: a missing file, or overwriting the original, is a one-line error
+    code, _, err = run_cli(capsys, "export", "--checkpoint", tmp_path / "no.pt", "--out", shipped)
+    assert code == 2 and "Traceback" not in err
+    code, _, err = run_cli(capsys, "export", "--checkpoint", trained, "--out", trained)
+    assert code == 2 and "must differ" in err
