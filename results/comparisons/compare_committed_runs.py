@@ -58,6 +58,34 @@ SETS = {
         },
     ),
 }
+#: The retraining on 10,179 images (not shipped) against the shipped default and pca.
+RETRAIN = Path("results/retrain-sim_v4_13500")
+SETS |= {
+    f"retrain_{name}": (
+        scope,
+        {
+            "default (ft_sim_v4)": default,
+            "retrain (sim_v4_13500)": RETRAIN / name,
+            "pca": pca,
+        },
+    )
+    for name, scope, default, pca in (
+        ("paper", "all objects (paper)", Path("results/paper/default"), Path("results/paper/pca")),
+        (
+            "all21",
+            "all objects x 21 (paper)",
+            Path("results/comparisons/ft_v4-all-21"),
+            Path("results/comparisons/default-pca-all-21/pca"),
+        ),
+        (
+            "heldout",
+            "held-out meshes (paper)",
+            Path("results/heldout/default"),
+            Path("results/heldout/pca"),
+        ),
+        ("ideal", "all objects (ideal)", Path("results/ideal/default"), Path("results/ideal/pca")),
+    )
+}
 
 
 def main() -> None:
