@@ -37,7 +37,7 @@ from simgrasp.detector.bench_speed import benchmark_detector
 from simgrasp.detector.checkpoint import load_checkpoint, save_checkpoint, shipping_copy
 from simgrasp.detector.config import DetectorConfig
 from simgrasp.detector.crossval import cross_validate
-from simgrasp.detector.evaluation import evaluate, format_tables, paper_tables
+from simgrasp.detector.evaluation import evaluate, format_tables, paper_tables, unscored
 from simgrasp.detector.inference import Detector
 from simgrasp.detector.input import INPUT_MODES
 from simgrasp.detector.matching import MATCHERS
@@ -237,12 +237,22 @@ def _eval(args: argparse.Namespace) -> int:
     dataset = CornellDataset(args.data)
     rows = evaluate(detector, dataset, selected_indices(dataset, args.images))
     tables = paper_tables(rows)
-    print(f"{len(rows)} images of {args.data}, checkpoint {args.checkpoint}")
+    n_unscored = unscored(rows)
+    print(
+        f"{len(rows)} images of {args.data}, checkpoint {args.checkpoint}; "
+        f"{n_unscored} without a positive label, not scored"
+    )
     print(format_tables({"all": tables}))
     if args.rows is not None:
         write_text_atomically(args.rows, "".join(json.dumps(r.to_dict()) + "\n" for r in rows))
     _write_json(
-        args.json, {"tables": tables, "images": len(rows), "checkpoint": str(args.checkpoint)}
+        args.json,
+        {
+            "tables": tables,
+            "images": len(rows),
+            "unscored_images": n_unscored,
+            "checkpoint": str(args.checkpoint),
+        },
     )
     return 0
 

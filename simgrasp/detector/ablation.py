@@ -288,8 +288,11 @@ def _check_checkpoint(
     metadata = checkpoint.metadata
     recorded = dict(metadata.get("train_config", {}))
     wanted = asdict(ablation.train_config)
-    for settings in (recorded, wanted):  # how often it saves changes no result
-        settings.pop("checkpoint_every_epochs", None)
+    # How often it saves and a wall-time budget (absent from checkpoints written before
+    # --max-minutes) change where a run stops or saves, not what a step computes.
+    for settings in (recorded, wanted):
+        for key in ("checkpoint_every_epochs", "max_minutes"):
+            settings.pop(key, None)
     step = int(metadata.get("step", -1))
     problem = None
     if checkpoint.config != config:

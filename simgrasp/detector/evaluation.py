@@ -5,6 +5,12 @@ holding the top-1 prediction and its angle difference and Jaccard index with eve
 truth; every accuracy (any thresholds) is recomputed from those rows. A prediction is
 correct when some ground truth has angle difference < the angle threshold and Jaccard index
 > the Jaccard threshold (:func:`simgrasp.grasp.rectangle_metric`).
+
+An image without a positive ground truth cannot be scored: every Cornell image has one, but
+a simulated image where none of the tried candidates held (5.5 % of ``sim_v4_13500``) has
+none, and counting its top-1 as wrong would cap the accuracy below 100 % whatever the
+detector does. Such rows are kept (the data) and left out of every accuracy;
+:func:`unscored` counts them.
 """
 
 from __future__ import annotations
@@ -110,10 +116,17 @@ def accuracy(
     angle_threshold_deg: float = METRIC_ANGLE_DEG,
     jaccard_threshold: float = METRIC_JACCARD,
 ) -> float:
-    """Fraction of rows whose prediction is correct at the given thresholds (NaN if empty)."""
-    if not rows:
+    """Fraction of the rows with a ground truth whose prediction is correct at the given
+    thresholds (NaN if none has one)."""
+    scored = [r for r in rows if r.jaccard]
+    if not scored:
         return float("nan")
-    return float(np.mean([r.correct(angle_threshold_deg, jaccard_threshold) for r in rows]))
+    return float(np.mean([r.correct(angle_threshold_deg, jaccard_threshold) for r in scored]))
+
+
+def unscored(rows: Sequence[EvaluationRow]) -> int:
+    """How many rows have no ground truth, so no accuracy counts them."""
+    return sum(1 for r in rows if not r.jaccard)
 
 
 def paper_tables(rows: Sequence[EvaluationRow]) -> dict[str, dict[str, float]]:

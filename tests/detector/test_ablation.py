@@ -198,3 +198,25 @@ def test_table2_bad_options_are_one_line_errors(bars, tmp_path, capsys, extra, m
     code, _, stderr = run_cli(capsys, *_argv(bars, tmp_path / "t2", *extra))
     assert code == 2 and message in stderr and len(stderr.strip().splitlines()) == 1
     assert not (tmp_path / "t2").exists()
+
+
+def test_a_checkpoint_written_before_the_time_budget_option_still_resumes(tmp_path):
+    """Checkpoints whose recorded training settings predate ``max_minutes`` (results/table2's)
+    pass the resume check; a changed setting that alters steps is still refused."""
+    from dataclasses import asdict
+
+    from simgrasp.detector.ablation import _check_checkpoint
+    from simgrasp.detector.checkpoint import Checkpoint
+
+    budget = Budget.from_epochs(3, BATCH, 8)
+    base = DetectorConfig()
+    config = budget.train_config(TrainConfig(checkpoint_every_epochs=1))
+    ablation = Ablation(parse_variants(BASE), base, equal_schedule(config, base), budget)
+    recorded = asdict(ablation.train_config)
+    del recorded["max_minutes"]
+    metadata = {"train_config": recorded, "step": 4, "num_train_images": 8, "data": str(tmp_path)}
+    path = tmp_path / "old.pt"
+    assert _check_checkpoint(path, Checkpoint(base, {}, metadata), base, ablation, tmp_path) == 4
+    changed = dict(metadata, train_config=dict(recorded, batch_size=BATCH + 1))
+    with pytest.raises(UserError, match="differ in batch_size"):
+        _check_checkpoint(path, Checkpoint(base, {}, changed), base, ablation, tmp_path)

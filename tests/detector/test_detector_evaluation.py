@@ -44,3 +44,16 @@ def test_paper_tables_and_their_mean():
     assert mean["angle"]["20"] == pytest.approx((tables["angle"]["20"] + other["angle"]["20"]) / 2)
     text = format_tables({"fold 0": tables, "mean": mean})
     assert "Table III" in text and "Table IV" in text and "mean" in text
+
+
+def test_an_image_without_a_positive_label_is_left_out_of_the_accuracy():
+    """Its top-1 can be neither right nor wrong: the accuracy is that of the labelled rows,
+    and unscored() counts the rest."""
+    from simgrasp.detector.evaluation import unscored
+
+    rows, cases = _rows()
+    unlabelled = [evaluation_row(100 + i, cases[i][0], 0.9, np.zeros((0, 5))) for i in range(7)]
+    assert unscored(rows) == 0 and unscored(rows + unlabelled) == 7
+    expected = np.mean([rectangle_metric(p, g, 30.0, 0.25) for p, g in cases])
+    assert accuracy(rows + unlabelled) == pytest.approx(expected)
+    assert np.isnan(accuracy(unlabelled))
