@@ -320,16 +320,7 @@ def _write_rows(path: Path, rows: Sequence[EvaluationRow]) -> None:
 
 def _read_rows(path: Path, dataset: CornellDataset, split: HeldOutSplit) -> list[EvaluationRow]:
     """The rows stored at ``path``; :class:`UserError` if they score other images."""
-    rows = [
-        EvaluationRow(
-            int(d["image_id"]),
-            tuple(d["prediction"]),
-            float(d["score"]),
-            tuple(d["angle_difference_deg"]),
-            tuple(d["jaccard"]),
-        )
-        for d in read_log(path)
-    ]
+    rows = [EvaluationRow.from_dict(d) for d in read_log(path)]
     wanted = [dataset.image_ids[i] for i in split.indices]
     if [r.image_id for r in rows] != wanted:
         raise UserError(

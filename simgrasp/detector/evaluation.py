@@ -61,6 +61,17 @@ class EvaluationRow:
     def to_dict(self) -> dict:
         return asdict(self)
 
+    @classmethod
+    def from_dict(cls, row: dict) -> EvaluationRow:
+        """The row :meth:`to_dict` wrote (e.g. one line of ``eval --rows``)."""
+        return cls(
+            int(row["image_id"]),
+            tuple(row["prediction"]),
+            float(row["score"]),
+            tuple(row["angle_difference_deg"]),
+            tuple(row["jaccard"]),
+        )
+
 
 def evaluation_row(
     image_id: int, prediction: np.ndarray, score: float, grasps: np.ndarray

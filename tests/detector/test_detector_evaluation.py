@@ -57,3 +57,12 @@ def test_an_image_without_a_positive_label_is_left_out_of_the_accuracy():
     expected = np.mean([rectangle_metric(p, g, 30.0, 0.25) for p, g in cases])
     assert accuracy(rows + unlabelled) == pytest.approx(expected)
     assert np.isnan(accuracy(unlabelled))
+
+
+def test_a_row_read_back_from_its_json_line_is_the_same_row():
+    import json
+
+    from simgrasp.detector.evaluation import EvaluationRow
+
+    for row in _rows(2, 5)[0]:
+        assert EvaluationRow.from_dict(json.loads(json.dumps(row.to_dict()))) == row
