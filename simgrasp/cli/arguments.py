@@ -3,6 +3,10 @@
 from __future__ import annotations
 
 import argparse
+import json
+from pathlib import Path
+
+from simgrasp.errors import UserError
 
 
 def positive_int(text: str) -> int:
@@ -38,3 +42,23 @@ def seed_list(text: str) -> list[int]:
     if len(set(seeds)) != len(seeds):
         raise argparse.ArgumentTypeError(f"seeds must differ, got {text}")
     return seeds
+
+
+def listed_image_ids(spec: str, option: str = "--images") -> list[int]:
+    """The image ids that ``spec`` lists: a JSON file holding a list, or ``FILE:KEY`` for a
+    list inside it (dots descend); ``option`` names the option in the messages."""
+    path, _, key = spec.partition(":")
+    try:
+        chosen = json.loads(Path(path).read_text())
+    except (OSError, json.JSONDecodeError) as error:
+        raise UserError(f"{option}: cannot read {path}: {error}") from None
+    for part in key.split(".") if key else ():
+        if not isinstance(chosen, dict) or part not in chosen:
+            raise UserError(f"{option}: {path} has no key {key!r}")
+        chosen = chosen[part]
+    try:
+        if not isinstance(chosen, list):
+            raise TypeError
+        return [int(i) for i in chosen]
+    except (TypeError, ValueError):
+        raise UserError(f"{option}: {spec} is not a list of image ids") from None

@@ -42,6 +42,10 @@ COMMANDS: dict[str, tuple[str, str]] = {
         DATASET,
         "render a simulated grasp dataset with physics-verified labels (Cornell layout)",
     ),
+    "relabel": (
+        DATASET,
+        "denser labels for some of a simulated dataset's images: more candidates verified",
+    ),
 }
 
 

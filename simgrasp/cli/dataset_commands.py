@@ -6,7 +6,7 @@ import argparse
 import dataclasses
 from pathlib import Path
 
-from simgrasp.cli.arguments import positive_int
+from simgrasp.cli.arguments import listed_image_ids, positive_int
 from simgrasp.cli.commands import command_help
 from simgrasp.output_paths import writable_folder
 
@@ -74,6 +74,40 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         f"(default {split_defaults.image_test_fraction})",
     )
     parser.set_defaults(func=dataset_command)
+    _register_relabel(subparsers)
+
+
+def _register_relabel(subparsers: argparse._SubParsersAction) -> None:
+    parser = subparsers.add_parser(
+        "relabel",
+        help=command_help("relabel"),
+        description="Re-render the listed images of a dataset made by `simgrasp dataset` and "
+        "verify up to --candidates of each view's grasp candidates (the stored ones first, "
+        "re-checked) with the same free gripper; write OUT/images (Cornell layout, listed "
+        "images only) and OUT/relabel.json. Evaluate on them with `simgrasp eval --data "
+        "OUT/images --images OUT/relabel.json:images`. Re-running skips finished images.",
+    )
+    parser.add_argument(
+        "--data", type=Path, required=True, help="the dataset folder (holding generation.json)"
+    )
+    parser.add_argument(
+        "--images",
+        required=True,
+        action="append",
+        help="the images to relabel: FILE:KEY naming a list of image ids "
+        "(e.g. DIR/generation.json:splits.image_test_images); repeat to add lists",
+    )
+    parser.add_argument(
+        "--candidates",
+        type=positive_int,
+        required=True,
+        help="most candidates verified per image, the stored ones included",
+    )
+    parser.add_argument("--out", type=Path, required=True, help="output folder OUT")
+    parser.add_argument(
+        "--workers", type=positive_int, default=1, help="worker processes (default 1)"
+    )
+    parser.set_defaults(func=relabel_command)
 
 
 def dataset_command(args: argparse.Namespace) -> int:
@@ -96,6 +130,26 @@ def dataset_command(args: argparse.Namespace) -> int:
         f"{args.out / 'images'}; {totals['mean_tried_per_image']} candidates tried and "
         f"{totals['mean_positives_per_image']} kept per image; "
         f"settings and splits in {args.out / 'generation.json'}"
+    )
+    return 0
+
+
+def relabel_command(args: argparse.Namespace) -> int:
+    from simgrasp.datagen.dense_labels import relabel_dataset
+
+    writable_folder(args.out, "--out")
+    image_ids = [i for spec in args.images for i in listed_image_ids(spec)]
+    record = relabel_dataset(
+        args.data, image_ids, args.candidates, args.out, args.workers, log=_print
+    )
+    totals = record["totals"]
+    print(
+        f"relabel: {totals['images']} images in {args.out / 'images'}; "
+        f"{totals['mean_tried_per_image']} candidates tried and "
+        f"{totals['mean_positives_per_image']} kept per image "
+        f"(stored: {totals['mean_positives_per_image_stored']}); "
+        f"{totals['outcome_changes']} of {totals['stored_labels_rechecked']} stored labels "
+        f"changed outcome; settings in {args.out / 'relabel.json'}"
     )
     return 0
 

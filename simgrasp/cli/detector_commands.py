@@ -15,7 +15,7 @@ from pathlib import Path
 import numpy as np
 import torch
 
-from simgrasp.cli.arguments import positive_int
+from simgrasp.cli.arguments import listed_image_ids, positive_int
 from simgrasp.cli.commands import command_help
 from simgrasp.cli.sim_commands import add_bench_trials_arguments
 from simgrasp.data.cornell import CornellDataset
@@ -100,24 +100,14 @@ def selected_indices(
     (``option``: the option that gave it, for the messages)."""
     if spec is None:
         return list(range(len(dataset)))
-    path, _, key = spec.partition(":")
-    try:
-        chosen = json.loads(Path(path).read_text())
-    except (OSError, json.JSONDecodeError) as error:
-        raise UserError(f"{option}: cannot read {path}: {error}") from None
-    for part in key.split(".") if key else ():
-        if not isinstance(chosen, dict) or part not in chosen:
-            raise UserError(f"{option}: {path} has no key {key!r}")
-        chosen = chosen[part]
-    if not isinstance(chosen, list):
-        raise UserError(f"{option}: {spec} is not a list of image ids")
+    chosen = listed_image_ids(spec, option)
     index_of = {image_id: i for i, image_id in enumerate(dataset.image_ids)}
-    missing = [i for i in chosen if int(i) not in index_of]
+    missing = [i for i in chosen if i not in index_of]
     if missing:
         raise UserError(
             f"{option}: {len(missing)} listed ids are not in the dataset, e.g. {missing[0]}"
         )
-    return [index_of[int(i)] for i in chosen]
+    return [index_of[i] for i in chosen]
 
 
 def _add_training(parser: argparse.ArgumentParser) -> None:

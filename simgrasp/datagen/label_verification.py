@@ -74,6 +74,40 @@ def candidate_grasp(grasps: ViewGrasps, index: int, opening_margin_m: float) -> 
     )
 
 
+def draw_candidates(
+    n_candidates: int, max_tried: int, rng: np.random.Generator, exclude: np.ndarray | None = None
+) -> np.ndarray:
+    """Sorted indices of up to ``max_tried`` of a view's ``n_candidates`` candidates, drawn
+    with ``rng`` without replacement, leaving out the indices in ``exclude``."""
+    pool = np.setdiff1d(np.arange(n_candidates), [] if exclude is None else exclude)
+    n_tried = min(len(pool), max_tried)
+    return np.sort(rng.choice(pool, size=n_tried, replace=False)) if n_tried else pool[:0]
+
+
+def verify_candidates(
+    gripper: FreeGripperWorld,
+    object_position_m: np.ndarray,
+    object_quat_wxyz: np.ndarray,
+    grasps: ViewGrasps,
+    chosen: np.ndarray,
+    opening_margin_m: float,
+) -> VerifiedLabels:
+    """Try candidates ``chosen`` of ``grasps`` on the object at rest in the given pose, each
+    from the same start, and split them by outcome (each side in the order of ``chosen``)."""
+    held = np.zeros(len(chosen), dtype=bool)
+    failures: Counter[str] = Counter()
+    sim_time_s = 0.0
+    for k, index in enumerate(chosen):
+        grasp = candidate_grasp(grasps, int(index), opening_margin_m)
+        result = gripper.try_grasp(object_position_m, object_quat_wxyz, grasp)
+        held[k] = result.success
+        sim_time_s += result.sim_time_s
+        if result.failure is not None:
+            failures[result.failure.value] += 1
+    rects = grasps.rects[np.asarray(chosen, dtype=int)].reshape(-1, 5)
+    return VerifiedLabels(rects[held], rects[~held], len(grasps), dict(failures), sim_time_s)
+
+
 def verify_grasps(
     gripper: FreeGripperWorld,
     object_position_m: np.ndarray,
@@ -84,19 +118,7 @@ def verify_grasps(
 ) -> VerifiedLabels:
     """Try up to ``config.max_candidates`` of ``grasps`` (drawn with ``rng``) on the object
     at rest in the given pose, each from the same start, and split them by outcome."""
-    n_tried = min(len(grasps), config.max_candidates)
-    chosen: np.ndarray | list[int] = (
-        np.sort(rng.choice(len(grasps), size=n_tried, replace=False)) if n_tried else []
+    chosen = draw_candidates(len(grasps), config.max_candidates, rng)
+    return verify_candidates(
+        gripper, object_position_m, object_quat_wxyz, grasps, chosen, config.opening_margin_m
     )
-    held = np.zeros(n_tried, dtype=bool)
-    failures: Counter[str] = Counter()
-    sim_time_s = 0.0
-    for k, index in enumerate(chosen):
-        grasp = candidate_grasp(grasps, int(index), config.opening_margin_m)
-        result = gripper.try_grasp(object_position_m, object_quat_wxyz, grasp)
-        held[k] = result.success
-        sim_time_s += result.sim_time_s
-        if result.failure is not None:
-            failures[result.failure.value] += 1
-    rects = grasps.rects[np.asarray(chosen, dtype=int)].reshape(-1, 5)
-    return VerifiedLabels(rects[held], rects[~held], len(grasps), dict(failures), sim_time_s)

@@ -45,9 +45,14 @@ from simgrasp import __version__
 from simgrasp.control.arm_scene import ArmScene
 from simgrasp.control.free_gripper import FreeGripperWorld
 from simgrasp.data.cornell import sample_stem, write_sample
-from simgrasp.datagen.label_verification import VerificationConfig, verify_grasps
+from simgrasp.datagen.label_verification import (
+    VerificationConfig,
+    VerifiedLabels,
+    verify_grasps,
+)
 from simgrasp.datagen.scene_variation import (
     ModelAppearance,
+    SceneVariation,
     VariationRanges,
     add_texture_bank,
     draw_variation,
@@ -60,8 +65,9 @@ from simgrasp.datagen.training_objects import (
 from simgrasp.errors import UserError
 from simgrasp.output_paths import write_text_atomically
 from simgrasp.provenance import git_revision
+from simgrasp.sim.camera import CameraFrame
 from simgrasp.sim.depth_sensor import sense
-from simgrasp.sim.grasp_labels import LabelConfig, ground_truth_grasps
+from simgrasp.sim.grasp_labels import LabelConfig, ViewGrasps, ground_truth_grasps
 from simgrasp.sim.robot import HEAD_CAMERA
 from simgrasp.sim.world import WorldConfig
 
@@ -157,10 +163,35 @@ def _rounded(values: Iterable[float]) -> list[float]:
     return [round(float(v), 6) for v in values]
 
 
-def generate_image(
-    scene: ObjectScene, seed: int, image_id: int, config: DatasetConfig, images_dir: Path
-) -> dict:
-    """Render, label and write image ``image_id``; returns its info record."""
+@dataclass(frozen=True)
+class RenderedView:
+    """One image's scene as the head camera sees it, before any candidate is tried.
+
+    Attributes:
+        rngs: the image's streams; ``candidates`` is still unused.
+        variation: the appearance drawn.
+        position_m, quat_wxyz: the object's settled pose (world frame) [m].
+        frame: the camera's capture (RGB and true depth).
+        depth_m: ``(H, W)`` the depth sensor's output [m], NaN for holes.
+        grasps: the view's geometric candidates.
+        render_s: wall time so far [s].
+    """
+
+    rngs: ImageRngs
+    variation: SceneVariation
+    position_m: np.ndarray
+    quat_wxyz: np.ndarray
+    frame: CameraFrame
+    depth_m: np.ndarray
+    grasps: ViewGrasps
+    render_s: float
+
+
+def render_view(
+    scene: ObjectScene, seed: int, image_id: int, config: DatasetConfig
+) -> RenderedView:
+    """Pose, dress and render image ``image_id`` of a dataset seeded ``seed`` (it depends on
+    ``(seed, image_id)`` only), and find its geometric grasp candidates."""
     clock = time.perf_counter()
     rngs = image_rngs(seed, image_id)
     world = scene.world
@@ -174,63 +205,124 @@ def generate_image(
     grasps = ground_truth_grasps(
         scene.candidates, world.T_world_object(), world.table_height_m, frame, config.labels
     )
-    render_s = time.perf_counter() - clock
-    labels = verify_grasps(
-        scene.gripper, position, quat, grasps, rngs.candidates, config.verification
+    return RenderedView(
+        rngs, variation, position, quat, frame, depth_m, grasps, time.perf_counter() - clock
     )
-    write_sample(
-        images_dir,
-        image_id,
-        frame.rgb,
-        depth_m,
-        labels.positives,
-        labels.negatives,
-        object_id=scene.name,
-        description=scene.record["family"],
-    )
-    info = {
-        "image_id": image_id,
+
+
+def image_record(scene: ObjectScene, view: RenderedView, labels: VerifiedLabels) -> dict:
+    """The ``info.json`` fields of a labelled view (without ``image_id`` and ``wall_s``)."""
+    return {
         "object": scene.name,
         "family": scene.record["family"],
         "category": scene.record["category"],
-        "object_pose": {"position_m": _rounded(position), "quat_wxyz": _rounded(quat)},
-        "variation": variation.as_dict(),
+        "object_pose": {
+            "position_m": _rounded(view.position_m),
+            "quat_wxyz": _rounded(view.quat_wxyz),
+        },
+        "variation": view.variation.as_dict(),
         "n_candidates": labels.n_candidates,
         "n_tried": labels.n_tried,
         "n_positive": int(len(labels.positives)),
         "n_negative": int(len(labels.negatives)),
         "failures": labels.failures,
         "sim_time_s": round(labels.sim_time_s, 3),
-        "render_s": round(render_s, 4),
-        "wall_s": round(time.perf_counter() - clock, 4),
+        "render_s": round(view.render_s, 4),
     }
+
+
+def write_image_info(images_dir: Path, image_id: int, info: dict) -> None:
+    """Write image ``image_id``'s ``info.json``: last and whole, as it marks the image done."""
     path = images_dir / f"{sample_stem(image_id)}info.json"
-    # Written last and whole: its presence marks the image finished.
     write_text_atomically(path, json.dumps(info) + "\n")
-    return info
+
+
+@dataclass(frozen=True)
+class GenerateImage:
+    """The job of :func:`generate_dataset`: render, label and write one image."""
+
+    seed: int
+    config: DatasetConfig
+    images_dir: Path
+
+    def __call__(self, scene: ObjectScene, image_id: int) -> dict:
+        """Write image ``image_id`` (all five files); returns its info record."""
+        clock = time.perf_counter()
+        view = render_view(scene, self.seed, image_id, self.config)
+        labels = verify_grasps(
+            scene.gripper,
+            view.position_m,
+            view.quat_wxyz,
+            view.grasps,
+            view.rngs.candidates,
+            self.config.verification,
+        )
+        write_sample(
+            self.images_dir,
+            image_id,
+            view.frame.rgb,
+            view.depth_m,
+            labels.positives,
+            labels.negatives,
+            object_id=scene.name,
+            description=scene.record["family"],
+        )
+        info = {"image_id": image_id, **image_record(scene, view, labels)}
+        info["wall_s"] = round(time.perf_counter() - clock, 4)
+        write_image_info(self.images_dir, image_id, info)
+        return info
 
 
 # --- workers ----------------------------------------------------------------------------------
 
-#: What a worker process needs: (out dir, seed, config, library), set by :func:`_init_worker`.
+#: An image job: ``job(scene, image_id) -> info record``, picklable (a frozen dataclass).
+ImageJob = Callable[[ObjectScene, int], dict]
+
+#: What a worker process needs: (config, library, job), set by :func:`_init_worker`.
 _JOB: dict = {}
 
 
-def _init_worker(out_dir: Path, seed: int, config: DatasetConfig, library: TrainingLibrary):
-    _JOB.update(out_dir=out_dir, seed=seed, config=config, library=library, scene=None)
+def _init_worker(config: DatasetConfig, library: TrainingLibrary, job: ImageJob) -> None:
+    _JOB.update(config=config, library=library, job=job, scene=None)
     cv2.setNumThreads(1)
 
 
 def _run_task(task: tuple[str, list[int]]) -> list[dict]:
-    """Generate images ``task[1]`` of object ``task[0]`` in this process."""
+    """Run the job on images ``task[1]`` of object ``task[0]`` in this process."""
     name, image_ids = task
     scene = _JOB["scene"]
     if scene is None or scene.name != name:
         if scene is not None:
             scene.close()
         scene = _JOB["scene"] = ObjectScene(_JOB["library"], name, _JOB["config"])
-    images_dir = _JOB["out_dir"] / IMAGES_DIR
-    return [generate_image(scene, _JOB["seed"], i, _JOB["config"], images_dir) for i in image_ids]
+    return [_JOB["job"](scene, i) for i in image_ids]
+
+
+def run_image_jobs(
+    job: ImageJob,
+    todo: dict[str, list[int]],
+    library: TrainingLibrary,
+    config: DatasetConfig,
+    workers: int,
+    log: Callable[[str], None],
+    command: str = "dataset",
+) -> None:
+    """Run ``job`` on every image of ``todo`` (object name -> image numbers), in ``workers``
+    processes (each with its own renderer and one scene at a time), logging progress lines
+    that start with ``command``."""
+    n_todo = sum(len(v) for v in todo.values())
+    if workers == 1:
+        _init_worker(config, library, job)
+        try:
+            _report_progress(map(_run_task, _tasks(todo)), n_todo, log, command)
+        finally:
+            if _JOB.get("scene") is not None:
+                _JOB["scene"].close()
+                _JOB["scene"] = None
+        return
+    context = multiprocessing.get_context("spawn")
+    with context.Pool(workers, initializer=_init_worker, initargs=(config, library, job)) as pool:
+        _report_progress(pool.imap_unordered(_run_task, _tasks(todo)), n_todo, log, command)
 
 
 def _tasks(todo: dict[str, list[int]]) -> list[tuple[str, list[int]]]:
@@ -313,6 +405,23 @@ def _check_settings(path: Path, settings: dict) -> None:
         )
 
 
+def open_library(
+    out_dir: Path, seed: int, config: DatasetConfig, workers: int, log: Callable[[str], None]
+) -> TrainingLibrary:
+    """The training library of a dataset under ``out_dir``, building what is missing in
+    ``workers`` processes."""
+    instances = plan_library(seed, config.n_objects)
+
+    def library_progress(done: int, total: int) -> None:
+        if done == total or done % 20 == 0:
+            log(f"dataset: built {done}/{total} training objects")
+
+    if workers == 1:
+        return build_training_library(out_dir / OBJECTS_DIR, instances, map, library_progress)
+    with multiprocessing.get_context("spawn").Pool(workers) as pool:
+        return build_training_library(out_dir / OBJECTS_DIR, instances, pool.imap, library_progress)
+
+
 def generate_dataset(
     out_dir: Path,
     n_images: int,
@@ -339,45 +448,16 @@ def generate_dataset(
     generation_path.write_text(json.dumps({"settings": settings}, indent=2) + "\n")
 
     start = time.perf_counter()
-    context = multiprocessing.get_context("spawn")
-    pool = context.Pool(workers) if workers > 1 else None
-    try:
-        instances = plan_library(seed, config.n_objects)
-
-        def library_progress(done: int, total: int) -> None:
-            if done == total or done % 20 == 0:
-                log(f"dataset: built {done}/{total} training objects")
-
-        library = build_training_library(
-            out_dir / OBJECTS_DIR, instances, pool.imap if pool else map, library_progress
-        )
-        names = library.names()
-        image_objects = {i: image_object(seed, i, names) for i in range(n_images)}
-        todo: dict[str, list[int]] = defaultdict(list)
-        for i, name in image_objects.items():
-            if not image_done(images_dir, i):
-                todo[name].append(i)
-        n_todo = sum(len(v) for v in todo.values())
-        log(f"dataset: {n_images - n_todo} of {n_images} images already done, {n_todo} to go")
-
-        results: Iterable[list[dict]]
-        if pool is not None:
-            pool.close()
-            pool = context.Pool(
-                workers, initializer=_init_worker, initargs=(out_dir, seed, config, library)
-            )
-            results = pool.imap_unordered(_run_task, _tasks(todo))
-        else:
-            _init_worker(out_dir, seed, config, library)
-            results = map(_run_task, _tasks(todo))
-        _report_progress(results, n_todo, log)
-    finally:
-        if pool is not None:
-            pool.close()
-            pool.join()
-        if _JOB.get("scene") is not None:
-            _JOB["scene"].close()
-            _JOB["scene"] = None
+    library = open_library(out_dir, seed, config, workers, log)
+    names = library.names()
+    image_objects = {i: image_object(seed, i, names) for i in range(n_images)}
+    todo: dict[str, list[int]] = defaultdict(list)
+    for i, name in image_objects.items():
+        if not image_done(images_dir, i):
+            todo[name].append(i)
+    n_todo = sum(len(v) for v in todo.values())
+    log(f"dataset: {n_images - n_todo} of {n_images} images already done, {n_todo} to go")
+    run_image_jobs(GenerateImage(seed, config, images_dir), todo, library, config, workers, log)
 
     infos = [
         json.loads((images_dir / f"{sample_stem(i)}info.json").read_text()) for i in range(n_images)
@@ -418,7 +498,9 @@ def _totals(infos: list[dict]) -> dict:
     }
 
 
-def _report_progress(results: Iterable[list[dict]], n_todo: int, log: Callable[[str], None]):
+def _report_progress(
+    results: Iterable[list[dict]], n_todo: int, log: Callable[[str], None], command: str
+) -> None:
     start = last = time.perf_counter()
     done = tried = kept = 0
     for batch in results:
@@ -431,7 +513,7 @@ def _report_progress(results: Iterable[list[dict]], n_todo: int, log: Callable[[
             rate = done / max(now - start, 1e-9) * 60.0
             eta_min = (n_todo - done) / max(rate, 1e-9)
             log(
-                f"dataset: {done}/{n_todo} images, {rate:.1f} images/min, "
+                f"{command}: {done}/{n_todo} images, {rate:.1f} images/min, "
                 f"{tried / done:.1f} candidates tried / {kept / done:.1f} kept per image, "
                 f"eta {eta_min:.0f} min"
             )

@@ -1,0 +1,265 @@
+"""Denser labels for some of a dataset's images (``simgrasp relabel``).
+
+A dataset verifies at most ``--candidates`` (20) of a view's geometric grasp candidates
+(median 476 on ``sim_v4``); the rectangle metric then asks whether the top-1 matches one of
+those few. Relabelling re-renders each listed image exactly (it depends on its seed and
+number only, :func:`~simgrasp.datagen.sim_dataset.render_view`), draws the dataset's own
+candidates again from the image's candidate stream, then up to ``max_candidates`` in all by
+drawing more from the same stream, and verifies every one with the same free gripper. The
+stored labels are thereby re-derived: a drawn rectangle that differs from the stored one is
+an error (the dataset was made by other code or settings), and a stored label whose outcome
+changes is counted (``outcome_changes``), so the relabelled set is one physics run.
+
+Layout of ``OUT``: ``images/`` in the Cornell layout for the listed images only (colour and
+depth copied from the dataset, ``cpos``/``cneg`` with the stored candidates first, ``z.txt``
+copied, ``info.json`` per image, written last: a re-run skips finished images), and
+``relabel.json`` (the source dataset, the settings, the image list under ``images``,
+totals, throughput and software), so ``--images OUT/relabel.json:images`` lists them.
+"""
+
+from __future__ import annotations
+
+import dataclasses
+import hashlib
+import json
+import shutil
+import time
+from collections import Counter, defaultdict
+from collections.abc import Callable
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+
+from simgrasp.data.cornell import MAPPING_FILE, read_rectangles, sample_stem, write_rectangles
+from simgrasp.datagen.label_verification import (
+    VerifiedLabels,
+    draw_candidates,
+    verify_candidates,
+)
+from simgrasp.datagen.sim_dataset import (
+    GENERATION_FILE,
+    IMAGES_DIR,
+    DatasetConfig,
+    ObjectScene,
+    image_done,
+    image_record,
+    open_library,
+    render_view,
+    run_image_jobs,
+    settings_record,
+    software_versions,
+    write_image_info,
+)
+from simgrasp.errors import UserError
+from simgrasp.grasp.rectangle import wrap_angle_deg
+from simgrasp.output_paths import write_text_atomically
+
+RELABEL_FILE = "relabel.json"
+#: A re-drawn candidate must be within this of the stored rectangle (file precision) [px, deg].
+RECTANGLE_TOLERANCE = 1e-3
+
+
+@dataclass(frozen=True)
+class RelabelImage:
+    """The job of :func:`relabel_dataset`: one image's labels, verified up to
+    ``max_candidates``, written under ``out_images``.
+
+    Attributes:
+        seed: the dataset's seed.
+        config: the dataset's settings (its ``max_candidates``: the stored labels').
+        max_candidates: most candidates verified per image after relabelling.
+        source_images: the dataset's ``images/`` folder.
+        out_images: the relabelled ``images/`` folder.
+    """
+
+    seed: int
+    config: DatasetConfig
+    max_candidates: int
+    source_images: Path
+    out_images: Path
+
+    def __call__(self, scene: ObjectScene, image_id: int) -> dict:
+        clock = time.perf_counter()
+        view = render_view(scene, self.seed, image_id, self.config)
+        n = len(view.grasps)
+        stream = view.rngs.candidates
+        stored = draw_candidates(n, self.config.verification.max_candidates, stream)
+        more = draw_candidates(n, self.max_candidates - len(stored), stream, exclude=stored)
+        margin = self.config.verification.opening_margin_m
+        pose = (scene.gripper, view.position_m, view.quat_wxyz, view.grasps)
+        again = verify_candidates(*pose, stored, margin)
+        changes = self._outcome_changes(image_id, again)
+        extra = verify_candidates(*pose, more, margin)
+        labels = VerifiedLabels(
+            np.concatenate([again.positives, extra.positives]),
+            np.concatenate([again.negatives, extra.negatives]),
+            n,
+            dict(sorted((Counter(again.failures) + Counter(extra.failures)).items())),
+            again.sim_time_s + extra.sim_time_s,
+        )
+        stem = sample_stem(image_id)
+        for suffix in ("r.png", "d.tiff"):
+            shutil.copyfile(
+                self.source_images / f"{stem}{suffix}", self.out_images / f"{stem}{suffix}"
+            )
+        write_rectangles(self.out_images / f"{stem}cpos.txt", labels.positives)
+        write_rectangles(self.out_images / f"{stem}cneg.txt", labels.negatives)
+        info = {
+            "image_id": image_id,
+            **image_record(scene, view, labels),
+            "n_tried_stored": int(len(stored)),
+            "n_positive_stored": int(len(read_rectangles(self.source_images / f"{stem}cpos.txt"))),
+            "outcome_changes": changes,
+            "wall_s": round(time.perf_counter() - clock, 4),
+        }
+        write_image_info(self.out_images, image_id, info)
+        return info
+
+    def _outcome_changes(self, image_id: int, again: VerifiedLabels) -> int:
+        """How many stored labels changed side in ``again``; raises UserError when the
+        re-drawn rectangles are not the stored ones."""
+        stem = self.source_images / sample_stem(image_id)
+        positives = read_rectangles(Path(f"{stem}cpos.txt"))
+        stored = np.concatenate([positives, read_rectangles(Path(f"{stem}cneg.txt"))])
+        drawn = np.concatenate([again.positives, again.negatives])
+        match = matching_rows(drawn, stored)
+        if match is None:
+            raise UserError(
+                f"image {image_id}: the re-drawn candidates are not the stored ones; relabel "
+                "with the revision named in the dataset's generation.json (software.git)"
+            )
+        was_positive = match < len(positives)
+        is_positive = np.arange(len(drawn)) < len(again.positives)
+        return int(np.sum(was_positive != is_positive))
+
+
+def matching_rows(drawn: np.ndarray, stored: np.ndarray) -> np.ndarray | None:
+    """For each rectangle of ``drawn (N, 5)``, the index of the one row of ``stored (N, 5)``
+    equal to it within :data:`RECTANGLE_TOLERANCE` (angles compared modulo 180 deg); None
+    unless that pairs the two sets one to one."""
+    if len(drawn) != len(stored):
+        return None
+    if len(drawn) == 0:
+        return np.zeros(0, dtype=int)
+    difference = np.abs(drawn[:, None, :] - stored[None, :, :])
+    difference[..., 4] = np.abs(wrap_angle_deg(drawn[:, None, 4] - stored[None, :, 4]))
+    close = np.all(difference <= RECTANGLE_TOLERANCE, axis=-1)
+    match = np.argmax(close, axis=1)
+    one_to_one = close.sum(axis=1) == 1
+    if not one_to_one.all() or len(set(match.tolist())) != len(drawn):
+        return None
+    return match
+
+
+def dataset_config(generation: dict) -> DatasetConfig:
+    """This revision's :class:`DatasetConfig` that made a dataset (from its
+    ``generation.json`` record); UserError when the record's settings are not this
+    revision's defaults with its object count and candidate cap."""
+    settings = generation.get("settings", {})
+    try:
+        stored = settings["config"]
+        defaults = DatasetConfig()
+        config = dataclasses.replace(
+            defaults,
+            n_objects=int(stored["n_objects"]),
+            verification=dataclasses.replace(
+                defaults.verification,
+                max_candidates=int(stored["verification"]["max_candidates"]),
+            ),
+        )
+    except (KeyError, TypeError, ValueError):
+        raise UserError("generation.json holds no dataset settings") from None
+    if settings_record(int(settings.get("seed", 0)), config) != settings:
+        raise UserError(
+            "the dataset was generated with settings other than this revision's defaults; "
+            "relabel with the revision named in its generation.json (software.git)"
+        )
+    return config
+
+
+def relabel_dataset(
+    dataset_dir: Path,
+    image_ids: list[int],
+    max_candidates: int,
+    out_dir: Path,
+    workers: int = 1,
+    log: Callable[[str], None] = print,
+) -> dict:
+    """Relabel images ``image_ids`` of the dataset under ``dataset_dir`` with up to
+    ``max_candidates`` verified candidates each, into ``out_dir``; returns the
+    ``relabel.json`` record (resumable: finished images are kept)."""
+    dataset_dir, out_dir = Path(dataset_dir).resolve(), Path(out_dir).resolve()
+    generation_path = dataset_dir / GENERATION_FILE
+    try:
+        generation = json.loads(generation_path.read_text())
+    except (OSError, json.JSONDecodeError) as error:
+        raise UserError(f"--data: cannot read {generation_path}: {error}") from None
+    config = dataset_config(generation)
+    seed = int(generation["settings"]["seed"])
+    if max_candidates < config.verification.max_candidates:
+        raise UserError(
+            f"--candidates {max_candidates} is below the dataset's own "
+            f"{config.verification.max_candidates}"
+        )
+    image_objects = generation.get("image_objects", {})
+    images = sorted(set(image_ids))
+    unknown = [i for i in images if str(i) not in image_objects]
+    if unknown:
+        raise UserError(f"--images: {len(unknown)} ids are not in the dataset, e.g. {unknown[0]}")
+    settings = {
+        "source": str(dataset_dir),
+        "source_generation_sha256": hashlib.sha256(generation_path.read_bytes()).hexdigest(),
+        "max_candidates": max_candidates,
+        "images": images,
+    }
+    record_path = out_dir / RELABEL_FILE
+    if record_path.is_file():
+        previous = json.loads(record_path.read_text())
+        if {k: previous.get(k) for k in settings} != settings:
+            raise UserError(
+                f"{out_dir} holds a relabelling of other images or settings "
+                f"(see {RELABEL_FILE}); choose a new --out"
+            )
+    out_images = out_dir / IMAGES_DIR
+    out_images.mkdir(parents=True, exist_ok=True)
+    write_text_atomically(record_path, json.dumps(settings, indent=2) + "\n")
+    shutil.copyfile(dataset_dir / IMAGES_DIR / MAPPING_FILE, out_images / MAPPING_FILE)
+
+    start = time.perf_counter()
+    library = open_library(dataset_dir, seed, config, 1, log)
+    todo: dict[str, list[int]] = defaultdict(list)
+    for i in images:
+        if not image_done(out_images, i):
+            todo[image_objects[str(i)]].append(i)
+    n_todo = sum(len(v) for v in todo.values())
+    log(f"relabel: {len(images) - n_todo} images already done, {n_todo} to go")
+    job = RelabelImage(seed, config, max_candidates, dataset_dir / IMAGES_DIR, out_images)
+    run_image_jobs(job, todo, library, config, workers, log, command="relabel")
+
+    infos = [json.loads((out_images / f"{sample_stem(i)}info.json").read_text()) for i in images]
+    n = max(len(infos), 1)
+    record = {
+        **settings,
+        "totals": {
+            "images": len(infos),
+            "mean_candidates_per_image": round(sum(i["n_candidates"] for i in infos) / n, 2),
+            "mean_tried_per_image": round(sum(i["n_tried"] for i in infos) / n, 2),
+            "mean_positives_per_image": round(sum(i["n_positive"] for i in infos) / n, 2),
+            "mean_positives_per_image_stored": round(
+                sum(i["n_positive_stored"] for i in infos) / n, 2
+            ),
+            "images_without_positives": sum(i["n_positive"] == 0 for i in infos),
+            "images_without_positives_stored": sum(i["n_positive_stored"] == 0 for i in infos),
+            "stored_labels_rechecked": sum(i["n_tried_stored"] for i in infos),
+            "outcome_changes": sum(i["outcome_changes"] for i in infos),
+        },
+        "throughput": {
+            "workers": workers,
+            "images_this_run": n_todo,
+            "wall_s_this_run": round(time.perf_counter() - start, 1),
+        },
+        "software": software_versions(),
+    }
+    write_text_atomically(record_path, json.dumps(record, indent=2) + "\n")
+    return record
