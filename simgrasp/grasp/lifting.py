@@ -11,8 +11,11 @@
   that agree with the window's median, so a narrow top's side faces do not tilt it); the
   approach direction is its negation (the gripper moves into the surface).
 - Jaw axis and opening: the rectangle's jaw ends lifted into 3D onto the level plane through
-  the grasp point (or, without a known "up", the surface's tangent plane); the jaw axis is
-  made orthogonal to the approach; the opening is the ends' distance plus a margin.
+  the grasp point (or, without a known "up", the surface's tangent plane); the approach is
+  then made orthogonal to the jaw axis (the rectangle fixes the jaw: on a steep face, a cup's
+  wall, the normal is near horizontal, and making the jaw orthogonal to it instead turned
+  every rectangle's jaw to the one direction along the wall); the opening is the ends'
+  distance plus a margin.
 """
 
 from __future__ import annotations
@@ -130,9 +133,12 @@ def grasp_from_rectangle(
         plane_normal,
         intrinsics,
     )
-    jaw = end_b - end_a
-    jaw -= approach * float(jaw @ approach)
-    jaw /= np.linalg.norm(jaw)
+    jaw = (end_b - end_a) / np.linalg.norm(end_b - end_a)
+    # The rectangle fixes the jaw; the normal gives the approach in the plane across it (on a
+    # cup's wall the normal is near horizontal: orthogonalising the jaw against it instead
+    # would turn every rectangle's jaw to the one direction along the wall).
+    across = approach - jaw * float(approach @ jaw)
+    approach = across / np.linalg.norm(across) if np.linalg.norm(across) > 1e-9 else -plane_normal
     position = p_min + jaw * float((centre - p_min) @ jaw)
     opening = float(np.linalg.norm(end_b - end_a)) + config.opening_margin_m
     return GraspPose(position, approach, jaw, opening)

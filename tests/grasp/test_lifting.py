@@ -7,8 +7,8 @@ import pytest
 
 from simgrasp.control import build_arm_world
 from simgrasp.grasp.lifting import GraspPointConfig, NoDepthError, grasp_from_rectangle
-from simgrasp.grasp.rectangle import rectangles_from_corners
-from simgrasp.sim.camera import RGBDCamera
+from simgrasp.grasp.rectangle import jaw_axis, rectangles_from_corners
+from simgrasp.sim.camera import CameraIntrinsics, RGBDCamera
 from simgrasp.sim.robot import HEAD_CAMERA
 
 pytestmark = pytest.mark.sim  # every test here drives MuJoCo
@@ -58,3 +58,27 @@ def test_rectangle_without_depth_is_reported(box_view):
     depth = np.full_like(frame.depth_m, np.nan)
     with pytest.raises(NoDepthError):
         grasp_from_rectangle(_rectangle_across_box_top(frame), depth, frame.intrinsics)
+
+
+@pytest.mark.parametrize("theta_deg", [0.0, 30.0, 60.0, 90.0, -45.0])
+def test_on_a_steep_face_the_jaw_is_the_rectangles(theta_deg):
+    # A camera looking straight down (up = -z in its frame) at a plane tilted 72 degrees
+    # about the camera's y axis (a cup's wall seen from above): the surface normal is near
+    # horizontal. The jaw must be the rectangle's image direction, level, whatever its angle
+    # (it used to be made orthogonal to the normal, which turned every jaw along the wall),
+    # and the approach orthogonal to it.
+    intrinsics = CameraIntrinsics(120, 120, 300.0, 300.0, 59.5, 59.5)
+    tilt = np.deg2rad(72.0)
+    normal = np.array([np.sin(tilt), 0.0, -np.cos(tilt)])  # facing the camera
+    u, v = np.meshgrid(np.arange(120.0), np.arange(120.0))
+    rays = np.stack([(u - 59.5) / 300.0, (v - 59.5) / 300.0, np.ones_like(u)], axis=-1)
+    depth = (normal @ np.array([0.0, 0.0, 0.5])) / (rays @ normal)  # the plane through z=0.5
+    up = np.array([0.0, 0.0, -1.0])
+    rect = np.array([59.5, 59.5, 40.0, 12.0, theta_deg])
+    grasp = grasp_from_rectangle(rect, depth.astype(np.float32), intrinsics, up_camera=up)
+    image_jaw = np.append(jaw_axis(theta_deg), 0.0)  # a top-down camera: image = camera x, y
+    assert abs(grasp.jaw_axis @ image_jaw) > np.cos(np.deg2rad(1.0))
+    assert abs(grasp.jaw_axis @ up) < 1e-9
+    assert abs(grasp.approach @ grasp.jaw_axis) < 1e-9
+    assert np.linalg.norm(grasp.approach) == pytest.approx(1.0)
+    assert grasp.approach @ -normal > 0.3  # into the surface
