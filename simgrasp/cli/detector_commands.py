@@ -37,7 +37,13 @@ from simgrasp.detector.bench_speed import benchmark_detector
 from simgrasp.detector.checkpoint import load_checkpoint, save_checkpoint, shipping_copy
 from simgrasp.detector.config import DetectorConfig
 from simgrasp.detector.crossval import cross_validate
-from simgrasp.detector.evaluation import evaluate, format_tables, paper_tables, unscored
+from simgrasp.detector.evaluation import (
+    evaluate,
+    format_tables,
+    paper_tables,
+    simulated_summary,
+    unscored,
+)
 from simgrasp.detector.inference import Detector
 from simgrasp.detector.input import INPUT_MODES
 from simgrasp.detector.matching import MATCHERS
@@ -233,17 +239,38 @@ def _eval(args: argparse.Namespace) -> int:
         f"{n_unscored} without a positive label, not scored"
     )
     print(format_tables({"all": tables}))
+    records = [r.to_dict() for r in rows]
+    result = {
+        "tables": tables,
+        "images": len(rows),
+        "unscored_images": n_unscored,
+        "checkpoint": str(args.checkpoint),
+    }
+    if args.simulate is not None:
+        from simgrasp.datagen.rectangle_trials import simulate_rectangles
+
+        trials = simulate_rectangles(
+            args.simulate,
+            {r.image_id: r.prediction for r in rows},
+            args.workers,
+            lambda line: print(line, flush=True),
+        )
+        by_image = {t["image_id"]: t for t in trials}
+        for record in records:
+            trial = by_image[record["image_id"]]
+            record.update(holds=trial["holds"], failure=trial["failure"])
+        summary = simulated_summary(rows, {i: t["holds"] for i, t in by_image.items()})
+        result["simulated"] = {"dataset": str(args.simulate), **summary}
+        print(
+            f"simulated top-1: {summary['held']} of {summary['images']} held "
+            f"({100 * summary['top1_holds']:.1f} %); of the {summary['scored_held']} held with "
+            f"a label, {100 * summary['label_coverage']:.1f} % match one (label coverage); of "
+            f"the {summary['correct']} the metric counts correct, "
+            f"{100 * summary['label_precision']:.1f} % held"
+        )
     if args.rows is not None:
-        write_text_atomically(args.rows, "".join(json.dumps(r.to_dict()) + "\n" for r in rows))
-    _write_json(
-        args.json,
-        {
-            "tables": tables,
-            "images": len(rows),
-            "unscored_images": n_unscored,
-            "checkpoint": str(args.checkpoint),
-        },
-    )
+        write_text_atomically(args.rows, "".join(json.dumps(r) + "\n" for r in records))
+    _write_json(args.json, result)
     return 0
 
 
@@ -429,6 +456,17 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     p.add_argument("--images", help=_IMAGES_HELP)
     p.add_argument("--json", type=Path, help="write the tables here")
     p.add_argument("--rows", type=Path, help="write one JSON line per image here")
+    p.add_argument(
+        "--simulate",
+        type=Path,
+        metavar="DATASET",
+        help="also execute each top-1 in its image's scene: the simulated dataset folder "
+        "(holding generation.json) that the images come from; adds holds / failure to "
+        "the rows and a 'simulated' summary",
+    )
+    p.add_argument(
+        "--workers", type=positive_int, default=1, help="processes for --simulate (default 1)"
+    )
     _add_runtime(p)
     p.set_defaults(func=_eval)
 

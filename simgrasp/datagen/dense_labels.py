@@ -19,7 +19,6 @@ totals, throughput and software), so ``--images OUT/relabel.json:images`` lists 
 
 from __future__ import annotations
 
-import dataclasses
 import hashlib
 import json
 import shutil
@@ -42,12 +41,14 @@ from simgrasp.datagen.sim_dataset import (
     IMAGES_DIR,
     DatasetConfig,
     ObjectScene,
+    dataset_config,
     image_done,
     image_record,
+    labelling_progress,
     open_library,
+    read_generation,
     render_view,
     run_image_jobs,
-    settings_record,
     software_versions,
     write_image_info,
 )
@@ -78,6 +79,9 @@ class RelabelImage:
     max_candidates: int
     source_images: Path
     out_images: Path
+
+    def progress(self, records: list[dict]) -> str:
+        return labelling_progress(records)
 
     def __call__(self, scene: ObjectScene, image_id: int) -> dict:
         clock = time.perf_counter()
@@ -152,32 +156,6 @@ def matching_rows(drawn: np.ndarray, stored: np.ndarray) -> np.ndarray | None:
     return match
 
 
-def dataset_config(generation: dict) -> DatasetConfig:
-    """This revision's :class:`DatasetConfig` that made a dataset (from its
-    ``generation.json`` record); UserError when the record's settings are not this
-    revision's defaults with its object count and candidate cap."""
-    settings = generation.get("settings", {})
-    try:
-        stored = settings["config"]
-        defaults = DatasetConfig()
-        config = dataclasses.replace(
-            defaults,
-            n_objects=int(stored["n_objects"]),
-            verification=dataclasses.replace(
-                defaults.verification,
-                max_candidates=int(stored["verification"]["max_candidates"]),
-            ),
-        )
-    except (KeyError, TypeError, ValueError):
-        raise UserError("generation.json holds no dataset settings") from None
-    if settings_record(int(settings.get("seed", 0)), config) != settings:
-        raise UserError(
-            "the dataset was generated with settings other than this revision's defaults; "
-            "relabel with the revision named in its generation.json (software.git)"
-        )
-    return config
-
-
 def relabel_dataset(
     dataset_dir: Path,
     image_ids: list[int],
@@ -191,12 +169,8 @@ def relabel_dataset(
     ``relabel.json`` record (resumable: finished images are kept)."""
     dataset_dir, out_dir = Path(dataset_dir).resolve(), Path(out_dir).resolve()
     generation_path = dataset_dir / GENERATION_FILE
-    try:
-        generation = json.loads(generation_path.read_text())
-    except (OSError, json.JSONDecodeError) as error:
-        raise UserError(f"--data: cannot read {generation_path}: {error}") from None
-    config = dataset_config(generation)
-    seed = int(generation["settings"]["seed"])
+    generation = read_generation(dataset_dir)
+    config, seed = dataset_config(generation), int(generation["settings"]["seed"])
     if max_candidates < config.verification.max_candidates:
         raise UserError(
             f"--candidates {max_candidates} is below the dataset's own "

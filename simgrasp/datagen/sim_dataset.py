@@ -35,6 +35,7 @@ from collections import Counter, defaultdict
 from collections.abc import Callable, Iterable
 from dataclasses import dataclass, field
 from pathlib import Path
+from typing import Protocol
 
 import cv2
 import mujoco
@@ -245,6 +246,9 @@ class GenerateImage:
     config: DatasetConfig
     images_dir: Path
 
+    def progress(self, records: list[dict]) -> str:
+        return labelling_progress(records)
+
     def __call__(self, scene: ObjectScene, image_id: int) -> dict:
         """Write image ``image_id`` (all five files); returns its info record."""
         clock = time.perf_counter()
@@ -275,8 +279,24 @@ class GenerateImage:
 
 # --- workers ----------------------------------------------------------------------------------
 
-#: An image job: ``job(scene, image_id) -> info record``, picklable (a frozen dataclass).
-ImageJob = Callable[[ObjectScene, int], dict]
+
+class ImageJob(Protocol):
+    """Work done on each of some dataset images in a worker process (picklable, e.g. a
+    frozen dataclass): ``job(scene, image_id)`` returns the image's record, and
+    ``job.progress(records)`` says in a few words what the records so far hold."""
+
+    def __call__(self, scene: ObjectScene, image_id: int) -> dict: ...
+
+    def progress(self, records: list[dict]) -> str: ...
+
+
+def labelling_progress(records: list[dict]) -> str:
+    """The progress note of jobs that label images: candidates tried and kept per image."""
+    n = max(len(records), 1)
+    tried = sum(r["n_tried"] for r in records) / n
+    kept = sum(r["n_positive"] for r in records) / n
+    return f"{tried:.1f} candidates tried / {kept:.1f} kept per image"
+
 
 #: What a worker process needs: (config, library, job), set by :func:`_init_worker`.
 _JOB: dict = {}
@@ -306,23 +326,26 @@ def run_image_jobs(
     workers: int,
     log: Callable[[str], None],
     command: str = "dataset",
-) -> None:
+) -> list[dict]:
     """Run ``job`` on every image of ``todo`` (object name -> image numbers), in ``workers``
     processes (each with its own renderer and one scene at a time), logging progress lines
-    that start with ``command``."""
+    that start with ``command``; returns the records, by image number."""
     n_todo = sum(len(v) for v in todo.values())
     if workers == 1:
         _init_worker(config, library, job)
         try:
-            _report_progress(map(_run_task, _tasks(todo)), n_todo, log, command)
+            records = _report_progress(job, map(_run_task, _tasks(todo)), n_todo, log, command)
         finally:
             if _JOB.get("scene") is not None:
                 _JOB["scene"].close()
                 _JOB["scene"] = None
-        return
-    context = multiprocessing.get_context("spawn")
-    with context.Pool(workers, initializer=_init_worker, initargs=(config, library, job)) as pool:
-        _report_progress(pool.imap_unordered(_run_task, _tasks(todo)), n_todo, log, command)
+    else:
+        context = multiprocessing.get_context("spawn")
+        initargs = (config, library, job)
+        with context.Pool(workers, initializer=_init_worker, initargs=initargs) as pool:
+            results = pool.imap_unordered(_run_task, _tasks(todo))
+            records = _report_progress(job, results, n_todo, log, command)
+    return sorted(records, key=lambda r: r["image_id"])
 
 
 def _tasks(todo: dict[str, list[int]]) -> list[tuple[str, list[int]]]:
@@ -403,6 +426,41 @@ def _check_settings(path: Path, settings: dict) -> None:
             f"{previous.get('seed') if previous else '?'}, see {path.name}); re-run with the "
             "same --seed, --objects and --candidates to resume it, or choose a new --out"
         )
+
+
+def read_generation(dataset_dir: Path) -> dict:
+    """The ``generation.json`` record of the dataset under ``dataset_dir``."""
+    path = Path(dataset_dir) / GENERATION_FILE
+    try:
+        return json.loads(path.read_text())
+    except (OSError, json.JSONDecodeError) as error:
+        raise UserError(f"--data: cannot read {path}: {error}") from None
+
+
+def dataset_config(generation: dict) -> DatasetConfig:
+    """This revision's :class:`DatasetConfig` that made a dataset (from its
+    ``generation.json`` record); UserError when the record's settings are not this
+    revision's defaults with its object count and candidate cap."""
+    settings = generation.get("settings", {})
+    try:
+        stored = settings["config"]
+        defaults = DatasetConfig()
+        config = dataclasses.replace(
+            defaults,
+            n_objects=int(stored["n_objects"]),
+            verification=dataclasses.replace(
+                defaults.verification,
+                max_candidates=int(stored["verification"]["max_candidates"]),
+            ),
+        )
+    except (KeyError, TypeError, ValueError):
+        raise UserError("generation.json holds no dataset settings") from None
+    if settings_record(int(settings.get("seed", 0)), config) != settings:
+        raise UserError(
+            "the dataset was generated with settings other than this revision's defaults; "
+            "relabel with the revision named in its generation.json (software.git)"
+        )
+    return config
 
 
 def open_library(
@@ -499,21 +557,23 @@ def _totals(infos: list[dict]) -> dict:
 
 
 def _report_progress(
-    results: Iterable[list[dict]], n_todo: int, log: Callable[[str], None], command: str
-) -> None:
+    job: ImageJob,
+    results: Iterable[list[dict]],
+    n_todo: int,
+    log: Callable[[str], None],
+    command: str,
+) -> list[dict]:
     start = last = time.perf_counter()
-    done = tried = kept = 0
+    records: list[dict] = []
     for batch in results:
-        done += len(batch)
-        tried += sum(info["n_tried"] for info in batch)
-        kept += sum(info["n_positive"] for info in batch)
+        records += batch
         now = time.perf_counter()
-        if now - last >= 10.0 or done == n_todo:
+        if now - last >= 10.0 or len(records) == n_todo:
             last = now
-            rate = done / max(now - start, 1e-9) * 60.0
-            eta_min = (n_todo - done) / max(rate, 1e-9)
+            rate = len(records) / max(now - start, 1e-9) * 60.0
+            eta_min = (n_todo - len(records)) / max(rate, 1e-9)
             log(
-                f"{command}: {done}/{n_todo} images, {rate:.1f} images/min, "
-                f"{tried / done:.1f} candidates tried / {kept / done:.1f} kept per image, "
-                f"eta {eta_min:.0f} min"
+                f"{command}: {len(records)}/{n_todo} images, {rate:.1f} images/min, "
+                f"{job.progress(records)}, eta {eta_min:.0f} min"
             )
+    return records

@@ -140,6 +140,37 @@ def unscored(rows: Sequence[EvaluationRow]) -> int:
     return sum(1 for r in rows if not r.jaccard)
 
 
+def simulated_summary(rows: Sequence[EvaluationRow], holds: dict[int, bool]) -> dict:
+    """How the rectangle metric agrees with simulated trials of the same top-1 predictions
+    (``holds``: image number -> whether its top-1 held when executed).
+
+    ``top1_holds``: share of all images whose top-1 held. ``label_coverage``: of the scored
+    images whose top-1 held, the share the metric (Jaccard > 0.25, angle < 30 deg) counts
+    correct; a working grasp it counts wrong is one the labels miss. ``label_precision``:
+    of the images the metric counts correct, the share whose top-1 held.
+    """
+    scored = [r for r in rows if r.jaccard]
+    correct = {r.image_id for r in scored if r.correct(METRIC_ANGLE_DEG, METRIC_JACCARD)}
+    held = {i for i, ok in holds.items() if ok}
+    held_scored = [r.image_id for r in scored if r.image_id in held]
+
+    def share(part: int, whole: int) -> float:
+        return part / whole if whole else float("nan")
+
+    matched = sum(i in correct for i in held_scored)
+    return {
+        "images": len(rows),
+        "held": sum(r.image_id in held for r in rows),
+        "top1_holds": share(sum(r.image_id in held for r in rows), len(rows)),
+        "scored_held": len(held_scored),
+        "scored_held_matching_a_label": matched,
+        "label_coverage": share(matched, len(held_scored)),
+        "correct": len(correct),
+        "correct_held": len(correct & held),
+        "label_precision": share(len(correct & held), len(correct)),
+    }
+
+
 def paper_tables(rows: Sequence[EvaluationRow]) -> dict[str, dict[str, float]]:
     """``{"jaccard": {"0.20": acc, ...}, "angle": {"10": acc, ...}}`` (Tables III and IV)."""
     return {

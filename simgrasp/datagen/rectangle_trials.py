@@ -1,0 +1,102 @@
+"""A detector's rectangles executed in the scenes of a simulated dataset's images.
+
+The rectangle metric asks whether a top-1 prediction matches a label; a simulated dataset
+can also ask whether it *works* (as Jacquard's simulated grasp trials do). Each image's
+scene is re-rendered exactly (:func:`~simgrasp.datagen.sim_dataset.render_view`), the
+rectangle is lifted from the image's sensed depth as a benchmark trial lifts it
+(:func:`~simgrasp.bench.trial.robot_grasp`: grasp point, approach along the surface
+normal, levelled jaw, opening plus margin) through the camera's true pose (a dataset has no
+calibration error), and the free gripper that verified the labels executes it on the object
+at rest. The record says whether it held and, if not, why (a :class:`~simgrasp.grasp.
+outcome.Failure`, ``no_depth`` or ``no_grasp_pose`` included).
+
+Frames: rectangles in the image's pixels; grasps in the world frame.
+"""
+
+from __future__ import annotations
+
+from collections.abc import Callable
+from dataclasses import dataclass
+from pathlib import Path
+
+import cv2
+import numpy as np
+
+from simgrasp.bench.trial import TrialConfig, robot_grasp
+from simgrasp.data.cornell import sample_stem
+from simgrasp.datagen.sim_dataset import (
+    IMAGES_DIR,
+    DatasetConfig,
+    ObjectScene,
+    dataset_config,
+    open_library,
+    read_generation,
+    render_view,
+    run_image_jobs,
+)
+from simgrasp.errors import UserError
+from simgrasp.grasp.outcome import Failure
+from simgrasp.sim.calibration import Calibration
+
+
+@dataclass(frozen=True)
+class RectangleTrial:
+    """The job of :func:`simulate_rectangles`: execute one image's rectangle.
+
+    Attributes:
+        seed: the dataset's seed.
+        config: the dataset's settings.
+        rects: image number -> rectangle ``(x, y, w, h, theta_deg)`` [px, deg].
+        images_dir: the dataset's ``images/`` (the sensed depth the rectangle came from).
+        trial: how a rectangle is lifted (the benchmark trial's settings).
+    """
+
+    seed: int
+    config: DatasetConfig
+    rects: dict[int, tuple[float, ...]]
+    images_dir: Path
+    trial: TrialConfig = TrialConfig()
+
+    def progress(self, records: list[dict]) -> str:
+        return f"{sum(r['holds'] for r in records)} of {len(records)} held"
+
+    def __call__(self, scene: ObjectScene, image_id: int) -> dict:
+        view = render_view(scene, self.seed, image_id, self.config)
+        depth_path = self.images_dir / f"{sample_stem(image_id)}d.tiff"
+        depth_m = cv2.imread(str(depth_path), cv2.IMREAD_UNCHANGED)
+        if depth_m is None:
+            raise UserError(f"cannot read {depth_path}")
+        true_pose = Calibration(view.frame.T_world_camera, 0.0, np.zeros(4), 0.0)
+        rect = np.asarray(self.rects[image_id], dtype=np.float64)
+        grasp = robot_grasp(rect, depth_m, view.frame.intrinsics, true_pose, self.trial)
+        if isinstance(grasp, Failure):
+            return {"image_id": image_id, "holds": False, "failure": grasp.value}
+        result = scene.gripper.try_grasp(view.position_m, view.quat_wxyz, grasp)
+        failure = None if result.failure is None else result.failure.value
+        return {"image_id": image_id, "holds": bool(result.success), "failure": failure}
+
+
+def simulate_rectangles(
+    dataset_dir: Path,
+    rects: dict[int, tuple[float, ...]],
+    workers: int = 1,
+    log: Callable[[str], None] = print,
+) -> list[dict]:
+    """Execute ``rects`` (image number -> rectangle) in the scenes of the dataset under
+    ``dataset_dir``; one record per image (``image_id``, ``holds``, ``failure``), by image
+    number."""
+    dataset_dir = Path(dataset_dir).resolve()
+    generation = read_generation(dataset_dir)
+    config, seed = dataset_config(generation), int(generation["settings"]["seed"])
+    image_objects = generation.get("image_objects", {})
+    unknown = [i for i in rects if str(i) not in image_objects]
+    if unknown:
+        raise UserError(
+            f"{len(unknown)} images are not in the dataset under {dataset_dir}, e.g. {unknown[0]}"
+        )
+    todo: dict[str, list[int]] = {}
+    for i in sorted(rects):
+        todo.setdefault(image_objects[str(i)], []).append(i)
+    library = open_library(dataset_dir, seed, config, 1, log)
+    job = RectangleTrial(seed, config, dict(rects), dataset_dir / IMAGES_DIR)
+    return run_image_jobs(job, todo, library, config, workers, log, command="simulate")
