@@ -93,7 +93,7 @@ class RelabelImage:
         margin = self.config.verification.opening_margin_m
         pose = (scene.gripper, view.position_m, view.quat_wxyz, view.grasps)
         again = verify_candidates(*pose, stored, margin)
-        changes = self._outcome_changes(image_id, again)
+        changes = self._outcome_changes(image_id, view.grasps.rects[stored], again)
         extra = verify_candidates(*pose, more, margin)
         labels = VerifiedLabels(
             np.concatenate([again.positives, extra.positives]),
@@ -101,6 +101,7 @@ class RelabelImage:
             n,
             dict(sorted((Counter(again.failures) + Counter(extra.failures)).items())),
             again.sim_time_s + extra.sim_time_s,
+            np.concatenate([again.held, extra.held]),
         )
         stem = sample_stem(image_id)
         for suffix in ("r.png", "d.tiff"):
@@ -120,40 +121,77 @@ class RelabelImage:
         write_image_info(self.out_images, image_id, info)
         return info
 
-    def _outcome_changes(self, image_id: int, again: VerifiedLabels) -> int:
-        """How many stored labels changed side in ``again``; raises UserError when the
+    def _outcome_changes(self, image_id: int, tried: np.ndarray, again: VerifiedLabels) -> int:
+        """How many stored labels changed side in ``again`` (the stored candidates
+        ``tried (N, 5)`` re-verified, in the order tried); raises UserError when the
         re-drawn rectangles are not the stored ones."""
         stem = self.source_images / sample_stem(image_id)
-        positives = read_rectangles(Path(f"{stem}cpos.txt"))
-        stored = np.concatenate([positives, read_rectangles(Path(f"{stem}cneg.txt"))])
-        drawn = np.concatenate([again.positives, again.negatives])
-        match = matching_rows(drawn, stored)
-        if match is None:
+        stored = stored_outcomes(
+            tried,
+            read_rectangles(Path(f"{stem}cpos.txt")),
+            read_rectangles(Path(f"{stem}cneg.txt")),
+            prefer=again.held,
+        )
+        if stored is None:
             raise UserError(
                 f"image {image_id}: the re-drawn candidates are not the stored ones; relabel "
                 "with the revision named in the dataset's generation.json (software.git)"
             )
-        was_positive = match < len(positives)
-        is_positive = np.arange(len(drawn)) < len(again.positives)
-        return int(np.sum(was_positive != is_positive))
+        return int(np.sum(stored != again.held))
 
 
-def matching_rows(drawn: np.ndarray, stored: np.ndarray) -> np.ndarray | None:
-    """For each rectangle of ``drawn (N, 5)``, the index of the one row of ``stored (N, 5)``
-    equal to it within :data:`RECTANGLE_TOLERANCE` (angles compared modulo 180 deg); None
-    unless that pairs the two sets one to one."""
-    if len(drawn) != len(stored):
+def _same(a: np.ndarray, b: np.ndarray) -> bool:
+    """Whether rectangles ``a (5,)`` and ``b (5,)`` are equal within
+    :data:`RECTANGLE_TOLERANCE` (angles modulo 180 deg)."""
+    difference = np.abs(a - b)
+    difference[4] = abs(float(wrap_angle_deg(a[4] - b[4])))
+    return bool(np.all(difference <= RECTANGLE_TOLERANCE))
+
+
+def stored_outcomes(
+    tried: np.ndarray,
+    positives: np.ndarray,
+    negatives: np.ndarray,
+    prefer: np.ndarray | None = None,
+) -> np.ndarray | None:
+    """Which of the rectangles ``tried (N, 5)`` (in the order tried) a dataset stored as
+    positives, given its ``positives`` and ``negatives`` files (each in that order); None
+    when they are not an interleaving of ``tried``.
+
+    Near-identical candidates (a box's twin grasps a thousandth of a pixel apart) can make
+    the split ambiguous; ``prefer (N,)`` then picks the side (e.g. the re-verified outcome).
+    """
+    n, n_pos, n_neg = len(tried), len(positives), len(negatives)
+    if n != n_pos + n_neg:
         return None
-    if len(drawn) == 0:
-        return np.zeros(0, dtype=int)
-    difference = np.abs(drawn[:, None, :] - stored[None, :, :])
-    difference[..., 4] = np.abs(wrap_angle_deg(drawn[:, None, 4] - stored[None, :, 4]))
-    close = np.all(difference <= RECTANGLE_TOLERANCE, axis=-1)
-    match = np.argmax(close, axis=1)
-    one_to_one = close.sum(axis=1) == 1
-    if not one_to_one.all() or len(set(match.tolist())) != len(drawn):
+    # reachable[k]: {positives consumed after k rectangles: side of rectangle k - 1}
+    reachable: list[dict[int, bool]] = [{0: False}]
+    for k in range(n):
+        step: dict[int, bool] = {}
+        for i in reachable[k]:
+            j = k - i
+            sides = [
+                side
+                for side, ok in (
+                    (True, i < n_pos and _same(tried[k], positives[i])),
+                    (False, j < n_neg and _same(tried[k], negatives[j])),
+                )
+                if ok
+            ]
+            if prefer is not None:
+                sides.sort(key=lambda side: side != bool(prefer[k]))
+            for side in sides:
+                step.setdefault(i + side, side)
+        if not step:
+            return None
+        reachable.append(step)
+    if n_pos not in reachable[n]:
         return None
-    return match
+    held, i = np.zeros(n, dtype=bool), n_pos
+    for k in range(n, 0, -1):
+        held[k - 1] = reachable[k][i]
+        i -= int(held[k - 1])
+    return held
 
 
 def relabel_dataset(

@@ -51,6 +51,8 @@ class VerifiedLabels:
         n_candidates: geometric candidates the view had (tried or not).
         failures: failure reason -> count over the negatives.
         sim_time_s: simulated time of all trials [s].
+        held: ``(P + N,)`` bool, per tried candidate in the order tried; each side keeps that
+            order (``positives`` are the tried rectangles where ``held``).
     """
 
     positives: np.ndarray
@@ -58,10 +60,11 @@ class VerifiedLabels:
     n_candidates: int
     failures: dict[str, int]
     sim_time_s: float
+    held: np.ndarray
 
     @property
     def n_tried(self) -> int:
-        return len(self.positives) + len(self.negatives)
+        return len(self.held)
 
 
 def candidate_grasp(grasps: ViewGrasps, index: int, opening_margin_m: float) -> GraspPose:
@@ -105,7 +108,7 @@ def verify_candidates(
         if result.failure is not None:
             failures[result.failure.value] += 1
     rects = grasps.rects[np.asarray(chosen, dtype=int)].reshape(-1, 5)
-    return VerifiedLabels(rects[held], rects[~held], len(grasps), dict(failures), sim_time_s)
+    return VerifiedLabels(rects[held], rects[~held], len(grasps), dict(failures), sim_time_s, held)
 
 
 def verify_grasps(

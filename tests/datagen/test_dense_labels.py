@@ -12,7 +12,7 @@ import pytest
 
 from simgrasp.cli.main import build_parser, main
 from simgrasp.data.cornell import CornellDataset, read_rectangles, sample_stem, write_rectangles
-from simgrasp.datagen.dense_labels import RELABEL_FILE, matching_rows, relabel_dataset
+from simgrasp.datagen.dense_labels import RELABEL_FILE, relabel_dataset, stored_outcomes
 from simgrasp.datagen.label_verification import VerificationConfig, draw_candidates
 from simgrasp.datagen.sim_dataset import IMAGES_DIR, DatasetConfig, generate_dataset
 from simgrasp.errors import UserError
@@ -114,13 +114,24 @@ def test_drawing_more_candidates_leaves_out_the_drawn_ones():
     np.testing.assert_array_equal(first, again)
 
 
-def test_rows_match_one_to_one_with_angles_modulo_180():
-    stored = np.array([[10.0, 20.0, 30.0, 10.0, 89.9999], [5.0, 5.0, 5.0, 5.0, 0.0]])
-    drawn = np.array([[5.0, 5.0, 5.0, 5.0, 0.0], [10.0, 20.0, 30.0, 10.0, -90.0]])
-    np.testing.assert_array_equal(matching_rows(drawn, stored), [1, 0])
-    assert matching_rows(drawn[:1], stored) is None
-    assert matching_rows(drawn + [0.01, 0, 0, 0, 0], stored) is None
-    assert matching_rows(np.repeat(drawn[:1], 2, axis=0), stored) is None
+def test_stored_outcomes_interleave_the_tried_rectangles():
+    tried = np.array([[10.0, 20.0, 30.0, 10.0, 89.9999], [5.0, 5.0, 5.0, 5.0, 0.0], [7.0] * 5])
+    positives, negatives = tried[[0, 2]], tried[[1]]
+    negatives[0, 4] = 180.0  # the same rectangle, its angle modulo 180
+    np.testing.assert_array_equal(stored_outcomes(tried, positives, negatives), [1, 0, 1])
+    assert stored_outcomes(tried, positives[:1], negatives) is None  # one missing
+    assert stored_outcomes(tried, positives[::-1], negatives) is None  # out of order
+    assert stored_outcomes(tried + [0.01, 0, 0, 0, 0], positives, negatives) is None
+
+
+def test_near_identical_twins_are_split_as_the_rechecked_outcome_prefers():
+    # a box's twin grasps 0.001 px apart: one held, one did not; either split fits
+    twin = np.array([164.171, 91.926, 35.258, 16.104, 47.605])
+    tried = np.stack([twin, twin + 0.0005, [5.0, 5.0, 5.0, 5.0, 0.0]])
+    positives, negatives = tried[[0]], tried[[1, 2]]
+    for prefer in ([1, 0, 0], [0, 1, 0]):
+        held = stored_outcomes(tried, positives, negatives, prefer=np.array(prefer, bool))
+        np.testing.assert_array_equal(held, prefer)
 
 
 def test_cli_relabel_rejects_bad_input(relabelled, tmp_path, capsys):
