@@ -13,8 +13,9 @@ changes is counted (``outcome_changes``), so the relabelled set is one physics r
 Layout of ``OUT``: ``images/`` in the Cornell layout for the listed images only (colour and
 depth copied from the dataset, ``cpos``/``cneg`` with the stored candidates first, ``z.txt``
 copied, ``info.json`` per image, written last: a re-run skips finished images), and
-``relabel.json`` (the source dataset, the settings, the image list under ``images``,
-totals, throughput and software), so ``--images OUT/relabel.json:images`` lists them.
+``images.jsonl`` (every listed image's info, one line each) and ``relabel.json`` (the
+source dataset, the settings, the image list under ``images``, totals, throughput and
+software), so ``--images OUT/relabel.json:images`` lists them.
 """
 
 from __future__ import annotations
@@ -38,6 +39,7 @@ from simgrasp.datagen.label_verification import (
 )
 from simgrasp.datagen.sim_dataset import (
     GENERATION_FILE,
+    IMAGE_LOG,
     IMAGES_DIR,
     DatasetConfig,
     ObjectScene,
@@ -250,6 +252,7 @@ def relabel_dataset(
     run_image_jobs(job, todo, library, config, workers, log, command="relabel")
 
     infos = [json.loads((out_images / f"{sample_stem(i)}info.json").read_text()) for i in images]
+    write_text_atomically(out_dir / IMAGE_LOG, "".join(json.dumps(info) + "\n" for info in infos))
     n = max(len(infos), 1)
     record = {
         **settings,

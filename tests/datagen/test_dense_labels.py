@@ -72,6 +72,8 @@ def test_the_relabelled_images_read_back_with_their_object_ids(relabelled):
     assert dense.object_ids == (original.object_ids[0], original.object_ids[2])
     listed = json.loads((out / RELABEL_FILE).read_text())["images"]
     assert listed == [0, 2]
+    lines = (out / "images.jsonl").read_text().splitlines()
+    assert [json.loads(line)["image_id"] for line in lines] == [0, 2]
 
 
 def test_a_rerun_skips_finished_images_and_other_settings_are_refused(relabelled):

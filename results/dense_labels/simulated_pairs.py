@@ -1,0 +1,52 @@
+"""Checkpoints compared by whether their held-out top-1 holds in simulation, image by image.
+
+Reads the rows that ``simgrasp eval --simulate`` wrote (``holds`` per image) for two
+checkpoints on the same images and prints, per pair, how many top-1s held for each, how
+many held for one only, and the exact McNemar p-value. Usage, from the repository root:
+
+    python results/dense_labels/simulated_pairs.py
+"""
+
+from __future__ import annotations
+
+import json
+from pathlib import Path
+
+from simgrasp.analysis.stats import mcnemar_exact, wilson_interval
+
+HERE = Path(__file__).resolve().parent
+PAIRS = [
+    ("default", "previous", "image"),
+    ("default", "previous", "object"),
+    ("default", "retrain", "object"),
+]
+
+
+def holds(name: str, split: str) -> dict[int, bool]:
+    lines = (HERE / f"rows_{name}_{split}.jsonl").read_text().splitlines()
+    return {row["image_id"]: bool(row["holds"]) for row in map(json.loads, lines)}
+
+
+def main() -> None:
+    print("| split | A | B | images | A held | B held | A only | B only | p (exact McNemar) |")
+    print("|---|---|---|---|---|---|---|---|---|")
+    for a, b, split in PAIRS:
+        ha, hb = holds(a, split), holds(b, split)
+        assert ha.keys() == hb.keys()
+        n = len(ha)
+        only_a = sum(ha[i] and not hb[i] for i in ha)
+        only_b = sum(hb[i] and not ha[i] for i in ha)
+
+        def cell(k: int) -> str:
+            low, high = wilson_interval(k, n)
+            return f"{k} ({100 * k / n:.1f} %, {100 * low:.0f}–{100 * high:.0f} %)"
+
+        p = mcnemar_exact(only_a, only_b)
+        print(
+            f"| {split} | {a} | {b} | {n} | {cell(sum(ha.values()))} | {cell(sum(hb.values()))} "
+            f"| {only_a} | {only_b} | {p:.3g} |"
+        )
+
+
+if __name__ == "__main__":
+    main()
