@@ -20,17 +20,35 @@ from simgrasp.analysis.report import read_trials
 
 OUT = Path("results/comparisons")
 POLICIES = ("oracle", "pca", "default")
+#: The runs made before the lifting fix (472da94), kept for the comparisons made then.
+BEFORE = Path("results/before-lifting-fix")
 #: name -> (scope, policy label -> its run folder)
 SETS = {
     "paper": ("all objects (paper)", {p: Path("results/paper") / p for p in POLICIES}),
     "ideal": ("all objects (ideal)", {p: Path("results/ideal") / p for p in POLICIES}),
     "heldout": ("held-out meshes (paper)", {p: Path("results/heldout") / p for p in POLICIES}),
+    "all21": (
+        "all objects x 21 (paper)",
+        {p: Path("results/comparisons/all21") / p for p in ("pca", "default")},
+    ),
+}
+#: The same before the lifting fix, and the comparisons of checkpoints made then.
+SETS |= {
+    f"before_fix_{name}": (scope, {p: BEFORE / name / p for p in POLICIES})
+    for name, scope in (
+        ("paper", "all objects (paper), before the lifting fix"),
+        ("ideal", "all objects (ideal), before the lifting fix"),
+        ("heldout", "held-out meshes (paper), before the lifting fix"),
+    )
+}
+#: The checkpoints compared before the lifting fix (every folder of a set is of that revision).
+SETS |= {
     "finetune": (
         "all objects (paper)",
         {
             "previous default": Path("results/previous-default/paper"),
             "ft_sim_v3b": Path("results/finetune-sim_v3b"),
-            "pca": Path("results/paper/pca"),
+            "pca": BEFORE / "paper/pca",
         },
     ),
     "finetune_v4": (
@@ -38,15 +56,15 @@ SETS = {
         {
             "previous default": Path("results/previous-default/paper"),
             "default (ft_sim_v4)": Path("results/finetune-sim_v4"),
-            "pca": Path("results/paper/pca"),
+            "pca": BEFORE / "paper/pca",
         },
     ),
     "heldout_v4": (
         "held-out meshes (paper)",
         {
             "previous default": Path("results/previous-default/heldout"),
-            "default (ft_sim_v4)": Path("results/heldout/default"),
-            "pca": Path("results/heldout/pca"),
+            "default (ft_sim_v4)": BEFORE / "heldout/default",
+            "pca": BEFORE / "heldout/pca",
         },
     ),
     "finetune_v4_21": (
@@ -70,7 +88,7 @@ SETS |= {
         },
     )
     for name, scope, default, pca in (
-        ("paper", "all objects (paper)", Path("results/paper/default"), Path("results/paper/pca")),
+        ("paper", "all objects (paper)", BEFORE / "paper/default", BEFORE / "paper/pca"),
         (
             "all21",
             "all objects x 21 (paper)",
@@ -80,12 +98,23 @@ SETS |= {
         (
             "heldout",
             "held-out meshes (paper)",
-            Path("results/heldout/default"),
-            Path("results/heldout/pca"),
+            BEFORE / "heldout/default",
+            BEFORE / "heldout/pca",
         ),
-        ("ideal", "all objects (ideal)", Path("results/ideal/default"), Path("results/ideal/pca")),
+        ("ideal", "all objects (ideal)", BEFORE / "ideal/default", BEFORE / "ideal/pca"),
     )
 }
+
+#: The shipped, previous and retrained checkpoints and pca after the lifting fix.
+SETS["checkpoints_paper"] = (
+    "all objects (paper)",
+    {
+        "default (ft_sim_v4)": Path("results/paper/default"),
+        "previous default": Path("results/previous-default/paper-after-fix"),
+        "retrain (sim_v4_13500)": RETRAIN / "paper-after-fix",
+        "pca": Path("results/paper/pca"),
+    },
+)
 
 
 def main() -> None:
