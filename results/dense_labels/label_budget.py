@@ -63,11 +63,13 @@ def metric_at(
     return float(np.mean(correct)), float(np.mean(held_correct)) if held_correct else np.nan
 
 
-def stored_accuracy(rows: list[dict], infos: dict[int, dict]) -> float:
+def stored_metric(rows: list[dict], infos: dict[int, dict]) -> tuple[float, float]:
+    """(accuracy, label coverage) against the dataset's own labels (the first
+    ``n_positive_stored`` positives of each row)."""
     scored = [r for r in rows if infos[r["image_id"]]["n_positive_stored"]]
-    return float(
-        np.mean([matches(r)[: infos[r["image_id"]]["n_positive_stored"]].any() for r in scored])
-    )
+    correct = [bool(matches(r)[: infos[r["image_id"]]["n_positive_stored"]].any()) for r in scored]
+    held = [c for c, r in zip(correct, scored, strict=True) if r.get("holds")]
+    return float(np.mean(correct)), float(np.mean(held)) if held else np.nan
 
 
 def main(images_jsonl: Path, rows_files: list[Path]) -> None:
@@ -76,7 +78,8 @@ def main(images_jsonl: Path, rows_files: list[Path]) -> None:
         "Top-1 accuracy % (label coverage %: of the top-1s that held in simulation, the "
         "share counted correct) per candidates tried per image\n"
     )
-    print("| rows | images | stored (20 tried) | " + " | ".join(f"{b} tried" for b in BUDGETS) + " |")
+    budgets = " | ".join(f"{b} tried" for b in BUDGETS)
+    print(f"| rows | images | stored (20 tried) | {budgets} |")
     print("|---|---|---|" + "---|" * len(BUDGETS))
     for path in rows_files:
         rows = [json.loads(line) for line in path.read_text().splitlines()]
@@ -86,8 +89,9 @@ def main(images_jsonl: Path, rows_files: list[Path]) -> None:
                 [metric_at(rows, infos, budget, seed) for seed in range(DRAWS)], axis=0
             )
             cells.append(f"{100 * accuracy:.1f} ({100 * coverage:.1f})")
-        stored = 100 * stored_accuracy(rows, infos)
-        print(f"| `{path.name}` | {len(rows)} | {stored:.1f} | " + " | ".join(cells) + " |")
+        accuracy, coverage = stored_metric(rows, infos)
+        stored = f"{100 * accuracy:.1f} ({100 * coverage:.1f})"
+        print(f"| `{path.name}` | {len(rows)} | {stored} | " + " | ".join(cells) + " |")
 
 
 if __name__ == "__main__":

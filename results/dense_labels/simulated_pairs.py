@@ -27,6 +27,12 @@ def holds(name: str, split: str) -> dict[int, bool]:
     return {row["image_id"]: bool(row["holds"]) for row in map(json.loads, lines)}
 
 
+def cell(k: int, n: int) -> str:
+    """``k`` of ``n`` with its share and Wilson 95 % interval."""
+    low, high = wilson_interval(k, n)
+    return f"{k} ({100 * k / n:.1f} %, {100 * low:.0f}–{100 * high:.0f} %)"
+
+
 def main() -> None:
     print("| split | A | B | images | A held | B held | A only | B only | p (exact McNemar) |")
     print("|---|---|---|---|---|---|---|---|---|")
@@ -37,14 +43,10 @@ def main() -> None:
         only_a = sum(ha[i] and not hb[i] for i in ha)
         only_b = sum(hb[i] and not ha[i] for i in ha)
 
-        def cell(k: int) -> str:
-            low, high = wilson_interval(k, n)
-            return f"{k} ({100 * k / n:.1f} %, {100 * low:.0f}–{100 * high:.0f} %)"
-
         p = mcnemar_exact(only_a, only_b)
         print(
-            f"| {split} | {a} | {b} | {n} | {cell(sum(ha.values()))} | {cell(sum(hb.values()))} "
-            f"| {only_a} | {only_b} | {p:.3g} |"
+            f"| {split} | {a} | {b} | {n} | {cell(sum(ha.values()), n)} "
+            f"| {cell(sum(hb.values()), n)} | {only_a} | {only_b} | {p:.3g} |"
         )
 
 
