@@ -35,10 +35,11 @@ from simgrasp.bench.protocol import DEFAULT_PROTOCOL, Protocol, get_protocol
 from simgrasp.control.arm_scene import ArmScene
 from simgrasp.control.execution import ExecutionConfig, execute_grasp
 from simgrasp.grasp.lifting import (
+    MAX_APPROACH_TILT_DEG,
     GraspPointConfig,
-    NoDepthError,
-    grasp_from_rectangle,
     pose_rectangles,
+    robot_grasp,
+    robot_grasp_from_pose,
 )
 from simgrasp.grasp.outcome import Failure
 from simgrasp.grasp.pose import GraspPose, GraspPoses
@@ -82,10 +83,6 @@ def trial_seed(run_seed: int, object_name: str, trial: int) -> int:
     return int(sequence.generate_state(1, dtype=np.uint32)[0])
 
 
-#: The robot frame's downward direction: approaches are limited to a cone around it.
-DOWN = np.array([0.0, 0.0, -1.0])
-
-
 @dataclass(frozen=True)
 class TrialConfig:
     """Everything a trial needs besides the object, the policy and the seed.
@@ -100,7 +97,7 @@ class TrialConfig:
     """
 
     protocol: Protocol = field(default_factory=lambda: get_protocol(DEFAULT_PROTOCOL))
-    max_approach_tilt_deg: float = 15.0
+    max_approach_tilt_deg: float = MAX_APPROACH_TILT_DEG
     table_fit: PlaneFitConfig = field(default_factory=PlaneFitConfig)
     perturbations: PerturbationConfig = field(default_factory=PerturbationConfig)
     clutter: ClutterConfig | None = None
@@ -363,9 +360,11 @@ def grasp_attempt(
 
     if isinstance(output, GraspPoses):
         row["grasp_kind"] = "pose"
-        grasp_robot = robot_grasp_from_pose(output.pose(chosen), calibration, config)
+        grasp_robot = robot_grasp_from_pose(
+            output.pose(chosen), calibration.T_robot_camera, config.max_approach_tilt_deg
+        )
     else:
-        grasp_robot = robot_grasp(rect, depth_m, frame.intrinsics, calibration, config)
+        grasp_robot = lifted_grasp(rect, depth_m, frame.intrinsics, calibration, config)
     if isinstance(grasp_robot, Failure):
         return finish(grasp_robot)
     row["grasp_pose_robot"] = grasp_robot.as_dict()
@@ -480,7 +479,7 @@ def grasp_verifier(
     world, config = session.world, attempt.config
 
     def verify(rect: np.ndarray) -> bool:
-        grasp = robot_grasp(rect, depth_m, frame.intrinsics, attempt.calibration, config)
+        grasp = lifted_grasp(rect, depth_m, frame.intrinsics, attempt.calibration, config)
         if isinstance(grasp, Failure) or table is None:
             return False
         target = target_object(rect, frame, world, attempt.on_table, grasp.position_m)
@@ -513,44 +512,23 @@ def believed_table(
     )
 
 
-def robot_grasp(
+def lifted_grasp(
     rect: np.ndarray,
     depth_m: np.ndarray,
     intrinsics: CameraIntrinsics,
     calibration: Calibration,
     config: TrialConfig,
 ) -> GraspPose | Failure:
-    """The rectangle ``rect`` (5,) lifted to a 3D grasp in the robot frame through the
-    *estimated* calibration, its jaw levelled and its approach limited to
-    ``max_approach_tilt_deg`` from straight down; or why it cannot be (``no_depth``,
-    ``no_grasp_pose``)."""
-    up_camera = -calibration.T_robot_camera[:3, :3].T @ DOWN
-    try:
-        grasp_camera = grasp_from_rectangle(
-            rect, depth_m, intrinsics, config.grasp_point, up_camera
-        )
-    except NoDepthError:
-        return Failure.NO_DEPTH
-    if not grasp_camera.is_finite():
-        return Failure.NO_GRASP_POSE
-    return robot_grasp_from_pose(grasp_camera, calibration, config)
-
-
-def robot_grasp_from_pose(
-    grasp_camera: GraspPose, calibration: Calibration, config: TrialConfig
-) -> GraspPose | Failure:
-    """A grasp in the optical camera frame mapped to the robot frame through the *estimated*
-    calibration, its jaw levelled and its approach limited to ``max_approach_tilt_deg`` from
-    straight down (the cone the arm executes reliably: a 6-DoF policy's grasp outside it is
-    turned into it, as a lifted rectangle's is); ``no_grasp_pose`` if it is not finite."""
-    if not grasp_camera.is_finite():
-        return Failure.NO_GRASP_POSE
-    grasp = (
-        grasp_camera.transformed(calibration.T_robot_camera)
-        .with_level_jaw(DOWN)
-        .with_tilt_limit(DOWN, np.deg2rad(config.max_approach_tilt_deg))
+    """:func:`~simgrasp.grasp.lifting.robot_grasp` with the trial's settings, through the
+    *estimated* calibration."""
+    return robot_grasp(
+        rect,
+        depth_m,
+        intrinsics,
+        calibration.T_robot_camera,
+        config.grasp_point,
+        config.max_approach_tilt_deg,
     )
-    return grasp if grasp.is_finite() else Failure.NO_GRASP_POSE
 
 
 def policy_candidates(

@@ -4,7 +4,7 @@ The rectangle metric asks whether a top-1 prediction matches a label; a simulate
 can also ask whether it *works* (as Jacquard's simulated grasp trials do). Each image's
 scene is re-rendered exactly (:func:`~simgrasp.datagen.sim_dataset.render_view`), the
 rectangle is lifted from the image's sensed depth as a benchmark trial lifts it
-(:func:`~simgrasp.bench.trial.robot_grasp`: grasp point, approach along the surface
+(:func:`~simgrasp.grasp.lifting.robot_grasp`: grasp point, approach along the surface
 normal, levelled jaw, opening plus margin) through the camera's true pose (a dataset has no
 calibration error), and the free gripper that verified the labels executes it on the object
 at rest. The record says whether it held and, if not, why (a :class:`~simgrasp.grasp.
@@ -22,7 +22,6 @@ from pathlib import Path
 import cv2
 import numpy as np
 
-from simgrasp.bench.trial import TrialConfig, robot_grasp
 from simgrasp.data.cornell import sample_stem
 from simgrasp.datagen.sim_dataset import (
     IMAGES_DIR,
@@ -35,8 +34,8 @@ from simgrasp.datagen.sim_dataset import (
     run_image_jobs,
 )
 from simgrasp.errors import UserError
+from simgrasp.grasp.lifting import MAX_APPROACH_TILT_DEG, GraspPointConfig, robot_grasp
 from simgrasp.grasp.outcome import Failure
-from simgrasp.sim.calibration import Calibration
 
 
 @dataclass(frozen=True)
@@ -48,14 +47,16 @@ class RectangleTrial:
         config: the dataset's settings.
         rects: image number -> rectangle ``(x, y, w, h, theta_deg)`` [px, deg].
         images_dir: the dataset's ``images/`` (the sensed depth the rectangle came from).
-        trial: how a rectangle is lifted (the benchmark trial's settings).
+        grasp_point: how a rectangle is lifted (a benchmark trial's default).
+        max_tilt_deg: the approach cone's half-angle [deg] (a benchmark trial's default).
     """
 
     seed: int
     config: DatasetConfig
     rects: dict[int, tuple[float, ...]]
     images_dir: Path
-    trial: TrialConfig = TrialConfig()
+    grasp_point: GraspPointConfig = GraspPointConfig()
+    max_tilt_deg: float = MAX_APPROACH_TILT_DEG
 
     def progress(self, records: list[dict]) -> str:
         return f"{sum(r['holds'] for r in records)} of {len(records)} held"
@@ -66,9 +67,15 @@ class RectangleTrial:
         depth_m = cv2.imread(str(depth_path), cv2.IMREAD_UNCHANGED)
         if depth_m is None:
             raise UserError(f"cannot read {depth_path}")
-        true_pose = Calibration(view.frame.T_world_camera, 0.0, np.zeros(4), 0.0)
         rect = np.asarray(self.rects[image_id], dtype=np.float64)
-        grasp = robot_grasp(rect, depth_m, view.frame.intrinsics, true_pose, self.trial)
+        grasp = robot_grasp(
+            rect,
+            depth_m,
+            view.frame.intrinsics,
+            view.frame.T_world_camera,  # the world frame as the robot's, the true pose
+            self.grasp_point,
+            self.max_tilt_deg,
+        )
         if isinstance(grasp, Failure):
             return {"image_id": image_id, "holds": False, "failure": grasp.value}
         result = scene.gripper.try_grasp(view.position_m, view.quat_wxyz, grasp)

@@ -25,6 +25,7 @@ from dataclasses import dataclass
 import cv2
 import numpy as np
 
+from simgrasp.grasp.outcome import Failure
 from simgrasp.grasp.pose import GraspPose
 from simgrasp.grasp.rectangle import jaw_axis, rectangle_corners, wrap_angle_deg
 from simgrasp.sim.camera import CameraIntrinsics, point_cloud, surface_normals
@@ -50,6 +51,13 @@ class GraspPointConfig:
     opening_margin_m: float = 0.02
     min_valid_pixels: int = 5
     min_valid_fraction: float = 0.3
+
+
+#: The robot (and world) frame's downward direction, z up: approaches are limited to a cone
+#: around it.
+DOWN = np.array([0.0, 0.0, -1.0])
+#: The cone's default half-angle: most tilt of an executed approach from straight down [deg].
+MAX_APPROACH_TILT_DEG = 15.0
 
 
 class NoDepthError(RuntimeError):
@@ -142,6 +150,45 @@ def grasp_from_rectangle(
     position = p_min + jaw * float((centre - p_min) @ jaw)
     opening = float(np.linalg.norm(end_b - end_a)) + config.opening_margin_m
     return GraspPose(position, approach, jaw, opening)
+
+
+def robot_grasp(
+    rect: np.ndarray,
+    depth_m: np.ndarray,
+    intrinsics: CameraIntrinsics,
+    T_robot_camera: np.ndarray,
+    config: GraspPointConfig = GraspPointConfig(),
+    max_tilt_deg: float = MAX_APPROACH_TILT_DEG,
+) -> GraspPose | Failure:
+    """The rectangle ``rect (5,)`` lifted to a 3D grasp in the robot frame through
+    ``T_robot_camera (4, 4)`` (optical camera frame -> robot frame, z up), its jaw levelled
+    and its approach limited to ``max_tilt_deg`` from straight down; or why it cannot be
+    (``no_depth``, ``no_grasp_pose``)."""
+    up_camera = -T_robot_camera[:3, :3].T @ DOWN
+    try:
+        grasp_camera = grasp_from_rectangle(rect, depth_m, intrinsics, config, up_camera)
+    except NoDepthError:
+        return Failure.NO_DEPTH
+    return robot_grasp_from_pose(grasp_camera, T_robot_camera, max_tilt_deg)
+
+
+def robot_grasp_from_pose(
+    grasp_camera: GraspPose,
+    T_robot_camera: np.ndarray,
+    max_tilt_deg: float = MAX_APPROACH_TILT_DEG,
+) -> GraspPose | Failure:
+    """A grasp in the optical camera frame mapped to the robot frame, its jaw levelled and its
+    approach limited to ``max_tilt_deg`` from straight down (the cone the arm executes
+    reliably: a 6-DoF policy's grasp outside it is turned into it, as a lifted rectangle's
+    is); ``no_grasp_pose`` if it is not finite."""
+    if not grasp_camera.is_finite():
+        return Failure.NO_GRASP_POSE
+    grasp = (
+        grasp_camera.transformed(T_robot_camera)
+        .with_level_jaw(DOWN)
+        .with_tilt_limit(DOWN, np.deg2rad(max_tilt_deg))
+    )
+    return grasp if grasp.is_finite() else Failure.NO_GRASP_POSE
 
 
 def on_plane(
