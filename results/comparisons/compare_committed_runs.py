@@ -116,6 +116,17 @@ SETS["checkpoints_paper"] = (
     },
 )
 
+#: The shipped recipe from the previous checkpoint on the training labels verified on 60
+#: candidates per image (results/dense_labels/ft_dense60/), against the shipped one and pca.
+SETS["dense_labels_paper"] = (
+    "all objects (paper)",
+    {
+        "default (ft_sim_v4)": Path("results/paper/default"),
+        "ft_dense60": Path("results/dense_labels/ft_dense60/paper"),
+        "pca": Path("results/paper/pca"),
+    },
+)
+
 
 def main() -> None:
     for name, (scope, folders) in SETS.items():

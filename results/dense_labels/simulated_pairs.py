@@ -19,6 +19,8 @@ PAIRS = [
     ("default", "previous", "image"),
     ("default", "previous", "object"),
     ("default", "retrain", "object"),
+    ("default", "ft_dense60", "image"),
+    ("default", "ft_dense60", "object"),
 ]
 
 
