@@ -24,7 +24,6 @@ import hashlib
 import json
 import shutil
 import time
-from collections import Counter, defaultdict
 from collections.abc import Callable
 from dataclasses import dataclass
 from pathlib import Path
@@ -33,7 +32,6 @@ import numpy as np
 
 from simgrasp.data.cornell import MAPPING_FILE, read_rectangles, sample_stem, write_rectangles
 from simgrasp.datagen.label_verification import (
-    VerifiedLabels,
     draw_candidates,
     verify_candidates,
 )
@@ -47,6 +45,7 @@ from simgrasp.datagen.sim_dataset import (
     image_done,
     image_record,
     labelling_progress,
+    listed_image_objects,
     open_library,
     read_generation,
     render_view,
@@ -92,19 +91,16 @@ class RelabelImage:
         stream = view.rngs.candidates
         stored = draw_candidates(n, self.config.verification.max_candidates, stream)
         more = draw_candidates(n, self.max_candidates - len(stored), stream, exclude=stored)
-        margin = self.config.verification.opening_margin_m
-        pose = (scene.gripper, view.position_m, view.quat_wxyz, view.grasps)
-        again = verify_candidates(*pose, stored, margin)
-        changes = self._outcome_changes(image_id, view.grasps.rects[stored], again)
-        extra = verify_candidates(*pose, more, margin)
-        labels = VerifiedLabels(
-            np.concatenate([again.positives, extra.positives]),
-            np.concatenate([again.negatives, extra.negatives]),
-            n,
-            dict(sorted((Counter(again.failures) + Counter(extra.failures)).items())),
-            again.sim_time_s + extra.sim_time_s,
-            np.concatenate([again.held, extra.held]),
+        labels = verify_candidates(
+            scene.gripper,
+            view.position_m,
+            view.quat_wxyz,
+            view.grasps,
+            np.concatenate([stored, more]),  # the stored first: they lead both sides
+            self.config.verification.opening_margin_m,
         )
+        again = labels.held[: len(stored)]
+        held_before = self._stored_outcomes(image_id, view.grasps.rects[stored], again)
         stem = sample_stem(image_id)
         for suffix in ("r.png", "d.tiff"):
             shutil.copyfile(
@@ -116,30 +112,31 @@ class RelabelImage:
             "image_id": image_id,
             **image_record(scene, view, labels),
             "n_tried_stored": int(len(stored)),
-            "n_positive_stored": int(len(read_rectangles(self.source_images / f"{stem}cpos.txt"))),
-            "outcome_changes": changes,
+            "n_positive_stored": int(held_before.sum()),
+            "outcome_changes": int(np.sum(held_before != again)),
             "wall_s": round(time.perf_counter() - clock, 4),
         }
         write_image_info(self.out_images, image_id, info)
         return info
 
-    def _outcome_changes(self, image_id: int, tried: np.ndarray, again: VerifiedLabels) -> int:
-        """How many stored labels changed side in ``again`` (the stored candidates
-        ``tried (N, 5)`` re-verified, in the order tried); raises UserError when the
-        re-drawn rectangles are not the stored ones."""
+    def _stored_outcomes(self, image_id: int, tried: np.ndarray, again: np.ndarray) -> np.ndarray:
+        """Which of the stored candidates ``tried (N, 5)`` (in the order tried) the dataset
+        stored as positives (:func:`stored_outcomes`, ties resolved as ``again (N,)``, their
+        re-verified outcomes); raises UserError when the re-drawn rectangles are not the
+        stored ones."""
         stem = self.source_images / sample_stem(image_id)
         stored = stored_outcomes(
             tried,
             read_rectangles(Path(f"{stem}cpos.txt")),
             read_rectangles(Path(f"{stem}cneg.txt")),
-            prefer=again.held,
+            prefer=again,
         )
         if stored is None:
             raise UserError(
                 f"image {image_id}: the re-drawn candidates are not the stored ones; relabel "
                 "with the revision named in the dataset's generation.json (software.git)"
             )
-        return int(np.sum(stored != again.held))
+        return stored
 
 
 def _same(a: np.ndarray, b: np.ndarray) -> bool:
@@ -216,11 +213,8 @@ def relabel_dataset(
             f"--candidates {max_candidates} is below the dataset's own "
             f"{config.verification.max_candidates}"
         )
-    image_objects = generation.get("image_objects", {})
-    images = sorted(set(image_ids))
-    unknown = [i for i in images if str(i) not in image_objects]
-    if unknown:
-        raise UserError(f"--images: {len(unknown)} ids are not in the dataset, e.g. {unknown[0]}")
+    image_objects = listed_image_objects(generation, image_ids, dataset_dir)
+    images = list(image_objects)
     settings = {
         "source": str(dataset_dir),
         "source_generation_sha256": hashlib.sha256(generation_path.read_bytes()).hexdigest(),
@@ -242,11 +236,8 @@ def relabel_dataset(
 
     start = time.perf_counter()
     library = open_library(dataset_dir, seed, config, 1, log)
-    todo: dict[str, list[int]] = defaultdict(list)
-    for i in images:
-        if not image_done(out_images, i):
-            todo[image_objects[str(i)]].append(i)
-    n_todo = sum(len(v) for v in todo.values())
+    todo = {i: name for i, name in image_objects.items() if not image_done(out_images, i)}
+    n_todo = len(todo)
     log(f"relabel: {len(images) - n_todo} images already done, {n_todo} to go")
     job = RelabelImage(seed, config, max_candidates, dataset_dir / IMAGES_DIR, out_images)
     run_image_jobs(job, todo, library, config, workers, log, command="relabel")

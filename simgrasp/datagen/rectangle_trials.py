@@ -28,6 +28,7 @@ from simgrasp.datagen.sim_dataset import (
     DatasetConfig,
     ObjectScene,
     dataset_config,
+    listed_image_objects,
     open_library,
     read_generation,
     render_view,
@@ -95,15 +96,7 @@ def simulate_rectangles(
     dataset_dir = Path(dataset_dir).resolve()
     generation = read_generation(dataset_dir)
     config, seed = dataset_config(generation), int(generation["settings"]["seed"])
-    image_objects = generation.get("image_objects", {})
-    unknown = [i for i in rects if str(i) not in image_objects]
-    if unknown:
-        raise UserError(
-            f"{len(unknown)} images are not in the dataset under {dataset_dir}, e.g. {unknown[0]}"
-        )
-    todo: dict[str, list[int]] = {}
-    for i in sorted(rects):
-        todo.setdefault(image_objects[str(i)], []).append(i)
+    image_objects = listed_image_objects(generation, rects, dataset_dir)
     library = open_library(dataset_dir, seed, config, 1, log)
     job = RectangleTrial(seed, config, dict(rects), dataset_dir / IMAGES_DIR)
-    return run_image_jobs(job, todo, library, config, workers, log, command="simulate")
+    return run_image_jobs(job, image_objects, library, config, workers, log, command="simulate")

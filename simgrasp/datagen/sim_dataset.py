@@ -320,17 +320,20 @@ def _run_task(task: tuple[str, list[int]]) -> list[dict]:
 
 def run_image_jobs(
     job: ImageJob,
-    todo: dict[str, list[int]],
+    image_objects: dict[int, str],
     library: TrainingLibrary,
     config: DatasetConfig,
     workers: int,
     log: Callable[[str], None],
     command: str = "dataset",
 ) -> list[dict]:
-    """Run ``job`` on every image of ``todo`` (object name -> image numbers), in ``workers``
-    processes (each with its own renderer and one scene at a time), logging progress lines
-    that start with ``command``; returns the records, by image number."""
-    n_todo = sum(len(v) for v in todo.values())
+    """Run ``job`` on every image of ``image_objects`` (image number -> its object), in
+    ``workers`` processes (each with its own renderer and one scene at a time), logging
+    progress lines that start with ``command``; returns the records, by image number."""
+    todo: dict[str, list[int]] = defaultdict(list)
+    for i in sorted(image_objects):
+        todo[image_objects[i]].append(i)
+    n_todo = len(image_objects)
     if workers == 1:
         _init_worker(config, library, job)
         try:
@@ -463,6 +466,23 @@ def dataset_config(generation: dict) -> DatasetConfig:
     return config
 
 
+def listed_image_objects(
+    generation: dict, image_ids: Iterable[int], dataset_dir: Path
+) -> dict[int, str]:
+    """Image number -> object name for ``image_ids`` (in ascending order) of the dataset under
+    ``dataset_dir`` whose ``generation.json`` record is ``generation``; UserError naming the
+    listed images it does not hold."""
+    names = generation.get("image_objects", {})
+    ids = sorted({int(i) for i in image_ids})
+    unknown = [i for i in ids if str(i) not in names]
+    if unknown:
+        raise UserError(
+            f"{len(unknown)} of the listed images are not in the dataset under {dataset_dir}, "
+            f"e.g. {unknown[0]}"
+        )
+    return {i: names[str(i)] for i in ids}
+
+
 def open_library(
     out_dir: Path, seed: int, config: DatasetConfig, workers: int, log: Callable[[str], None]
 ) -> TrainingLibrary:
@@ -509,11 +529,8 @@ def generate_dataset(
     library = open_library(out_dir, seed, config, workers, log)
     names = library.names()
     image_objects = {i: image_object(seed, i, names) for i in range(n_images)}
-    todo: dict[str, list[int]] = defaultdict(list)
-    for i, name in image_objects.items():
-        if not image_done(images_dir, i):
-            todo[name].append(i)
-    n_todo = sum(len(v) for v in todo.values())
+    todo = {i: name for i, name in image_objects.items() if not image_done(images_dir, i)}
+    n_todo = len(todo)
     log(f"dataset: {n_images - n_todo} of {n_images} images already done, {n_todo} to go")
     run_image_jobs(GenerateImage(seed, config, images_dir), todo, library, config, workers, log)
 

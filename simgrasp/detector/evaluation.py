@@ -158,10 +158,11 @@ def simulated_summary(rows: Sequence[EvaluationRow], holds: dict[int, bool]) -> 
         return part / whole if whole else float("nan")
 
     matched = sum(i in correct for i in held_scored)
+    n_held = sum(r.image_id in held for r in rows)
     return {
         "images": len(rows),
-        "held": sum(r.image_id in held for r in rows),
-        "top1_holds": share(sum(r.image_id in held for r in rows), len(rows)),
+        "held": n_held,
+        "top1_holds": share(n_held, len(rows)),
         "scored_held": len(held_scored),
         "scored_held_matching_a_label": matched,
         "label_coverage": share(matched, len(held_scored)),
