@@ -10,6 +10,10 @@ from simgrasp.cli.arguments import listed_image_ids, positive_int
 from simgrasp.cli.commands import command_help
 from simgrasp.output_paths import writable_folder
 
+#: ``simgrasp.datagen.dense_labels.EXECUTIONS``, named here so that parsing imports no
+#: simulator (a test keeps the two equal).
+RELABEL_EXECUTIONS = ("top-down", "lifted")
+
 
 def _fraction(text: str) -> float:
     try:
@@ -103,6 +107,14 @@ def _register_relabel(subparsers: argparse._SubParsersAction) -> None:
         required=True,
         help="most candidates verified per image, the stored ones included",
     )
+    parser.add_argument(
+        "--execution",
+        choices=RELABEL_EXECUTIONS,
+        default="top-down",
+        help="how each candidate is tried: top-down at its geometric grasp point (the "
+        "dataset's own, default) or lifted: its rectangle lifted from the image's sensed "
+        "depth and executed as a benchmark trial executes a detected rectangle",
+    )
     parser.add_argument("--out", type=Path, required=True, help="output folder OUT")
     parser.add_argument(
         "--workers", type=positive_int, default=1, help="worker processes (default 1)"
@@ -140,7 +152,13 @@ def relabel_command(args: argparse.Namespace) -> int:
     writable_folder(args.out, "--out")
     image_ids = [i for spec in args.images for i in listed_image_ids(spec)]
     record = relabel_dataset(
-        args.data, image_ids, args.candidates, args.out, args.workers, log=_print
+        args.data,
+        image_ids,
+        args.candidates,
+        args.out,
+        args.workers,
+        log=_print,
+        execution=args.execution,
     )
     totals = record["totals"]
     print(

@@ -10,6 +10,13 @@ stored labels are thereby re-derived: a drawn rectangle that differs from the st
 an error (the dataset was made by other code or settings), and a stored label whose outcome
 changes is counted (``outcome_changes``), so the relabelled set is one physics run.
 
+``execution``: ``top-down`` (the dataset's own: each candidate tried from straight above at
+its geometric grasp point) or ``lifted`` (each candidate's rectangle executed as a benchmark
+trial executes a detected one: lifted from the image's sensed depth, approach along the
+surface normal within the trial's cone, :func:`~simgrasp.datagen.rectangle_trials.
+lifted_rectangles`). Lifted labels say which rectangles work *when executed*; the stored
+labels' outcome changes then count how often the two executions disagree.
+
 Layout of ``OUT``: ``images/`` in the Cornell layout for the listed images only (colour and
 depth copied from the dataset, ``cpos``/``cneg`` with the stored candidates first, ``z.txt``
 copied, ``info.json`` per image, written last: a re-run skips finished images), and
@@ -35,6 +42,7 @@ from simgrasp.datagen.label_verification import (
     draw_candidates,
     verify_candidates,
 )
+from simgrasp.datagen.rectangle_trials import lifted_rectangles
 from simgrasp.datagen.sim_dataset import (
     GENERATION_FILE,
     IMAGE_LOG,
@@ -58,6 +66,9 @@ from simgrasp.grasp.rectangle import wrap_angle_deg
 from simgrasp.output_paths import write_text_atomically
 
 RELABEL_FILE = "relabel.json"
+#: How a candidate is executed: from straight above at its geometric grasp point (the
+#: dataset's own), or its rectangle lifted from the sensed depth as a trial lifts it.
+EXECUTIONS = ("top-down", "lifted")
 #: A re-drawn candidate must be within this of the stored rectangle (file precision) [px, deg].
 RECTANGLE_TOLERANCE = 1e-3
 
@@ -73,6 +84,7 @@ class RelabelImage:
         max_candidates: most candidates verified per image after relabelling.
         source_images: the dataset's ``images/`` folder.
         out_images: the relabelled ``images/`` folder.
+        execution: one of :data:`EXECUTIONS`.
     """
 
     seed: int
@@ -80,6 +92,7 @@ class RelabelImage:
     max_candidates: int
     source_images: Path
     out_images: Path
+    execution: str = "top-down"
 
     def progress(self, records: list[dict]) -> str:
         return labelling_progress(records)
@@ -91,6 +104,11 @@ class RelabelImage:
         stream = view.rngs.candidates
         stored = draw_candidates(n, self.config.verification.max_candidates, stream)
         more = draw_candidates(n, self.max_candidates - len(stored), stream, exclude=stored)
+        lift = (
+            lifted_rectangles(view, self.source_images, image_id)
+            if self.execution == "lifted"
+            else None
+        )
         labels = verify_candidates(
             scene.gripper,
             view.position_m,
@@ -98,6 +116,7 @@ class RelabelImage:
             view.grasps,
             np.concatenate([stored, more]),  # the stored first: they lead both sides
             self.config.verification.opening_margin_m,
+            lift,
         )
         again = labels.held[: len(stored)]
         held_before = self._stored_outcomes(image_id, view.grasps.rects[stored], again)
@@ -200,10 +219,14 @@ def relabel_dataset(
     out_dir: Path,
     workers: int = 1,
     log: Callable[[str], None] = print,
+    execution: str = "top-down",
 ) -> dict:
     """Relabel images ``image_ids`` of the dataset under ``dataset_dir`` with up to
-    ``max_candidates`` verified candidates each, into ``out_dir``; returns the
-    ``relabel.json`` record (resumable: finished images are kept)."""
+    ``max_candidates`` verified candidates each, executed as ``execution`` (one of
+    :data:`EXECUTIONS`), into ``out_dir``; returns the ``relabel.json`` record (resumable:
+    finished images are kept)."""
+    if execution not in EXECUTIONS:
+        raise UserError(f"execution {execution!r} is not one of {', '.join(EXECUTIONS)}")
     dataset_dir, out_dir = Path(dataset_dir).resolve(), Path(out_dir).resolve()
     generation_path = dataset_dir / GENERATION_FILE
     generation = read_generation(dataset_dir)
@@ -219,11 +242,13 @@ def relabel_dataset(
         "source": str(dataset_dir),
         "source_generation_sha256": hashlib.sha256(generation_path.read_bytes()).hexdigest(),
         "max_candidates": max_candidates,
+        "execution": execution,
         "images": images,
     }
     record_path = out_dir / RELABEL_FILE
     if record_path.is_file():
         previous = json.loads(record_path.read_text())
+        previous.setdefault("execution", "top-down")  # relabellings from before the option
         if {k: previous.get(k) for k in settings} != settings:
             raise UserError(
                 f"{out_dir} holds a relabelling of other images or settings "
@@ -239,7 +264,9 @@ def relabel_dataset(
     todo = {i: name for i, name in image_objects.items() if not image_done(out_images, i)}
     n_todo = len(todo)
     log(f"relabel: {len(images) - n_todo} images already done, {n_todo} to go")
-    job = RelabelImage(seed, config, max_candidates, dataset_dir / IMAGES_DIR, out_images)
+    job = RelabelImage(
+        seed, config, max_candidates, dataset_dir / IMAGES_DIR, out_images, execution
+    )
     run_image_jobs(job, todo, library, config, workers, log, command="relabel")
 
     infos = [json.loads((out_images / f"{sample_stem(i)}info.json").read_text()) for i in images]

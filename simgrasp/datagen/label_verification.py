@@ -7,17 +7,24 @@ ground_truth_grasps`): antipodal pairs with finger clearance, seen from the came
 rectangle's centre point, the jaw along its axis, opened to its width plus the trial's
 ``opening_margin_m``. A candidate that lifts and holds the object is a positive (Cornell's
 ``cpos``), any other a negative (``cneg``). Candidates not tried are not written.
+
+A relabelling can instead execute each candidate the way a benchmark trial executes a
+rectangle (``simgrasp relabel --execution lifted``): the rectangle lifted from the image's
+sensed depth (:func:`~simgrasp.datagen.rectangle_trials.lifted_rectangles`); ``verify_candidates``
+takes that lift as ``lift``.
 """
 
 from __future__ import annotations
 
 from collections import Counter
+from collections.abc import Callable
 from dataclasses import dataclass, field
 
 import numpy as np
 
 from simgrasp.control.free_gripper import FreeGraspConfig, FreeGripperWorld
 from simgrasp.grasp.lifting import GraspPointConfig
+from simgrasp.grasp.outcome import Failure
 from simgrasp.grasp.pose import GraspPose
 from simgrasp.sim.grasp_labels import ViewGrasps
 
@@ -94,20 +101,31 @@ def verify_candidates(
     grasps: ViewGrasps,
     chosen: np.ndarray,
     opening_margin_m: float,
+    lift: Callable[[np.ndarray], GraspPose | Failure] | None = None,
 ) -> VerifiedLabels:
     """Try candidates ``chosen`` of ``grasps`` on the object at rest in the given pose, each
-    from the same start, and split them by outcome (each side in the order of ``chosen``)."""
+    from the same start, and split them by outcome (each side in the order of ``chosen``).
+
+    ``lift``: maps a candidate's rectangle ``(5,)`` to the world-frame grasp executed, or to
+    why there is none (a negative with that failure); None: the candidate's top-down grasp.
+    """
+    rects = grasps.rects[np.asarray(chosen, dtype=int)].reshape(-1, 5)
     held = np.zeros(len(chosen), dtype=bool)
     failures: Counter[str] = Counter()
     sim_time_s = 0.0
     for k, index in enumerate(chosen):
-        grasp = candidate_grasp(grasps, int(index), opening_margin_m)
+        if lift is None:
+            grasp: GraspPose | Failure = candidate_grasp(grasps, int(index), opening_margin_m)
+        else:
+            grasp = lift(rects[k])
+        if isinstance(grasp, Failure):
+            failures[grasp.value] += 1
+            continue
         result = gripper.try_grasp(object_position_m, object_quat_wxyz, grasp)
         held[k] = result.success
         sim_time_s += result.sim_time_s
         if result.failure is not None:
             failures[result.failure.value] += 1
-    rects = grasps.rects[np.asarray(chosen, dtype=int)].reshape(-1, 5)
     return VerifiedLabels(rects[held], rects[~held], len(grasps), dict(failures), sim_time_s, held)
 
 

@@ -27,6 +27,7 @@ from simgrasp.datagen.sim_dataset import (
     IMAGES_DIR,
     DatasetConfig,
     ObjectScene,
+    RenderedView,
     dataset_config,
     listed_image_objects,
     open_library,
@@ -37,6 +38,7 @@ from simgrasp.datagen.sim_dataset import (
 from simgrasp.errors import UserError
 from simgrasp.grasp.lifting import MAX_APPROACH_TILT_DEG, GraspPointConfig, robot_grasp
 from simgrasp.grasp.outcome import Failure
+from simgrasp.grasp.pose import GraspPose
 
 
 @dataclass(frozen=True)
@@ -64,24 +66,44 @@ class RectangleTrial:
 
     def __call__(self, scene: ObjectScene, image_id: int) -> dict:
         view = render_view(scene, self.seed, image_id, self.config)
-        depth_path = self.images_dir / f"{sample_stem(image_id)}d.tiff"
-        depth_m = cv2.imread(str(depth_path), cv2.IMREAD_UNCHANGED)
-        if depth_m is None:
-            raise UserError(f"cannot read {depth_path}")
-        rect = np.asarray(self.rects[image_id], dtype=np.float64)
-        grasp = robot_grasp(
-            rect,
-            depth_m,
-            view.frame.intrinsics,
-            view.frame.T_world_camera,  # the world frame as the robot's, the true pose
-            self.grasp_point,
-            self.max_tilt_deg,
+        lift = lifted_rectangles(
+            view, self.images_dir, image_id, self.grasp_point, self.max_tilt_deg
         )
+        grasp = lift(np.asarray(self.rects[image_id], dtype=np.float64))
         if isinstance(grasp, Failure):
             return {"image_id": image_id, "holds": False, "failure": grasp.value}
         result = scene.gripper.try_grasp(view.position_m, view.quat_wxyz, grasp)
         failure = None if result.failure is None else result.failure.value
         return {"image_id": image_id, "holds": bool(result.success), "failure": failure}
+
+
+def lifted_rectangles(
+    view: RenderedView,
+    images_dir: Path,
+    image_id: int,
+    grasp_point: GraspPointConfig = GraspPointConfig(),
+    max_tilt_deg: float = MAX_APPROACH_TILT_DEG,
+) -> Callable[[np.ndarray], GraspPose | Failure]:
+    """How rectangles ``(5,)`` of image ``image_id`` become world-frame grasps: lifted from
+    the image's sensed depth (``images_dir``'s ``d.tiff``) as a benchmark trial lifts them
+    (:func:`~simgrasp.grasp.lifting.robot_grasp`), through the camera's true pose ``view``."""
+    depth_path = images_dir / f"{sample_stem(image_id)}d.tiff"
+    depth_m = cv2.imread(str(depth_path), cv2.IMREAD_UNCHANGED)
+    if depth_m is None:
+        raise UserError(f"cannot read {depth_path}")
+    frame = view.frame
+
+    def lift(rect: np.ndarray) -> GraspPose | Failure:
+        return robot_grasp(
+            rect,
+            depth_m,
+            frame.intrinsics,
+            frame.T_world_camera,  # the world frame as the robot's, the true pose
+            grasp_point,
+            max_tilt_deg,
+        )
+
+    return lift
 
 
 def simulate_rectangles(

@@ -10,10 +10,17 @@ from pathlib import Path
 import numpy as np
 import pytest
 
+from simgrasp.cli.dataset_commands import RELABEL_EXECUTIONS
 from simgrasp.cli.main import build_parser, main
 from simgrasp.data.cornell import CornellDataset, read_rectangles, sample_stem, write_rectangles
-from simgrasp.datagen.dense_labels import RELABEL_FILE, relabel_dataset, stored_outcomes
+from simgrasp.datagen.dense_labels import (
+    EXECUTIONS,
+    RELABEL_FILE,
+    relabel_dataset,
+    stored_outcomes,
+)
 from simgrasp.datagen.label_verification import VerificationConfig, draw_candidates
+from simgrasp.datagen.rectangle_trials import simulate_rectangles
 from simgrasp.datagen.sim_dataset import IMAGES_DIR, DatasetConfig, generate_dataset
 from simgrasp.errors import UserError
 
@@ -22,6 +29,7 @@ build_parser()  # torch before any EGL context (see test_sim_dataset)
 pytestmark = pytest.mark.sim
 
 STORED, DENSE, SEED, IMAGES = 4, 10, 3, 3
+KINDS = ("cpos", "cneg")
 TINY = dataclasses.replace(
     DatasetConfig(), n_objects=2, verification=VerificationConfig(max_candidates=STORED)
 )
@@ -103,6 +111,40 @@ def test_a_stored_label_that_is_not_redrawn_is_an_error(relabelled, tmp_path):
             relabel_dataset(source, [1], DENSE, tmp_path / "out", log=_quiet)
     finally:
         path.write_bytes(original)
+
+
+def _key(rect: np.ndarray) -> tuple[float, ...]:
+    return tuple(np.round(rect, 3))
+
+
+def test_lifted_labels_are_what_a_lifted_rectangle_does(relabelled, tmp_path):
+    source, dense, _ = relabelled
+    out = tmp_path / "lifted"
+    record = relabel_dataset(source, [0, 2], DENSE, out, log=_quiet, execution="lifted")
+    assert record["execution"] == "lifted"
+    changes = 0
+    for image_id in (0, 2):
+        stem = sample_stem(image_id)
+        top_down = [read_rectangles(dense / IMAGES_DIR / f"{stem}{k}.txt") for k in KINDS]
+        lifted = [read_rectangles(out / IMAGES_DIR / f"{stem}{k}.txt") for k in KINDS]
+        # the same rectangles were tried, only their outcomes may differ
+        assert sorted(map(_key, np.concatenate(lifted))) == sorted(
+            map(_key, np.concatenate(top_down))
+        )
+        for held, rects in zip((True, False), lifted, strict=True):
+            for rect in rects:  # each label is what `eval --simulate` finds for it as a top-1
+                trial = simulate_rectangles(source, {image_id: tuple(rect)}, log=_quiet)[0]
+                assert trial["holds"] is held
+        lifted_positives = set(map(_key, lifted[0]))
+        for held, kind in zip((True, False), KINDS, strict=True):
+            stored = read_rectangles(source / IMAGES_DIR / f"{stem}{kind}.txt")
+            changes += sum((_key(r) in lifted_positives) != held for r in stored)
+    assert record["totals"]["outcome_changes"] == changes
+    with pytest.raises(UserError, match="other images or settings"):
+        relabel_dataset(source, [0, 2], DENSE, out, log=_quiet)  # top-down into a lifted one
+    with pytest.raises(UserError, match="not one of"):
+        relabel_dataset(source, [0], DENSE, tmp_path / "x", log=_quiet, execution="sideways")
+    assert RELABEL_EXECUTIONS == EXECUTIONS
 
 
 def test_drawing_more_candidates_leaves_out_the_drawn_ones():
