@@ -10,11 +10,15 @@ A trial (:func:`try_grasp`): the hand appears ``standoff_m`` behind the grasp po
 the grasp's opening; it moves along the approach to the grasp pose (the TCP goes
 ``grasp_depth_m`` beyond the grasp point, less if the fingertips would come within
 ``fingertip_clearance_m`` of the table, as in :func:`simgrasp.control.execution.execute_grasp`),
-closes by ramping the commanded opening down and squeezing, lifts ``lift_m`` and holds.
-Judged with the benchmark's own :func:`~simgrasp.control.execution.grasp_succeeded`: the object
-must end ``success_lift_m`` above its rest height touching both pads. Before the fingers close,
-touching the table or pushing the object more than ``push_tolerance_m`` fails the trial, and
-closing that drags it more than ``drag_tolerance_m`` across the table, as in a benchmark trial.
+closes by ramping the commanded opening down and squeezing, lifts and holds as a benchmark
+trial does (the execution's ``lift_m``, ``lift_speed_m_s`` and ``hold_s``). Judged with the
+benchmark's own :func:`~simgrasp.control.execution.grasp_succeeded` and threshold: the object
+must end ``success_lift_m`` above its rest height touching both pads. (Lifting 10 cm and
+asking for 8, as this gripper once did, failed heavy grasps that slide a few centimetres in
+the pads and then hold: every rim grasp of the benchmark's bowl that holds on the arm.)
+Before the fingers close, touching the table or pushing the object more than
+``push_tolerance_m`` fails the trial, and closing that drags it more than
+``drag_tolerance_m`` across the table, as in a benchmark trial.
 
 Frames and units: the world frame of :mod:`simgrasp.sim.world`; metres, seconds.
 """
@@ -64,25 +68,18 @@ class FreeGraspConfig:
         close_speed_m_s: rate at which the commanded opening shrinks to zero [m/s]; then
             the command jumps to ``execution.squeeze_target_m`` (full force).
         squeeze_s: time the fingers squeeze before the lift [s].
-        lift_m: lift height [m].
-        lift_speed_m_s: lift speed [m/s].
-        hold_s: time held up before the judgement [s].
-        success_lift_m: the object must end at least this far above its rest height [m].
         control_every_n_steps: physics steps between target updates and checks.
         weld_solref: MuJoCo ``solref`` (time constant [s], damping ratio) of the weld that
             pulls the hand to its target.
         execution: the benchmark execution's grasp depth, fingertip clearance, minimum
-            opening, push tolerance and squeeze target, shared with it.
+            opening, push and drag tolerances, squeeze target, lift, hold and success
+            threshold, shared with it.
     """
 
     standoff_m: float = 0.05
     approach_speed_m_s: float = 0.25
     close_speed_m_s: float = 0.3
     squeeze_s: float = 0.1
-    lift_m: float = 0.10
-    lift_speed_m_s: float = 0.4
-    hold_s: float = 0.5
-    success_lift_m: float = 0.08
     control_every_n_steps: int = 5
     weld_solref: tuple[float, float] = (0.01, 1.0)
     execution: ExecutionConfig = field(default_factory=ExecutionConfig)
@@ -296,14 +293,14 @@ class FreeGripperWorld:
             drag_m = horizontal_drag_m(before_close_m, self.object_pose()[0])
             if drag_m > config.execution.drag_tolerance_m:
                 raise _Failed(Failure.DRAGGED)
-            self._move(
-                T_world_grasp, np.array([0.0, 0.0, config.lift_m]), config.lift_speed_m_s, no_check
-            )
-            for _ in range(self._ticks(config.hold_s)):
+            execution = config.execution
+            lift = np.array([0.0, 0.0, execution.lift_m])
+            self._move(T_world_grasp, lift, execution.lift_speed_m_s, no_check)
+            for _ in range(self._ticks(execution.hold_s)):
                 self._tick()
             failure = (
                 None
-                if grasp_succeeded(self, float(rest[2]), config.success_lift_m)
+                if grasp_succeeded(self, float(rest[2]), execution.success_lift_m)
                 else Failure.SLIPPED
             )
         except _Failed as failed:

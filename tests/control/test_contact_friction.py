@@ -92,9 +92,11 @@ def test_each_material_holds_below_and_slips_above_its_coulomb_limit(tmp_path, s
     # two pads, each pressing with the squeeze: friction carries at most 2 mu N
     critical_kg = 2.0 * mu * squeeze_n / GRAVITY_M_S2
     outcomes = {}
-    for factor in (0.6, 1.6):
+    # MuJoCo's soft friction creeps under a load near the limit: over the benchmark's 1 s
+    # hold a 5.8 kg rubber box (0.6 of its limit) creeps 7 mm, off the pads; at half it holds.
+    for factor in (0.5, 1.6):
         gripper = _gripper(tmp_path, factor * critical_kg)  # compiled: the file may change
         set_object_friction(gripper.model, mu)
         outcomes[factor] = gripper.try_grasp(REST, UPRIGHT, GRASP)
-    assert outcomes[0.6].success, (material, critical_kg)
+    assert outcomes[0.5].success, (material, critical_kg)
     assert outcomes[1.6].failure is Failure.SLIPPED, (material, critical_kg)

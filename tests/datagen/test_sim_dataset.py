@@ -124,7 +124,7 @@ def test_a_grasp_across_the_box_holds_it(long_box):
     top = position + [0.0, 0.0, asset.size_m[2]]
     result = gripper.try_grasp(position, quat, GraspPose(top, [0, 0, -1], short_axis, 0.06))
     assert result.success, result
-    assert result.lift_m == pytest.approx(gripper.grasp_config.lift_m, abs=0.01)
+    assert result.lift_m == pytest.approx(gripper.grasp_config.execution.lift_m, abs=0.01)
 
 
 def test_a_grasp_along_the_box_wider_than_the_gripper_fails(long_box):
