@@ -127,6 +127,17 @@ SETS["dense_labels_paper"] = (
     },
 )
 
+#: The shipped recipe on the training labels re-verified by executing each rectangle as a
+#: trial does (relabel --execution lifted; results/lifted_labels/), against the shipped one.
+SETS["lifted_labels_paper"] = (
+    "all objects (paper)",
+    {
+        "default (ft_sim_v4)": Path("results/paper/default"),
+        "lifted20": Path("results/lifted_labels/paper"),
+        "pca": Path("results/paper/pca"),
+    },
+)
+
 
 def main() -> None:
     for name, (scope, folders) in SETS.items():

@@ -15,17 +15,22 @@ from pathlib import Path
 from simgrasp.analysis.stats import mcnemar_exact, wilson_interval
 
 HERE = Path(__file__).resolve().parent
+#: Checkpoints whose rows are in another folder (the rest are here).
+FOLDERS = {"lifted20": HERE.parent / "lifted_labels"}
 PAIRS = [
     ("default", "previous", "image"),
     ("default", "previous", "object"),
     ("default", "retrain", "object"),
     ("default", "ft_dense60", "image"),
     ("default", "ft_dense60", "object"),
+    ("default", "lifted20", "image"),
+    ("default", "lifted20", "object"),
 ]
 
 
 def holds(name: str, split: str) -> dict[int, bool]:
-    lines = (HERE / f"rows_{name}_{split}.jsonl").read_text().splitlines()
+    folder = FOLDERS.get(name, HERE)
+    lines = (folder / f"rows_{name}_{split}.jsonl").read_text().splitlines()
     return {row["image_id"]: bool(row["holds"]) for row in map(json.loads, lines)}
 
 
