@@ -138,6 +138,32 @@ SETS["lifted_labels_paper"] = (
     },
 )
 
+#: The shipped recipe on sim_v5, whose labels the free gripper of 104f96f judged as the arm
+#: does (results/label_physics/ft_v5/), against the shipped one and pca on each committed set.
+FT_V5 = Path("results/label_physics/ft_v5")
+SETS |= {
+    f"label_physics_{name}": (
+        scope,
+        {"default (ft_sim_v4)": default, "ft_v5": FT_V5 / name, "pca": pca},
+    )
+    for name, scope, default, pca in (
+        ("paper", "all objects (paper)", Path("results/paper/default"), Path("results/paper/pca")),
+        (
+            "all21",
+            "all objects x 21 (paper)",
+            Path("results/comparisons/all21/default"),
+            Path("results/comparisons/all21/pca"),
+        ),
+        (
+            "heldout",
+            "held-out meshes (paper)",
+            Path("results/heldout/default"),
+            Path("results/heldout/pca"),
+        ),
+        ("ideal", "all objects (ideal)", Path("results/ideal/default"), Path("results/ideal/pca")),
+    )
+}
+
 
 def main() -> None:
     for name, (scope, folders) in SETS.items():

@@ -15,8 +15,14 @@ from pathlib import Path
 from simgrasp.analysis.stats import mcnemar_exact, wilson_interval
 
 HERE = Path(__file__).resolve().parent
-#: Checkpoints whose rows are in another folder (the rest are here).
-FOLDERS = {"lifted20": HERE.parent / "lifted_labels"}
+#: Checkpoints whose rows are in another folder (the rest are here, on sim_v4's test images
+#: with the free gripper before 104f96f); ``shipped`` and ``ft_v5``: on sim_v5's (the same
+#: images, labelled and executed by the free gripper of 104f96f).
+FOLDERS = {
+    "lifted20": HERE.parent / "lifted_labels",
+    "shipped": HERE.parent / "label_physics" / "ft_v5",
+    "ft_v5": HERE.parent / "label_physics" / "ft_v5",
+}
 PAIRS = [
     ("default", "previous", "image"),
     ("default", "previous", "object"),
@@ -25,6 +31,8 @@ PAIRS = [
     ("default", "ft_dense60", "object"),
     ("default", "lifted20", "image"),
     ("default", "lifted20", "object"),
+    ("shipped", "ft_v5", "image"),
+    ("shipped", "ft_v5", "object"),
 ]
 
 

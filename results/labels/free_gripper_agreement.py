@@ -95,7 +95,8 @@ def main(out: Path | None) -> None:
             f"| {name} | {agree} / {len(rows)} ({100 * agree / len(rows):.1f} %) "
             f"| {total[(True, False)]} | {total[(False, True)]} |"
         )
-    lines += ["", "Objects with a disagreement (arm held, free failed / arm failed, free held):", ""]
+    lines += ["", "Objects with a disagreement (arm held, free failed / arm failed, free held):"]
+    lines += [""]
     lines += ["| object | " + " | ".join(GRIPPERS) + " |", "|---|" + "---|" * len(GRIPPERS)]
     objects = sorted({o for per_object in tallies.values() for o in per_object})
     for obj in objects:
