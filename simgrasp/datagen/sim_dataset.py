@@ -459,9 +459,10 @@ def dataset_config(generation: dict) -> DatasetConfig:
     except (KeyError, TypeError, ValueError):
         raise UserError("generation.json holds no dataset settings") from None
     if settings_record(int(settings.get("seed", 0)), config) != settings:
+        revision = generation.get("software", {}).get("git", "unknown")
         raise UserError(
             "the dataset was generated with settings other than this revision's defaults; "
-            "relabel with the revision named in its generation.json (software.git)"
+            f"use the revision that made it (its generation.json names {revision})"
         )
     return config
 

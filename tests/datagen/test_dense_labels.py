@@ -147,6 +147,21 @@ def test_lifted_labels_are_what_a_lifted_rectangle_does(relabelled, tmp_path):
     assert RELABEL_EXECUTIONS == EXECUTIONS
 
 
+def test_a_dataset_of_other_settings_is_refused_naming_its_revision(relabelled, tmp_path):
+    source, _, _ = relabelled
+    path = source / "generation.json"
+    original = path.read_text()
+    generation = json.loads(original)
+    generation["settings"]["config"]["verification"]["grasp"]["squeeze_s"] = 0.2
+    generation["software"]["git"] = "abc1234"
+    path.write_text(json.dumps(generation))
+    try:
+        with pytest.raises(UserError, match="other than this revision's.*names abc1234"):
+            relabel_dataset(source, [0], DENSE, tmp_path / "out", log=_quiet)
+    finally:
+        path.write_text(original)
+
+
 def test_drawing_more_candidates_leaves_out_the_drawn_ones():
     rng = np.random.default_rng(0)
     first = draw_candidates(30, 8, rng)
