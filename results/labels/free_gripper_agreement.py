@@ -52,8 +52,9 @@ def executed_grasps() -> list[dict]:
     return rows
 
 
-def free_outcome(world: FreeGripperWorld, row: dict) -> bool:
-    """Whether the free gripper holds the object with the row's grasp, pose and friction."""
+def free_outcome(world: FreeGripperWorld, row: dict) -> tuple[bool, str | None]:
+    """Whether the free gripper holds the object with the row's grasp, pose and friction, and
+    its failure (None when it held)."""
     grasp, pose = row["grasp_pose_robot"], row["object_pose"]
     set_object_friction(world.model, row["object_friction"])
     result = world.try_grasp(
@@ -66,21 +67,26 @@ def free_outcome(world: FreeGripperWorld, row: dict) -> bool:
             float(grasp["opening_m"]),
         ),
     )
-    return bool(result.success)
+    return bool(result.success), None if result.failure is None else result.failure.value
 
 
 def main(out: Path | None) -> None:
     library, rows = load_library(), executed_grasps()
     # gripper -> object -> Counter of (arm held, free gripper held)
     tallies: dict[str, dict[str, Counter]] = {g: defaultdict(Counter) for g in GRIPPERS}
+    # gripper -> Counter of (arm's failure, free gripper's failure) where they disagree
+    reasons: dict[str, Counter] = {g: Counter() for g in GRIPPERS}
     for name, config in GRIPPERS.items():
         worlds: dict[str, FreeGripperWorld] = {}
         for row in rows:
             obj = row["object"]
             if obj not in worlds:
                 worlds[obj] = FreeGripperWorld(library.get(obj), WorldConfig(), config)
-            key = (bool(row["success"]), free_outcome(worlds[obj], row))
+            held, failure = free_outcome(worlds[obj], row)
+            key = (bool(row["success"]), held)
             tallies[name][obj][key] += 1
+            if key[0] != key[1]:
+                reasons[name][(row["failure"] or "held", failure or "held")] += 1
     lines = [
         f"Executed grasps of {', '.join(f'`{p}`' for p in RUNS)} under `paper` "
         f"({len(rows)}), tried again by the free gripper; arm held / free gripper held.",
@@ -104,6 +110,10 @@ def main(out: Path | None) -> None:
         if any(c[(True, False)] or c[(False, True)] for c in cells):
             text = [f"{c[(True, False)]} / {c[(False, True)]}" for c in cells]
             lines.append(f"| {obj} | " + " | ".join(text) + " |")
+    lines += ["", "Disagreements by outcome (arm → free gripper: count):", ""]
+    for name, counts in reasons.items():
+        text = ", ".join(f"{a} → {b}: {n}" for (a, b), n in sorted(counts.items()))
+        lines.append(f"- {name}: {text}")
     table = "\n".join(lines) + "\n"
     print(table)
     if out is not None:
