@@ -36,6 +36,7 @@ from simgrasp.control.arm_scene import ArmScene
 from simgrasp.control.execution import ExecutionConfig, execute_grasp
 from simgrasp.grasp.lifting import (
     MAX_APPROACH_TILT_DEG,
+    DepthSurface,
     GraspPointConfig,
     pose_rectangles,
     robot_grasp,
@@ -364,7 +365,8 @@ def grasp_attempt(
             output.pose(chosen), calibration.T_robot_camera, config.max_approach_tilt_deg
         )
     else:
-        grasp_robot = lifted_grasp(rect, depth_m, frame.intrinsics, calibration, config)
+        surface = DepthSurface.of(depth_m, frame.intrinsics, config.grasp_point)
+        grasp_robot = lifted_grasp(rect, surface, calibration, config)
     if isinstance(grasp_robot, Failure):
         return finish(grasp_robot)
     row["grasp_pose_robot"] = grasp_robot.as_dict()
@@ -477,9 +479,10 @@ def grasp_verifier(
     verified rectangle starts from the same state and, MuJoCo being deterministic, succeeds
     too. Neighbours in a clutter scene are there, as they are for the attempt."""
     world, config = session.world, attempt.config
+    surface = DepthSurface.of(depth_m, frame.intrinsics, config.grasp_point)  # once a view
 
     def verify(rect: np.ndarray) -> bool:
-        grasp = lifted_grasp(rect, depth_m, frame.intrinsics, attempt.calibration, config)
+        grasp = lifted_grasp(rect, surface, attempt.calibration, config)
         if isinstance(grasp, Failure) or table is None:
             return False
         target = target_object(rect, frame, world, attempt.on_table, grasp.position_m)
@@ -513,22 +516,11 @@ def believed_table(
 
 
 def lifted_grasp(
-    rect: np.ndarray,
-    depth_m: np.ndarray,
-    intrinsics: CameraIntrinsics,
-    calibration: Calibration,
-    config: TrialConfig,
+    rect: np.ndarray, surface: DepthSurface, calibration: Calibration, config: TrialConfig
 ) -> GraspPose | Failure:
-    """:func:`~simgrasp.grasp.lifting.robot_grasp` with the trial's settings, through the
-    *estimated* calibration."""
-    return robot_grasp(
-        rect,
-        depth_m,
-        intrinsics,
-        calibration.T_robot_camera,
-        config.grasp_point,
-        config.max_approach_tilt_deg,
-    )
+    """:func:`~simgrasp.grasp.lifting.robot_grasp` on the view's depth ``surface`` (made with
+    ``config.grasp_point``), through the *estimated* calibration, in the trial's cone."""
+    return robot_grasp(rect, surface, calibration.T_robot_camera, config.max_approach_tilt_deg)
 
 
 def policy_candidates(

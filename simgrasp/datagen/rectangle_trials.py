@@ -36,7 +36,12 @@ from simgrasp.datagen.sim_dataset import (
     run_image_jobs,
 )
 from simgrasp.errors import UserError
-from simgrasp.grasp.lifting import MAX_APPROACH_TILT_DEG, GraspPointConfig, robot_grasp
+from simgrasp.grasp.lifting import (
+    MAX_APPROACH_TILT_DEG,
+    DepthSurface,
+    GraspPointConfig,
+    robot_grasp,
+)
 from simgrasp.grasp.outcome import Failure
 from simgrasp.grasp.pose import GraspPose
 
@@ -91,17 +96,11 @@ def lifted_rectangles(
     depth_m = cv2.imread(str(depth_path), cv2.IMREAD_UNCHANGED)
     if depth_m is None:
         raise UserError(f"cannot read {depth_path}")
-    frame = view.frame
+    surface = DepthSurface.of(depth_m, view.frame.intrinsics, grasp_point)  # once an image
+    T_world_camera = view.frame.T_world_camera  # the world frame as the robot's, the true pose
 
     def lift(rect: np.ndarray) -> GraspPose | Failure:
-        return robot_grasp(
-            rect,
-            depth_m,
-            frame.intrinsics,
-            frame.T_world_camera,  # the world frame as the robot's, the true pose
-            grasp_point,
-            max_tilt_deg,
-        )
+        return robot_grasp(rect, surface, T_world_camera, max_tilt_deg)
 
     return lift
 

@@ -84,6 +84,51 @@ def mean_normals(normals: np.ndarray, half: int) -> tuple[np.ndarray, np.ndarray
     return mean, count >= size[0] * size[1] - 0.5
 
 
+@dataclass(frozen=True)
+class DepthSurface:
+    """What lifting reads from one depth image whatever the rectangle, computed once per
+    image (:meth:`of`) so that many rectangles of a view are lifted without recomputing it.
+
+    Attributes:
+        intrinsics: the camera's intrinsics.
+        config: the lifting parameters the surface was computed with.
+        valid: ``(H, W)`` bool, finite depth.
+        smoothed: ``(H, W)`` float32 depth [m], 3 x 3 median, holes at 1 km.
+        points: ``(H, W, 3)`` camera-frame points [m].
+        normals: ``(H, W, 3)`` camera-frame unit normals (NaN where undefined).
+        smooth: ``(H, W)`` bool, pixels whose whole normal window is smooth.
+    """
+
+    intrinsics: CameraIntrinsics
+    config: GraspPointConfig
+    valid: np.ndarray
+    smoothed: np.ndarray
+    points: np.ndarray
+    normals: np.ndarray
+    smooth: np.ndarray
+
+    @classmethod
+    def of(
+        cls,
+        depth_m: np.ndarray,
+        intrinsics: CameraIntrinsics,
+        config: GraspPointConfig = GraspPointConfig(),
+    ) -> DepthSurface:
+        """The surface of ``depth_m (H, W)`` [m] (NaN for holes)."""
+        depth = depth_m.astype(np.float32)
+        valid = np.isfinite(depth)
+        filled = np.where(valid, depth, np.float32(1e3))
+        points = point_cloud(depth, intrinsics)
+        normals = surface_normals(points)
+        window_normals, full_window = mean_normals(normals, config.normal_window_px)
+        agreement = np.sum(normals * window_normals, axis=-1)
+        smooth = full_window & (agreement > np.cos(np.deg2rad(config.smooth_deg)))
+        # A candidate's whole window must be smooth, so its mean normal mixes no other face.
+        window = np.ones((2 * config.normal_window_px + 1,) * 2, dtype=np.uint8)
+        smooth = cv2.erode(smooth.astype(np.uint8), window).astype(bool)
+        return cls(intrinsics, config, valid, cv2.medianBlur(filled, 3), points, normals, smooth)
+
+
 def grasp_from_rectangle(
     rect: np.ndarray,
     depth_m: np.ndarray,
@@ -91,7 +136,15 @@ def grasp_from_rectangle(
     config: GraspPointConfig = GraspPointConfig(),
     up_camera: np.ndarray | None = None,
 ) -> GraspPose:
-    """The camera-frame :class:`GraspPose` of image rectangle ``rect (5,)`` on ``depth_m (H, W)``.
+    """The camera-frame :class:`GraspPose` of image rectangle ``rect (5,)`` on ``depth_m (H, W)``
+    (:func:`grasp_on_surface` on the image's :class:`DepthSurface`)."""
+    return grasp_on_surface(rect, DepthSurface.of(depth_m, intrinsics, config), up_camera)
+
+
+def grasp_on_surface(
+    rect: np.ndarray, surface: DepthSurface, up_camera: np.ndarray | None = None
+) -> GraspPose:
+    """The camera-frame :class:`GraspPose` of image rectangle ``rect (5,)`` on ``surface``.
 
     ``up_camera``: the table's upward normal in the camera frame, when known (from the
     calibration). The rectangle is then read on the level plane through the grasp point
@@ -100,27 +153,17 @@ def grasp_from_rectangle(
     if the rectangle holds too few valid depth pixels.
     """
     rect = np.asarray(rect, dtype=np.float64).reshape(5)
-    depth = depth_m.astype(np.float32)
-    valid = np.isfinite(depth)
-    filled = np.where(valid, depth, np.float32(1e3))
-    smoothed = cv2.medianBlur(filled, 3)
-    in_rectangle = rectangle_mask(rect, depth.shape)
-    inside = in_rectangle & valid & (smoothed < 1e2)
+    config, intrinsics = surface.config, surface.intrinsics
+    points, normals, smoothed = surface.points, surface.normals, surface.smoothed
+    in_rectangle = rectangle_mask(rect, smoothed.shape)
+    inside = in_rectangle & surface.valid & (smoothed < 1e2)
     fraction = inside.sum() / max(int(in_rectangle.sum()), 1)
     if inside.sum() < config.min_valid_pixels or fraction < config.min_valid_fraction:
         raise NoDepthError(
             f"{int(inside.sum())} of {int(in_rectangle.sum())} pixels in the rectangle have depth"
         )
 
-    points = point_cloud(depth, intrinsics)
-    normals = surface_normals(points)
-    window_normals, full_window = mean_normals(normals, config.normal_window_px)
-    agreement = np.sum(normals * window_normals, axis=-1)
-    smooth = full_window & (agreement > np.cos(np.deg2rad(config.smooth_deg)))
-    # A candidate's whole window must be smooth, so its mean normal mixes no other face.
-    window = np.ones((2 * config.normal_window_px + 1,) * 2, dtype=np.uint8)
-    smooth = cv2.erode(smooth.astype(np.uint8), window).astype(bool)
-    candidates = inside & smooth if np.any(inside & smooth) else inside
+    candidates = inside & surface.smooth if np.any(inside & surface.smooth) else inside
     rows, cols = np.nonzero(candidates)
     best = int(np.argmin(smoothed[rows, cols]))
     row, col = int(rows[best]), int(cols[best])
@@ -154,19 +197,17 @@ def grasp_from_rectangle(
 
 def robot_grasp(
     rect: np.ndarray,
-    depth_m: np.ndarray,
-    intrinsics: CameraIntrinsics,
+    surface: DepthSurface,
     T_robot_camera: np.ndarray,
-    config: GraspPointConfig = GraspPointConfig(),
     max_tilt_deg: float = MAX_APPROACH_TILT_DEG,
 ) -> GraspPose | Failure:
-    """The rectangle ``rect (5,)`` lifted to a 3D grasp in the robot frame through
-    ``T_robot_camera (4, 4)`` (optical camera frame -> robot frame, z up), its jaw levelled
-    and its approach limited to ``max_tilt_deg`` from straight down; or why it cannot be
-    (``no_depth``, ``no_grasp_pose``)."""
+    """The rectangle ``rect (5,)`` on the view's depth ``surface`` lifted to a 3D grasp in the
+    robot frame through ``T_robot_camera (4, 4)`` (optical camera frame -> robot frame, z up),
+    its jaw levelled and its approach limited to ``max_tilt_deg`` from straight down; or why
+    it cannot be (``no_depth``, ``no_grasp_pose``)."""
     up_camera = -T_robot_camera[:3, :3].T @ DOWN
     try:
-        grasp_camera = grasp_from_rectangle(rect, depth_m, intrinsics, config, up_camera)
+        grasp_camera = grasp_on_surface(rect, surface, up_camera)
     except NoDepthError:
         return Failure.NO_DEPTH
     return robot_grasp_from_pose(grasp_camera, T_robot_camera, max_tilt_deg)

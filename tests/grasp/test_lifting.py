@@ -6,7 +6,13 @@ import numpy as np
 import pytest
 
 from simgrasp.control import build_arm_world
-from simgrasp.grasp.lifting import GraspPointConfig, NoDepthError, grasp_from_rectangle
+from simgrasp.grasp.lifting import (
+    DepthSurface,
+    GraspPointConfig,
+    NoDepthError,
+    grasp_from_rectangle,
+    grasp_on_surface,
+)
 from simgrasp.grasp.rectangle import jaw_axis, rectangles_from_corners
 from simgrasp.sim.camera import CameraIntrinsics, RGBDCamera
 from simgrasp.sim.robot import HEAD_CAMERA
@@ -58,6 +64,20 @@ def test_rectangle_without_depth_is_reported(box_view):
     depth = np.full_like(frame.depth_m, np.nan)
     with pytest.raises(NoDepthError):
         grasp_from_rectangle(_rectangle_across_box_top(frame), depth, frame.intrinsics)
+
+
+def test_one_surface_lifts_many_rectangles_as_each_alone(box_view):
+    # The oracle and a relabelling lift many rectangles of one view on one DepthSurface: each
+    # must get the grasp a fresh lift of its own gives, whatever was lifted before it.
+    _, frame = box_view
+    across = _rectangle_across_box_top(frame)
+    rects = [across + [dx, dy, 0.0, 0.0, dtheta] for dx, dy, dtheta in
+             [(0, 0, 0), (4, -3, 20), (-6, 5, -35), (0, 0, 90), (2, 2, 0)]]  # fmt: skip
+    surface = DepthSurface.of(frame.depth_m, frame.intrinsics)
+    for rect in [*rects, *rects[::-1]]:
+        shared = grasp_on_surface(rect, surface)
+        alone = grasp_from_rectangle(rect, frame.depth_m, frame.intrinsics)
+        assert shared.as_dict() == alone.as_dict()
 
 
 @pytest.mark.parametrize("theta_deg", [0.0, 30.0, 60.0, 90.0, -45.0])
