@@ -228,6 +228,71 @@ def test_init_starts_a_new_run_from_a_checkpoints_weights(bars, tmp_path, capsys
     assert code == 2 and "cannot start from" in err and "Traceback" not in err
 
 
+def test_init_may_change_the_input_mode_only(bars, tmp_path, capsys):
+    """An RGB run starts from an RGD detector's weights (the paper's RGD models start from
+    ImageNet's RGB ones): the same tensors, the new run's own input mode and schedule."""
+    from simgrasp.detector.checkpoint import load_checkpoint
+
+    source, rgb = tmp_path / "rgd.pt", tmp_path / "rgb.pt"
+    common = ("--data", bars, "--batch-size", "3", "--threads", "1", "--device", "cpu")
+    assert run_cli(capsys, "train", *common, "--epochs", "1", "--out", source)[0] == 0
+    code, _, _ = run_cli(
+        capsys,
+        "train",
+        *common,
+        "--input",
+        "rgb",
+        "--init",
+        source,
+        "--epochs",
+        "1",
+        "--max-steps",
+        "1",
+        "--out",
+        rgb,
+    )
+    assert code == 0
+    started = load_checkpoint(rgb)
+    assert started.config.input_mode == "rgb" and load_checkpoint(source).config.input_mode == "rgd"
+    log = [json.loads(line) for line in rgb.with_suffix(".log.jsonl").read_text().splitlines()]
+    assert log[0]["lr"] == pytest.approx(0.001)  # the RGB schedule, not the source's
+    code, _, _ = run_cli(
+        capsys,
+        "train",
+        *common,
+        "--input",
+        "rgb",
+        "--init",
+        source,
+        "--max-steps",
+        "0",
+        "--out",
+        rgb,
+    )
+    assert code == 0
+    for name, tensor in load_checkpoint(source).model_state.items():
+        torch.testing.assert_close(load_checkpoint(rgb).model_state[name], tensor, rtol=0, atol=0)
+    # another network is still refused, and so is resuming across input modes
+    code, _, err = run_cli(
+        capsys,
+        "train",
+        *common,
+        "--input",
+        "rgb",
+        "--init",
+        source,
+        "--feature",
+        "c5",
+        "--out",
+        rgb,
+    )
+    assert code == 2 and "cannot start from" in err and "Traceback" not in err
+    code, _, err = run_cli(
+        capsys, "train", *common, "--input", "rgb", "--resume", source, "--out", rgb
+    )
+    assert code == 2 and "cannot resume from" in err
+
+
 def test_export_writes_a_half_precision_copy_that_detects_as_the_original(bars, tmp_path, capsys):
     from simgrasp.data.cornell import CornellDataset
     from simgrasp.detector.checkpoint import load_checkpoint
