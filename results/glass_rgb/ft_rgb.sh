@@ -5,7 +5,7 @@
 # 20 epochs on sim_v5's training images (the ones the shipped detector was fine-tuned on,
 # labelled by the fixed free gripper), the RGB schedule (lr 0.001, decay 0.0001), 2 threads,
 # seed 0. Then its held-out tables, the glass under `paper` and `ideal`, and the 24 objects
-# under `paper`. Everything lands in results/glass_rgb/ft_rgb/ (the checkpoint in runs/).
+# under `paper`. Everything lands in results/glass_rgb/ft_rgb/, the 1.7 MB checkpoint included.
 set -euo pipefail
 cd "$(git -C "$(dirname "$0")" rev-parse --show-toplevel)"
 export MUJOCO_GL=egl
@@ -16,7 +16,7 @@ H=results/glass_rgb/ft_rgb
 mkdir -p $R $H
 $S train --data $D/images --images $D/generation.json:splits.train_images --input rgb \
   --init policies/default.pt --epochs 20 --threads 2 --seed 0 --out $R/ft_rgb.pt | tee $H/train.txt
-cp $R/ft_rgb.log.jsonl $H/train.log.jsonl
+cp $R/ft_rgb.log.jsonl $H/train.log.jsonl && cp $R/ft_rgb.pt $H/ft_rgb.pt
 for split in image object; do
   $S eval --data $D/images --checkpoint $R/ft_rgb.pt --threads 2 \
     --images $D/generation.json:splits.${split}_test_images --json $H/eval_$split.json
