@@ -164,6 +164,17 @@ SETS |= {
     )
 }
 
+#: The glass* row's RGB model (results/glass_rgb/ft_rgb/) on all 24 objects, against the
+#: shipped RGD one it started from, and pca.
+SETS["glass_rgb_paper"] = (
+    "all objects (paper)",
+    {
+        "default (ft_sim_v4, RGD)": Path("results/paper/default"),
+        "ft_rgb (RGB)": Path("results/glass_rgb/ft_rgb/paper"),
+        "pca": Path("results/paper/pca"),
+    },
+)
+
 
 def main() -> None:
     for name, (scope, folders) in SETS.items():
