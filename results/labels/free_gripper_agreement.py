@@ -12,7 +12,7 @@ the third row tries the current gripper with the arm's belief, which isolates th
 dynamics from that difference. A trial the arm failed for a reason no free gripper has
 (``unreachable``: the arm's reach; collisions of the arm's links) counts as a disagreement
 where the free gripper holds. Prints a Markdown table and writes it with ``--out``. Usage, from the
-repository root (about 3 min on one core):
+repository root (a few minutes on one core):
 
     python results/labels/free_gripper_agreement.py --out results/labels/free_gripper_agreement.md
 
