@@ -175,6 +175,30 @@ SETS["glass_rgb_paper"] = (
     },
 )
 
+#: The >= 10,000-image retraining on labels judged as the arm judges (sim_v5_13500, leg 1 of
+#: results/retrain-sim_v5_13500/train.sh and more.sh), against the shipped checkpoint and pca
+#: on each committed set; under `paper` also the same recipe on sim_v4_13500's labels (the same
+#: images and steps).
+RETRAIN_V5 = Path("results/retrain-sim_v5_13500")
+SETS |= {
+    f"retrain_v5_{name}": (
+        scope,
+        {"default (ft_sim_v4)": Path(f"{folder}/default"), "retrain_v5 leg 1": RETRAIN_V5 / run}
+        | (
+            {"retrain_v4": Path("results/retrain-sim_v4_13500/paper-after-fix")}
+            if name == "paper"
+            else {}
+        )
+        | {"pca": Path(f"{folder}/pca")},
+    )
+    for name, scope, folder, run in (
+        ("paper", "all objects (paper)", "results/paper", "paper_leg1"),
+        ("all21", "all objects x 21 (paper)", "results/comparisons/all21", "all21_leg1"),
+        ("heldout", "held-out meshes (paper)", "results/heldout", "heldout_leg1"),
+        ("ideal", "all objects (ideal)", "results/ideal", "ideal_leg1"),
+    )
+}
+
 
 def main() -> None:
     for name, (scope, folders) in SETS.items():
