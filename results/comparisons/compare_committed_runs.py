@@ -138,31 +138,35 @@ SETS["lifted_labels_paper"] = (
     },
 )
 
+#: The committed sets a candidate checkpoint is compared on: name, scope, and the folder
+#: holding that set's rows of the shipped detector (default/) and of pca (pca/).
+COMMITTED_SETS = (
+    ("paper", "all objects (paper)", Path("results/paper")),
+    ("all21", "all objects x 21 (paper)", Path("results/comparisons/all21")),
+    ("heldout", "held-out meshes (paper)", Path("results/heldout")),
+    ("ideal", "all objects (ideal)", Path("results/ideal")),
+)
+
+
+def against_shipped(prefix: str, label: str, runs: Path, run_suffix: str = "") -> dict:
+    """A candidate's sets ``{prefix}_{set}``: its rows ``runs / (set + run_suffix)`` against
+    the shipped detector's and pca's on each of :data:`COMMITTED_SETS`."""
+    return {
+        f"{prefix}_{name}": (
+            scope,
+            {
+                "default (ft_sim_v4)": folder / "default",
+                label: runs / f"{name}{run_suffix}",
+                "pca": folder / "pca",
+            },
+        )
+        for name, scope, folder in COMMITTED_SETS
+    }
+
+
 #: The shipped recipe on sim_v5, whose labels the free gripper of 104f96f judged as the arm
 #: does (results/label_physics/ft_v5/), against the shipped one and pca on each committed set.
-FT_V5 = Path("results/label_physics/ft_v5")
-SETS |= {
-    f"label_physics_{name}": (
-        scope,
-        {"default (ft_sim_v4)": default, "ft_v5": FT_V5 / name, "pca": pca},
-    )
-    for name, scope, default, pca in (
-        ("paper", "all objects (paper)", Path("results/paper/default"), Path("results/paper/pca")),
-        (
-            "all21",
-            "all objects x 21 (paper)",
-            Path("results/comparisons/all21/default"),
-            Path("results/comparisons/all21/pca"),
-        ),
-        (
-            "heldout",
-            "held-out meshes (paper)",
-            Path("results/heldout/default"),
-            Path("results/heldout/pca"),
-        ),
-        ("ideal", "all objects (ideal)", Path("results/ideal/default"), Path("results/ideal/pca")),
-    )
-}
+SETS |= against_shipped("label_physics", "ft_v5", Path("results/label_physics/ft_v5"))
 
 #: The glass* row's RGB model (results/glass_rgb/ft_rgb/) on all 24 objects, against the
 #: shipped RGD one it started from, and pca.
@@ -177,27 +181,12 @@ SETS["glass_rgb_paper"] = (
 
 #: The >= 10,000-image retraining on labels judged as the arm judges (sim_v5_13500, leg 1 of
 #: results/retrain-sim_v5_13500/train.sh and more.sh), against the shipped checkpoint and pca
-#: on each committed set; under `paper` also the same recipe on sim_v4_13500's labels (the same
-#: images and steps).
-RETRAIN_V5 = Path("results/retrain-sim_v5_13500")
-SETS |= {
-    f"retrain_v5_{name}": (
-        scope,
-        {"default (ft_sim_v4)": Path(f"{folder}/default"), "retrain_v5 leg 1": RETRAIN_V5 / run}
-        | (
-            {"retrain_v4": Path("results/retrain-sim_v4_13500/paper-after-fix")}
-            if name == "paper"
-            else {}
-        )
-        | {"pca": Path(f"{folder}/pca")},
-    )
-    for name, scope, folder, run in (
-        ("paper", "all objects (paper)", "results/paper", "paper_leg1"),
-        ("all21", "all objects x 21 (paper)", "results/comparisons/all21", "all21_leg1"),
-        ("heldout", "held-out meshes (paper)", "results/heldout", "heldout_leg1"),
-        ("ideal", "all objects (ideal)", "results/ideal", "ideal_leg1"),
-    )
-}
+#: on each committed set; under `paper` also the same recipe on sim_v4_13500's labels (the
+#: same images and steps).
+SETS |= against_shipped(
+    "retrain_v5", "retrain_v5 leg 1", Path("results/retrain-sim_v5_13500"), "_leg1"
+)
+SETS["retrain_v5_paper"][1]["retrain_v4"] = Path("results/retrain-sim_v4_13500/paper-after-fix")
 
 
 def main() -> None:

@@ -236,40 +236,17 @@ def test_init_may_change_the_input_mode_only(bars, tmp_path, capsys):
     source, rgb = tmp_path / "rgd.pt", tmp_path / "rgb.pt"
     common = ("--data", bars, "--batch-size", "3", "--threads", "1", "--device", "cpu")
     assert run_cli(capsys, "train", *common, "--epochs", "1", "--out", source)[0] == 0
-    code, _, _ = run_cli(
-        capsys,
-        "train",
-        *common,
-        "--input",
-        "rgb",
-        "--init",
-        source,
-        "--epochs",
-        "1",
-        "--max-steps",
-        "1",
-        "--out",
-        rgb,
-    )
-    assert code == 0
+
+    def train_rgb_from_source(*schedule: str) -> int:
+        args = (*common, "--input", "rgb", "--init", source, *schedule, "--out", rgb)
+        return run_cli(capsys, "train", *args)[0]
+
+    assert train_rgb_from_source("--epochs", "1", "--max-steps", "1") == 0
     started = load_checkpoint(rgb)
     assert started.config.input_mode == "rgb" and load_checkpoint(source).config.input_mode == "rgd"
     log = [json.loads(line) for line in rgb.with_suffix(".log.jsonl").read_text().splitlines()]
     assert log[0]["lr"] == pytest.approx(0.001)  # the RGB schedule, not the source's
-    code, _, _ = run_cli(
-        capsys,
-        "train",
-        *common,
-        "--input",
-        "rgb",
-        "--init",
-        source,
-        "--max-steps",
-        "0",
-        "--out",
-        rgb,
-    )
-    assert code == 0
+    assert train_rgb_from_source("--max-steps", "0") == 0
     for name, tensor in load_checkpoint(source).model_state.items():
         torch.testing.assert_close(load_checkpoint(rgb).model_state[name], tensor, rtol=0, atol=0)
     # another network is still refused, and so is resuming across input modes
