@@ -187,6 +187,13 @@ SETS |= against_shipped(
     "retrain_v5", "retrain_v5 leg 1", Path("results/retrain-sim_v5_13500"), "_leg1"
 )
 SETS["retrain_v5_paper"][1]["retrain_v4"] = Path("results/retrain-sim_v4_13500/paper-after-fix")
+#: Its leg 2 (--resume, 20 more minutes of the same schedule: 8,929 steps in all).
+SETS |= against_shipped(
+    "retrain_v5_leg2", "retrain_v5 leg 2", Path("results/retrain-sim_v5_13500"), "_leg2"
+)
+SETS["retrain_v5_leg2_paper"][1]["retrain_v5 leg 1"] = Path(
+    "results/retrain-sim_v5_13500/paper_leg1"
+)
 
 
 def main() -> None:
