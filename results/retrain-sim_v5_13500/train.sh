@@ -10,9 +10,9 @@
 #   simgrasp dataset --out data/sim_v5_13500 --images 13500 --objects 120 --seed 4 --workers 2
 #   results/retrain-sim_v5_13500/train.sh [LEG]   # LEG 1 (5,394 steps, about 28 min), then 2, 3, ...
 #
-# Writes runs/retrain_v5_13500/leg<LEG>.pt (+ .log.jsonl) and, here, a copy of it (legs >= 2
-# resume from runs/, so copy it back there on a new machine), its training output and log,
-# the dataset's generation.json, the held-out tables of the leg and of the shipped checkpoint
+# Writes runs/retrain_v5_13500/leg<LEG>.pt (+ .log.jsonl) and, here, a copy of it (the next
+# leg resumes from that committed copy, so it runs on a new machine too), its training output
+# and log, the dataset's generation.json, the held-out tables of the leg and of the shipped checkpoint
 # on the same splits (eval_{leg<LEG>,shipped}_{image,object}.json) and its `paper` run
 # (paper_leg<LEG>/).
 set -euo pipefail
@@ -25,18 +25,18 @@ R=runs/retrain_v5_13500
 H=results/retrain-sim_v5_13500
 A=runs/ancestor_sim_v2.pt  # the sim_v2 checkpoint 483148d..., the default before cf2402b
 mkdir -p $R
-[ -f $A ] || git show cf2402b^:policies/default.pt > $A
+[ -f $A ] || { git show cf2402b^:policies/default.pt > $A.part && mv $A.part $A; }
 grep -q '"totals"' $D/generation.json || { echo "$D is not finished: resume its dataset command" >&2; exit 2; }
 if [ "$leg" = 1 ]; then
   start=(--init $A --max-steps 5394)
 else
-  start=(--resume $R/leg$((leg - 1)).pt --max-minutes "${LEG_MINUTES:-60}")
+  start=(--resume $H/leg$((leg - 1)).pt --max-minutes "${LEG_MINUTES:-60}")
 fi
 $S train --data $D/images --images $D/generation.json:splits.train_images "${start[@]}" \
   --epochs 40 --lr 0.001 --threads 2 --seed 0 --out $R/leg$leg.pt \
   | tee $H/train_leg$leg.txt
 cp $R/leg$leg.log.jsonl $H/train_leg$leg.log.jsonl
-cp $R/leg$leg.pt $H/leg$leg.pt  # committed: the next leg resumes from it on any machine
+cp $R/leg$leg.pt $H/leg$leg.pt  # committed: the next leg resumes from it
 cp $D/generation.json $H/dataset_generation.json
 for split in image object; do
   $S eval --data $D/images --checkpoint $R/leg$leg.pt --threads 2 \
