@@ -195,6 +195,34 @@ SETS["retrain_v5_leg2_paper"][1]["retrain_v5 leg 1"] = Path(
     "results/retrain-sim_v5_13500/paper_leg1"
 )
 
+#: What bounds the detector under `paper` (results/paper_bound/run.sh): its best-scored
+#: rectangle executed instead of the centre-closest candidate, and exact depth instead of the
+#: Kinect-like sensor (calibration and table still sensed), for the shipped checkpoint and
+#: leg 2 of the retraining; pca's rows beside them.
+BOUND = Path("results/paper_bound")
+LEG2_PAPER = Path("results/retrain-sim_v5_13500/paper_leg2")
+SETS["paper_bound_selection"] = (
+    "all objects (paper)",
+    {
+        "default, centre-closest": Path("results/paper/default"),
+        "default, top-1": BOUND / "top1_default",
+        "leg 2, centre-closest": LEG2_PAPER,
+        "leg 2, top-1": BOUND / "top1_leg2",
+        "pca": Path("results/paper/pca"),
+    },
+)
+SETS["paper_bound_depth"] = (
+    "all objects (paper; Kinect-like or exact depth)",
+    {
+        "default, Kinect": Path("results/paper/default"),
+        "default, exact depth": BOUND / "exact_depth_default",
+        "leg 2, Kinect": LEG2_PAPER,
+        "leg 2, exact depth": BOUND / "exact_depth_leg2",
+        "pca, Kinect": Path("results/paper/pca"),
+        "pca, exact depth": BOUND / "exact_depth_pca",
+    },
+)
+
 
 def main() -> None:
     for name, (scope, folders) in SETS.items():
