@@ -183,24 +183,26 @@ SETS["glass_rgb_paper"] = (
 #: results/retrain-sim_v5_13500/train.sh and more.sh), against the shipped checkpoint and pca
 #: on each committed set; under `paper` also the same recipe on sim_v4_13500's labels (the
 #: same images and steps).
-SETS |= against_shipped(
-    "retrain_v5", "retrain_v5 leg 1", Path("results/retrain-sim_v5_13500"), "_leg1"
-)
+RETRAIN_V5 = Path("results/retrain-sim_v5_13500")
+SETS |= against_shipped("retrain_v5", "retrain_v5 leg 1", RETRAIN_V5, "_leg1")
 SETS["retrain_v5_paper"][1]["retrain_v4"] = Path("results/retrain-sim_v4_13500/paper-after-fix")
-#: Its leg 2 (--resume, 20 more minutes of the same schedule: 8,929 steps in all).
-SETS |= against_shipped(
-    "retrain_v5_leg2", "retrain_v5 leg 2", Path("results/retrain-sim_v5_13500"), "_leg2"
-)
-SETS["retrain_v5_leg2_paper"][1]["retrain_v5 leg 1"] = Path(
-    "results/retrain-sim_v5_13500/paper_leg1"
-)
+#: Its later legs, each --resume of the same schedule: leg 2 (20 more minutes, 8,929 steps in
+#: all), leg 3 (60 more, 19,105), leg 4 (to the 40th epoch); under `paper` each also beside
+#: the leg before it.
+for leg in (2, 3):
+    SETS |= against_shipped(
+        f"retrain_v5_leg{leg}", f"retrain_v5 leg {leg}", RETRAIN_V5, f"_leg{leg}"
+    )
+    SETS[f"retrain_v5_leg{leg}_paper"][1][f"retrain_v5 leg {leg - 1}"] = (
+        RETRAIN_V5 / f"paper_leg{leg - 1}"
+    )
 
 #: What bounds the detector under `paper` (results/paper_bound/run.sh): its best-scored
 #: rectangle executed instead of the centre-closest candidate, and exact depth instead of the
 #: Kinect-like sensor (calibration and table still sensed), for the shipped checkpoint and
 #: leg 2 of the retraining; pca's rows beside them.
 BOUND = Path("results/paper_bound")
-LEG2_PAPER = Path("results/retrain-sim_v5_13500/paper_leg2")
+LEG2_PAPER = RETRAIN_V5 / "paper_leg2"
 SETS["paper_bound_selection"] = (
     "all objects (paper)",
     {
