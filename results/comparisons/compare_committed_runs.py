@@ -189,7 +189,7 @@ SETS["retrain_v5_paper"][1]["retrain_v4"] = Path("results/retrain-sim_v4_13500/p
 #: Its later legs, each --resume of the same schedule: leg 2 (20 more minutes, 8,929 steps in
 #: all), leg 3 (60 more, 19,105), leg 4 (to the 40th epoch); under `paper` each also beside
 #: the leg before it.
-for leg in (2, 3):
+for leg in (2, 3, 4):
     SETS |= against_shipped(
         f"retrain_v5_leg{leg}", f"retrain_v5 leg {leg}", RETRAIN_V5, f"_leg{leg}"
     )
