@@ -148,9 +148,16 @@ COMMITTED_SETS = (
 )
 
 
-def against_shipped(prefix: str, label: str, runs: Path, run_suffix: str = "") -> dict:
+def against_shipped(
+    prefix: str,
+    label: str,
+    runs: Path,
+    run_suffix: str = "",
+    paper_extra: dict[str, Path] | None = None,
+) -> dict:
     """A candidate's sets ``{prefix}_{set}``: its rows ``runs / (set + run_suffix)`` against
-    the shipped detector's and pca's on each of :data:`COMMITTED_SETS`."""
+    the shipped detector's and pca's on each of :data:`COMMITTED_SETS`; the `paper` set also
+    holds the runs of ``paper_extra`` (label -> folder), after pca."""
     return {
         f"{prefix}_{name}": (
             scope,
@@ -158,6 +165,7 @@ def against_shipped(prefix: str, label: str, runs: Path, run_suffix: str = "") -
                 "default (ft_sim_v4)": folder / "default",
                 label: runs / f"{name}{run_suffix}",
                 "pca": folder / "pca",
+                **((paper_extra or {}) if name == "paper" else {}),
             },
         )
         for name, scope, folder in COMMITTED_SETS
@@ -184,17 +192,23 @@ SETS["glass_rgb_paper"] = (
 #: on each committed set; under `paper` also the same recipe on sim_v4_13500's labels (the
 #: same images and steps).
 RETRAIN_V5 = Path("results/retrain-sim_v5_13500")
-SETS |= against_shipped("retrain_v5", "retrain_v5 leg 1", RETRAIN_V5, "_leg1")
-SETS["retrain_v5_paper"][1]["retrain_v4"] = Path("results/retrain-sim_v4_13500/paper-after-fix")
+SETS |= against_shipped(
+    "retrain_v5",
+    "retrain_v5 leg 1",
+    RETRAIN_V5,
+    "_leg1",
+    {"retrain_v4": Path("results/retrain-sim_v4_13500/paper-after-fix")},
+)
 #: Its later legs, each --resume of the same schedule: leg 2 (20 more minutes, 8,929 steps in
 #: all), leg 3 (60 more, 19,105), leg 4 (to the 40th epoch); under `paper` each also beside
 #: the leg before it.
 for leg in (2, 3, 4):
     SETS |= against_shipped(
-        f"retrain_v5_leg{leg}", f"retrain_v5 leg {leg}", RETRAIN_V5, f"_leg{leg}"
-    )
-    SETS[f"retrain_v5_leg{leg}_paper"][1][f"retrain_v5 leg {leg - 1}"] = (
-        RETRAIN_V5 / f"paper_leg{leg - 1}"
+        f"retrain_v5_leg{leg}",
+        f"retrain_v5 leg {leg}",
+        RETRAIN_V5,
+        f"_leg{leg}",
+        {f"retrain_v5 leg {leg - 1}": RETRAIN_V5 / f"paper_leg{leg - 1}"},
     )
 
 #: What bounds the detector under `paper` (results/paper_bound/run.sh): its best-scored

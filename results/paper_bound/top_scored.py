@@ -7,7 +7,7 @@ ranking among its candidates never reaches the arm. Returning only the top-1 rec
 the public policy API makes the same trial execute the highest-scored grasp (or none when it
 scores 0.5 or less), which tells whether that rule, rather than the detector, bounds the loop.
 
-    PYTHONPATH=results/selection simgrasp run --policy top_scored:top1:policies/default.pt
+    PYTHONPATH=results/paper_bound simgrasp run --policy top_scored:top1:policies/default.pt
 """
 
 from __future__ import annotations
