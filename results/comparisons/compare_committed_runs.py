@@ -211,6 +211,23 @@ for leg in (2, 3, 4):
         {f"retrain_v5 leg {leg - 1}": RETRAIN_V5 / f"paper_leg{leg - 1}"},
     )
 
+#: Capacity at a size this CPU trains (results/capacity-mobilenet_v3_large/train.sh):
+#: MobileNetV3-large C4 from random weights, leg 1 (85 minutes), against the shipped
+#: checkpoint and pca on each committed set; under `paper` also beside its control (the
+#: shipped architecture by the same recipe for as many steps, control.sh) and leg 4 of the
+#: small model's retraining (the full 40-epoch schedule on the same training split).
+CAPACITY = Path("results/capacity-mobilenet_v3_large")
+SETS |= against_shipped(
+    "capacity_large_leg1",
+    "mobilenet_v3_large leg 1",
+    CAPACITY,
+    "_leg1",
+    {
+        "mobilenet_v3_small, leg 1's steps": CAPACITY / "paper_control_small",
+        "retrain_v5 leg 4": RETRAIN_V5 / "paper_leg4",
+    },
+)
+
 #: What bounds the detector under `paper` (results/paper_bound/run.sh): its best-scored
 #: rectangle executed instead of the centre-closest candidate, and exact depth instead of the
 #: Kinect-like sensor (calibration and table still sensed), for the shipped checkpoint and
