@@ -1,12 +1,12 @@
 #!/usr/bin/env bash
 # Issue 13's one untried lever, capacity, at a size this 2-core CPU can train: MobileNetV3-large
-# C4 RGD k = 4 (0.86 s a step here against MobileNetV3-small's 0.32 s and ResNet-50's 4.4 s,
-# results/detector_speed/resnet50_cpu_train_steps.txt), from random weights (no ImageNet
-# weights can be downloaded, and no large ancestor exists), on the same sim_v5_13500 training
-# split as results/retrain-sim_v5_13500, with the from-scratch RGD defaults (lr 0.002,
-# inverse-time decay 0.0002 a step), --epochs 40, 2 threads, seed 0. Each leg runs
-# LEG_MINUTES of wall time (85 by default) and --resumes the committed checkpoint of the leg
-# before, so the schedule spans sessions.
+# C4 RGD k = 4 (0.87 s a step here, leg 1's median, against MobileNetV3-small's 0.32 s and
+# ResNet-50's 4.4 s, results/detector_speed/resnet50_cpu_train_steps.txt), from random
+# weights (no ImageNet weights can be downloaded, and no large ancestor exists), on the same
+# sim_v5_13500 training split as results/retrain-sim_v5_13500, with the from-scratch RGD
+# defaults (lr 0.002, inverse-time decay 0.0002 a step), --epochs 40, 2 threads, seed 0. Each
+# leg runs LEG_MINUTES of wall time (85 by default) and --resumes the committed checkpoint of
+# the leg before, so the schedule spans sessions.
 #
 #   results/capacity-mobilenet_v3_large/train.sh [LEG]   # 1, 2, ...
 #
