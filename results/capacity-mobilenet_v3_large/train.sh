@@ -12,7 +12,8 @@
 #
 # Writes here: legLEG.pt (with optimiser state: the next leg resumes from it), its training
 # output and log, its held-out tables (evaluate.sh: the two test splits and 1,500 training
-# images; the shipped checkpoint's once), and its `paper` run (paper_legLEG/);
+# images; the shipped checkpoint's training images once, its test tables being
+# retrain-sim_v5_13500's eval_shipped_*.json), and its `paper` run (paper_legLEG/);
 # retrain-sim_v5_13500/more.sh LEG results/capacity-mobilenet_v3_large runs the other sets.
 set -euo pipefail
 cd "$(git -C "$(dirname "$0")" rev-parse --show-toplevel)"
@@ -31,6 +32,6 @@ $S train --data $D/images --images $D/generation.json:splits.train_images "${sta
   --epochs 40 --max-minutes "${LEG_MINUTES:-85}" --threads 2 --out $H/leg$leg.pt \
   | tee $H/train_leg$leg.txt
 $H/evaluate.sh leg$leg $H/leg$leg.pt
-[ -f $H/eval_shipped_train1500.json ] || $H/evaluate.sh shipped policies/default.pt
+[ -f $H/eval_shipped_train1500.json ] || $H/evaluate.sh shipped policies/default.pt train1500
 $S run --policy $H/leg$leg.pt --out $H/paper_leg$leg --workers 2 --quiet
 echo "leg $leg done"
