@@ -9,7 +9,7 @@ import json
 import os
 import sys
 import tempfile
-from dataclasses import asdict
+from dataclasses import asdict, replace
 from pathlib import Path
 
 import numpy as np
@@ -80,17 +80,31 @@ def _add_runtime(parser: argparse.ArgumentParser) -> None:
 
 def _add_model(parser: argparse.ArgumentParser) -> None:
     defaults = DetectorConfig()
-    # Names are checked by DetectorConfig, whose UserError lists the valid ones.
+    # Names are checked by DetectorConfig, whose UserError lists the valid ones. The defaults
+    # are None so that _model_config can tell an option given from one left out.
     parser.add_argument(
-        "--backbone", default=defaults.backbone, help=f"one of {', '.join(BACKBONES)}"
+        "--backbone",
+        help=f"one of {', '.join(BACKBONES)} (default {defaults.backbone})",
     )
     parser.add_argument(
-        "--feature", default=defaults.feature, help=f"one of {', '.join(FEATURE_STRIDES)}"
+        "--feature",
+        help=f"one of {', '.join(FEATURE_STRIDES)} (default {defaults.feature})",
     )
-    parser.add_argument("--k", type=int, default=defaults.k, help="oriented anchors per cell")
+    parser.add_argument("--k", type=int, help=f"oriented anchors per cell (default {defaults.k})")
     parser.add_argument(
-        "--input", default=defaults.input_mode, help=f"one of {', '.join(INPUT_MODES)}"
+        "--input", help=f"one of {', '.join(INPUT_MODES)} (default {defaults.input_mode})"
     )
+
+
+def _model_config(args: argparse.Namespace, base: DetectorConfig) -> DetectorConfig:
+    """``base`` with the model options that were given (``_add_model``'s) in place of its own."""
+    given = {
+        "backbone": args.backbone,
+        "feature": args.feature,
+        "k": args.k,
+        "input_mode": args.input,
+    }
+    return replace(base, **{name: value for name, value in given.items() if value is not None})
 
 
 _IMAGES_HELP = (
@@ -170,9 +184,11 @@ def _train_config(
 
 
 def _configs(args: argparse.Namespace) -> tuple[DetectorConfig, TrainConfig]:
-    model = DetectorConfig(
-        backbone=args.backbone, feature=args.feature, k=args.k, input_mode=args.input
-    )
+    """The model and training configurations the options name. A resumed run's model is the
+    checkpoint's, so ``--resume`` needs no model options (those given must match it)."""
+    resume = getattr(args, "resume", None)
+    base = load_checkpoint(resume).config if resume is not None else DetectorConfig()
+    model = _model_config(args, base)
     return model, _train_config(args, args.epochs, args.max_steps, args.max_minutes)
 
 
@@ -420,9 +436,7 @@ def _bench_detector(args: argparse.Namespace) -> int:
     if args.checkpoint is not None:
         detector = Detector.from_checkpoint(args.checkpoint, device)
     else:
-        config = DetectorConfig(
-            backbone=args.backbone, feature=args.feature, k=args.k, input_mode=args.input
-        )
+        config = _model_config(args, DetectorConfig())
         detector = Detector(GraspNet(config).eval(), device)  # random weights: speed only
     result = benchmark_detector(detector, args.warmup, args.repeats, args.score_threshold)
     print(

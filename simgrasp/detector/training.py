@@ -166,7 +166,7 @@ def _resume(path: Path, model_config: DetectorConfig) -> Checkpoint:
     if checkpoint.config != model_config:
         raise UserError(
             f"cannot resume from {path}: it was trained with {checkpoint.config}, "
-            f"not {model_config}; use the same --backbone/--feature/--k/--input"
+            f"not {model_config}; leave out --backbone/--feature/--k/--input (they come from it)"
         )
     if checkpoint.training_state is None:
         raise CheckpointError(f"{path} holds no optimiser state to resume from")

@@ -228,6 +228,25 @@ def test_init_starts_a_new_run_from_a_checkpoints_weights(bars, tmp_path, capsys
     assert code == 2 and "cannot start from" in err and "Traceback" not in err
 
 
+def test_resume_takes_the_model_from_the_checkpoint(bars, tmp_path, capsys):
+    """A run of a non-default network resumes with no model options; one that names another
+    network is refused with a message, not a traceback."""
+    from simgrasp.detector.checkpoint import load_checkpoint
+
+    ckpt = tmp_path / "k6.pt"
+    common = ("--data", bars, "--batch-size", "3", "--threads", "1", "--device", "cpu")
+    first = ("--k", "6", "--feature", "c5", "--epochs", "1")
+    assert run_cli(capsys, "train", *common, *first, "--out", ckpt)[0] == 0
+    code, out, _ = run_cli(
+        capsys, "train", *common, "--epochs", "2", "--resume", ckpt, "--out", ckpt
+    )
+    resumed = load_checkpoint(ckpt)
+    assert code == 0 and "c5 k=6" in out and "epoch    1" in out
+    assert (resumed.config.k, resumed.config.feature, resumed.metadata["epoch"]) == (6, "c5", 2)
+    code, _, err = run_cli(capsys, "train", *common, "--k", "4", "--resume", ckpt, "--out", ckpt)
+    assert code == 2 and "cannot resume from" in err and "Traceback" not in err
+
+
 def test_init_may_change_the_input_mode_only(bars, tmp_path, capsys):
     """An RGB run starts from an RGD detector's weights (the paper's RGD models start from
     ImageNet's RGB ones): the same tensors, the new run's own input mode and schedule."""
