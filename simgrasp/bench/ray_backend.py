@@ -131,7 +131,6 @@ class _TrialActor:
     def __init__(self, policy_spec: str | None, source: ShippedFile | None, policy: Any) -> None:
         self.error: str | None = None
         self.policy: Policy | None = None
-        self.scratch = Path(tempfile.mkdtemp(prefix="simgrasp-ray-run-"))
         try:
             if policy_spec is None:
                 self.policy = policy
@@ -153,10 +152,11 @@ class _TrialActor:
             return self.error or "the worker has no policy"
         cache = _node_cache()
         items = [replace(item, asset=asset.local(cache)) for item, asset in shipped]
-        records = run_chunk(items, run_dir=self.scratch, policy=self.policy)
-        log = self.scratch / "errors.log"
-        errors = log.read_text() if log.is_file() else ""
-        log.unlink(missing_ok=True)
+        # The task's folder only catches its errors.log; removed with it, so a node keeps none.
+        with tempfile.TemporaryDirectory(prefix="simgrasp-ray-run-") as scratch:
+            records = run_chunk(items, run_dir=Path(scratch), policy=self.policy)
+            log = Path(scratch) / "errors.log"
+            errors = log.read_text() if log.is_file() else ""
         return records, errors
 
 

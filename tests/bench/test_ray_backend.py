@@ -2,6 +2,9 @@
 
 from __future__ import annotations
 
+import tempfile
+from pathlib import Path
+
 import pytest
 
 from simgrasp.analysis.report import read_trials
@@ -25,15 +28,21 @@ def local_ray():
     ray.shutdown()
 
 
+def _scratch_folders() -> set[Path]:
+    return set(Path(tempfile.gettempdir()).glob("simgrasp-ray-run-*"))
+
+
 def test_ray_actors_write_the_rows_of_one_process_in_its_order(local_ray, two_boxes, tmp_path):
     specs = trial_list(two_boxes, 3, 0)
     run_benchmark(specs, "pca", make_policy("pca"), tmp_path / "local")
+    before = _scratch_folders()
     run_benchmark(
         specs, "pca", make_policy("pca"), tmp_path / "ray", workers=2, policy_spec="pca",
         backend=RayBackend(),
     )  # fmt: skip
     local, on_ray = (records_without_timings(read_trials(tmp_path / n)) for n in ("local", "ray"))
     assert local == on_ray and len(local) == 6
+    assert _scratch_folders() <= before  # the actors' task folders are gone with their tasks
 
 
 def test_a_checkpoint_is_shipped_by_content(local_ray, two_boxes, tmp_path):
