@@ -212,21 +212,27 @@ for leg in (2, 3, 4):
     )
 
 #: Capacity at a size this CPU trains (results/capacity-mobilenet_v3_large/train.sh):
-#: MobileNetV3-large C4 from random weights, leg 1 (85 minutes), against the shipped
-#: checkpoint and pca on each committed set; under `paper` also beside its control (the
-#: shipped architecture by the same recipe for as many steps, control.sh) and leg 4 of the
-#: small model's retraining (the full 40-epoch schedule on the same training split).
+#: MobileNetV3-large C4 from random weights, leg 1 (85 minutes) and leg 2 (105 more, its
+#: --resume), against the shipped checkpoint and pca on each committed set; under `paper`
+#: leg 1 also beside its control (the shipped architecture by the same recipe for as many
+#: steps, control.sh) and leg 4 of the small model's retraining (the full 40-epoch schedule
+#: on the same training split), and leg 2 beside leg 1.
 CAPACITY = Path("results/capacity-mobilenet_v3_large")
-SETS |= against_shipped(
-    "capacity_large_leg1",
-    "mobilenet_v3_large leg 1",
-    CAPACITY,
-    "_leg1",
-    {
+CAPACITY_PAPER_EXTRA = {
+    1: {
         "mobilenet_v3_small, leg 1's steps": CAPACITY / "paper_control_small",
         "retrain_v5 leg 4": RETRAIN_V5 / "paper_leg4",
     },
-)
+    2: {"mobilenet_v3_large leg 1": CAPACITY / "paper_leg1"},
+}
+for leg, paper_extra in CAPACITY_PAPER_EXTRA.items():
+    SETS |= against_shipped(
+        f"capacity_large_leg{leg}",
+        f"mobilenet_v3_large leg {leg}",
+        CAPACITY,
+        f"_leg{leg}",
+        paper_extra,
+    )
 
 #: What bounds the detector under `paper` (results/paper_bound/run.sh): its best-scored
 #: rectangle executed instead of the centre-closest candidate, and exact depth instead of the
