@@ -20,6 +20,8 @@ from pathlib import Path
 
 import numpy as np
 
+from simgrasp.analysis.report import read_trials
+
 HERE = Path("results/metric_vs_loop")
 RETRAIN_V5 = Path("results/retrain-sim_v5_13500")
 CAPACITY = Path("results/capacity-mobilenet_v3_large")
@@ -66,11 +68,6 @@ def spearman(a: list[float], b: list[float]) -> float:
     return float(np.corrcoef(ranks(a), ranks(b))[0, 1])
 
 
-def paper_successes(folder: Path) -> int:
-    rows = (json.loads(line) for line in (folder / "trials.jsonl").read_text().splitlines())
-    return sum(bool(row["success"]) for row in rows)
-
-
 def table() -> str:
     lines = [
         "| checkpoint | rectangle top-1 (J 0.25), 307 images | executed top-1 held | "
@@ -82,7 +79,7 @@ def table() -> str:
         result = json.loads((HERE / f"eval_{name}.json").read_text())
         top1 = 100 * result["tables"]["jaccard"]["0.25"]
         held = result["simulated"]["held"]
-        successes = paper_successes(paper)
+        successes = sum(record.success for record in read_trials(paper))
         rectangle.append(top1)
         executed.append(held)
         loop.append(successes)
