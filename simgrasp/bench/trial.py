@@ -366,7 +366,7 @@ def grasp_attempt(
         )
     else:
         surface = DepthSurface.of(depth_m, frame.intrinsics, config.grasp_point)
-        grasp_robot = lifted_grasp(rect, surface, calibration, config)
+        grasp_robot = lifted_grasp(rect, surface, calibration, config, table)
     if isinstance(grasp_robot, Failure):
         return finish(grasp_robot)
     row["grasp_pose_robot"] = grasp_robot.as_dict()
@@ -482,7 +482,7 @@ def grasp_verifier(
     surface = DepthSurface.of(depth_m, frame.intrinsics, config.grasp_point)  # once a view
 
     def verify(rect: np.ndarray) -> bool:
-        grasp = lifted_grasp(rect, surface, attempt.calibration, config)
+        grasp = lifted_grasp(rect, surface, attempt.calibration, config, table)
         if isinstance(grasp, Failure) or table is None:
             return False
         target = target_object(rect, frame, world, attempt.on_table, grasp.position_m)
@@ -516,11 +516,18 @@ def believed_table(
 
 
 def lifted_grasp(
-    rect: np.ndarray, surface: DepthSurface, calibration: Calibration, config: TrialConfig
+    rect: np.ndarray,
+    surface: DepthSurface,
+    calibration: Calibration,
+    config: TrialConfig,
+    table: TablePlane | None,
 ) -> GraspPose | Failure:
     """:func:`~simgrasp.grasp.lifting.robot_grasp` on the view's depth ``surface`` (made with
-    ``config.grasp_point``), through the *estimated* calibration, in the trial's cone."""
-    return robot_grasp(rect, surface, calibration.T_robot_camera, config.max_approach_tilt_deg)
+    ``config.grasp_point``), through the *estimated* calibration, in the trial's cone, a
+    rectangle on a depth hole read against the ``table`` the robot believes in."""
+    return robot_grasp(
+        rect, surface, calibration.T_robot_camera, config.max_approach_tilt_deg, table
+    )
 
 
 def policy_candidates(

@@ -16,6 +16,9 @@
   wall, the normal is near horizontal, and making the jaw orthogonal to it instead turned
   every rectangle's jaw to the one direction along the wall); the opening is the ends'
   distance plus a margin.
+- A rectangle on a depth hole (a transparent glass) is read, when the robot sees the table
+  around the hole, on the level plane at the top that :mod:`.silhouette` measures from the
+  hole's outline; the jaws open at least as wide as that outline's object.
 """
 
 from __future__ import annotations
@@ -28,6 +31,8 @@ import numpy as np
 from simgrasp.grasp.outcome import Failure
 from simgrasp.grasp.pose import GraspPose
 from simgrasp.grasp.rectangle import jaw_axis, rectangle_corners, wrap_angle_deg
+from simgrasp.grasp.silhouette import HoleConfig, hole_under, measure_hole_object
+from simgrasp.grasp.table_plane import TablePlane
 from simgrasp.sim.camera import CameraIntrinsics, point_cloud, surface_normals
 
 
@@ -43,6 +48,7 @@ class GraspPointConfig:
         min_valid_pixels: fewer valid depth pixels than this inside the rectangle means no depth.
         min_valid_fraction: so does a smaller fraction of the rectangle's pixels (a grasp on a
             transparent glass must not be planned on the table seen around it).
+        hole: when a rectangle without depth is read on its depth hole's object instead.
     """
 
     normal_window_px: int = 4
@@ -51,6 +57,7 @@ class GraspPointConfig:
     opening_margin_m: float = 0.02
     min_valid_pixels: int = 5
     min_valid_fraction: float = 0.3
+    hole: HoleConfig = HoleConfig()
 
 
 #: The robot (and world) frame's downward direction, z up: approaches are limited to a cone
@@ -200,17 +207,61 @@ def robot_grasp(
     surface: DepthSurface,
     T_robot_camera: np.ndarray,
     max_tilt_deg: float = MAX_APPROACH_TILT_DEG,
+    table: TablePlane | None = None,
 ) -> GraspPose | Failure:
     """The rectangle ``rect (5,)`` on the view's depth ``surface`` lifted to a 3D grasp in the
     robot frame through ``T_robot_camera (4, 4)`` (optical camera frame -> robot frame, z up),
     its jaw levelled and its approach limited to ``max_tilt_deg`` from straight down; or why
-    it cannot be (``no_depth``, ``no_grasp_pose``)."""
+    it cannot be (``no_depth``, ``no_grasp_pose``). A rectangle without depth is read on its
+    depth hole's object (:func:`grasp_over_hole`) when the robot's ``table`` (robot frame) is
+    given."""
     up_camera = -T_robot_camera[:3, :3].T @ DOWN
     try:
         grasp_camera = grasp_on_surface(rect, surface, up_camera)
     except NoDepthError:
-        return Failure.NO_DEPTH
+        over_hole = None if table is None else grasp_over_hole(rect, surface, T_robot_camera, table)
+        if over_hole is None:
+            return Failure.NO_DEPTH
+        grasp_camera = over_hole
     return robot_grasp_from_pose(grasp_camera, T_robot_camera, max_tilt_deg)
+
+
+def grasp_over_hole(
+    rect: np.ndarray, surface: DepthSurface, T_robot_camera: np.ndarray, table: TablePlane
+) -> GraspPose | None:
+    """The camera-frame grasp of rectangle ``rect (5,)`` on the object whose depth hole it
+    lies on (:func:`~simgrasp.grasp.silhouette.measure_hole_object`): read on the level plane
+    at the object's top, approached straight down, the jaws at least as wide open as the
+    object; None when the hole is not an object standing alone on ``table`` (robot frame)."""
+    rect = np.asarray(rect, dtype=np.float64).reshape(5)
+    hole = hole_under(rectangle_mask(rect, surface.valid.shape), surface.valid)
+    if hole is None:
+        return None
+    found = measure_hole_object(
+        hole,
+        surface.points,
+        surface.valid,
+        surface.intrinsics,
+        T_robot_camera,
+        table,
+        surface.config.hole,
+    )
+    if found is None:
+        return None
+    R, t = T_robot_camera[:3, :3], T_robot_camera[:3, 3]
+    norm = float(np.linalg.norm(table.normal))
+    up_camera = R.T @ (table.normal / norm)
+    top = table.offset / norm + found.height_m - float(table.normal @ t) / norm
+    half_jaw = jaw_axis(rect[4]) * rect[2] / 2.0
+    centre, end_a, end_b = on_plane(
+        np.stack([rect[:2], rect[:2] - half_jaw, rect[:2] + half_jaw]),
+        up_camera * top,
+        up_camera,
+        surface.intrinsics,
+    )
+    jaw = (end_b - end_a) / np.linalg.norm(end_b - end_a)
+    opening = max(float(np.linalg.norm(end_b - end_a)), found.width_m)
+    return GraspPose(centre, -up_camera, jaw, opening + surface.config.opening_margin_m)
 
 
 def robot_grasp_from_pose(

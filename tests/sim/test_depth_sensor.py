@@ -45,7 +45,7 @@ def test_unknown_sensor_lists_the_valid_ones():
 
 @pytest.mark.parametrize("policy_name", ["oracle", "pca"])
 @pytest.mark.sim
-def test_glass_has_no_kinect_depth_and_the_trial_fails_cleanly(policy_name):
+def test_glass_has_no_kinect_depth_and_only_its_outline_can_be_grasped(policy_name):
     config = TrialConfig(protocol=get_protocol("paper"))  # Kinect-like depth
     session = ObjectSession(load_library().get("glass"), config)
     calibration = run_calibration(config.world)
@@ -55,8 +55,14 @@ def test_glass_has_no_kinect_depth_and_the_trial_fails_cleanly(policy_name):
         for i in range(3)
     ]
     session.close()
-    # The oracle's grasps have no depth, so none verifies; pca finds no object, or grasps a
-    # blob of the table's noise and closes on nothing: never a success, never an error row.
-    clean = {"oracle": {Failure.NO_CANDIDATE}, "pca": {Failure.NO_CANDIDATE, Failure.EMPTY_GRASP}}
-    assert {row.failure for row in rows} <= clean[policy_name]
+    # The oracle's rectangles lie on the glass's depth hole and are read at the top its outline
+    # gives (simgrasp.grasp.silhouette): they verify and hold. pca segments the depth, in which
+    # the glass is not: it finds no object, or grasps a blob of the table's noise and closes on
+    # nothing: never a success, never an error row.
+    if policy_name == "oracle":
+        assert all(row.success for row in rows)
+        # Straight down the sensed table's normal.
+        assert all(row.grasp_pose_robot["approach"][2] < -0.999 for row in rows)
+    else:
+        assert {row.failure for row in rows} <= {Failure.NO_CANDIDATE, Failure.EMPTY_GRASP}
     assert all(row.n_ground_truth > 0 for row in rows)
