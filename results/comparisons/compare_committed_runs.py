@@ -16,6 +16,7 @@ import json
 from pathlib import Path
 
 from simgrasp.analysis.compare import compare_runs, format_comparison
+from simgrasp.analysis.record import TrialRecord
 from simgrasp.analysis.report import read_trials
 
 OUT = Path("results/comparisons")
@@ -262,10 +263,53 @@ SETS["paper_bound_depth"] = (
     },
 )
 
+#: Hole lifting (17b27d6, results/hole_lifting/run.sh): the `paper` comparison again, each
+#: policy beside its rows from before; the glass* row's RGB model on all 24 objects after it.
+HOLE = Path("results/hole_lifting")
+SETS["hole_lifting_paper"] = (
+    "all objects (paper), before and after hole lifting",
+    {
+        f"{policy}{when}": folder / policy
+        for policy in POLICIES
+        for when, folder in ((" before", Path("results/paper")), ("", HOLE / "paper"))
+    },
+)
+SETS["hole_lifting_glass_rgb"] = (
+    "all objects (paper), after hole lifting",
+    {
+        "default (RGD)": HOLE / "paper/default",
+        "ft_rgb (RGB)": HOLE / "glass_star/ft_rgb_all",
+        "pca": HOLE / "paper/pca",
+    },
+)
+#: The paper's way of counting its robot table: the RGD model on every object but the glass,
+#: the RGB model on the glass (its `glass*` row); pairs with pca's and the oracle's rows.
+GLASS_STAR = ("glass", HOLE / "glass_star/paper")
+
+
+def with_glass_star(folder: Path) -> list[TrialRecord]:
+    """The rows of ``folder`` with the glass's replaced by those of the glass* run (the same
+    trial seeds)."""
+    name, star = GLASS_STAR
+    rows = [row for row in read_trials(folder) if row.object != name]
+    return rows + read_trials(star)
+
 
 def main() -> None:
-    for name, (scope, folders) in SETS.items():
-        comparison = compare_runs({p: read_trials(f) for p, f in folders.items()}, scope)
+    runs = {
+        name: (scope, {p: read_trials(f) for p, f in folders.items()})
+        for name, (scope, folders) in SETS.items()
+    }
+    runs["hole_lifting_glass_star"] = (
+        "all objects (paper), the glass by the RGB model (the paper's glass*)",
+        {
+            "default + glass* (RGB)": with_glass_star(HOLE / "paper/default"),
+            "pca": read_trials(HOLE / "paper/pca"),
+            "oracle": read_trials(HOLE / "paper/oracle"),
+        },
+    )
+    for name, (scope, trials) in runs.items():
+        comparison = compare_runs(trials, scope)
         text = format_comparison(comparison)
         (OUT / f"{name}.md").write_text(text)
         (OUT / f"{name}.json").write_text(json.dumps(comparison, indent=2) + "\n")

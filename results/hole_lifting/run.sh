@@ -1,0 +1,27 @@
+#!/usr/bin/env bash
+# The rows after hole lifting (17b27d6: a rectangle on a depth hole, the transparent glass
+# under the Kinect-like sensor, is read at the top that the hole's outline gives on the
+# sensed table; simgrasp.grasp.silhouette). Only rectangles without depth are affected:
+#
+# - paper/: the README's `paper` comparison again (oracle, pca, the shipped detector; 24
+#   objects x 10, seed 0), to pair with results/paper/ trial by trial;
+# - glass_star/: the paper's `glass*` row, the RGB model ft_rgb on the glass under `paper`
+#   and `ideal`, and on all 24 objects under `paper` (ft_rgb_all/).
+#
+# The pairs with the rows from before are in results/comparisons/hole_lifting_*.{md,json}
+# (python results/comparisons/compare_committed_runs.py).
+#
+#   results/hole_lifting/run.sh       # about 5 minutes with 2 workers on a 2-core Xeon
+set -euo pipefail
+cd "$(git -C "$(dirname "$0")" rev-parse --show-toplevel)"
+export MUJOCO_GL=egl
+H=results/hole_lifting
+S=.venv/bin/simgrasp
+RGB=results/glass_rgb/ft_rgb/ft_rgb.pt
+W="--workers ${WORKERS:-2} --quiet --resume"
+$S compare oracle pca policies/default.pt --trials 10 --seed 0 --out $H/paper $W
+for protocol in paper ideal; do
+  $S run --objects glass --trials 10 --policy $RGB --protocol $protocol --out $H/glass_star/$protocol $W
+done
+$S run --policy $RGB --out $H/glass_star/ft_rgb_all $W
+echo "hole_lifting done"
