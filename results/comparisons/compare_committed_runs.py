@@ -282,16 +282,19 @@ SETS["hole_lifting_glass_rgb"] = (
         "pca": HOLE / "paper/pca",
     },
 )
-#: The paper's way of counting its robot table: the RGD model on every object but the glass,
-#: the RGB model on the glass (its `glass*` row); pairs with pca's and the oracle's rows.
-GLASS_STAR = ("glass", HOLE / "glass_star/paper")
+#: Five times the trials on a new trial list (results/power/run.sh: 24 objects x 50, seed 1).
+POWER = Path("results/power")
+SETS["power_all50"] = (
+    "all objects x 50, seed 1 (paper)",
+    {p: POWER / "all50" / p for p in ("pca", "default")},
+)
 
 
-def with_glass_star(folder: Path) -> list[TrialRecord]:
-    """The rows of ``folder`` with the glass's replaced by those of the glass* run (the same
-    trial seeds)."""
-    name, star = GLASS_STAR
-    rows = [row for row in read_trials(folder) if row.object != name]
+def with_glass_star(folder: Path, star: Path) -> list[TrialRecord]:
+    """The rows of ``folder`` with the glass's replaced by those of the glass* run ``star``
+    (the same trials): the paper's way of counting its robot table, the RGD model on every
+    object but the glass and the RGB model (its `glass*` row) on the glass."""
+    rows = [row for row in read_trials(folder) if row.object != "glass"]
     return rows + read_trials(star)
 
 
@@ -303,9 +306,20 @@ def main() -> None:
     runs["hole_lifting_glass_star"] = (
         "all objects (paper), the glass by the RGB model (the paper's glass*)",
         {
-            "default + glass* (RGB)": with_glass_star(HOLE / "paper/default"),
+            "default + glass* (RGB)": with_glass_star(
+                HOLE / "paper/default", HOLE / "glass_star/paper"
+            ),
             "pca": read_trials(HOLE / "paper/pca"),
             "oracle": read_trials(HOLE / "paper/oracle"),
+        },
+    )
+    runs["power_glass_star"] = (
+        "all objects x 50, seed 1 (paper), the glass by the RGB model (the paper's glass*)",
+        {
+            "default + glass* (RGB)": with_glass_star(
+                POWER / "all50/default", POWER / "glass_star"
+            ),
+            "pca": read_trials(POWER / "all50/pca"),
         },
     )
     for name, (scope, trials) in runs.items():
