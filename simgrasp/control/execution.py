@@ -337,7 +337,8 @@ class _GraspPlan:
     Attributes:
         T_world_grasp, T_world_pregrasp: ``(4, 4)`` TCP targets; the pregrasp stands
             ``standoff_m`` back along the approach.
-        grasp_ik, pregrasp_ik: the IK solutions from the ready pose.
+        grasp_ik, pregrasp_ik: the IK solutions (from the ready pose; the pregrasp's from the
+            grasp's where that failed).
         flipped: the grasp is executed yawed by 180 degrees (the IK preferred it).
         depth_m: how far the TCP goes beyond the grasp point along the approach [m].
     """
@@ -368,7 +369,9 @@ def _plan_grasp(
     opening_m: float,
     config: ExecutionConfig,
 ) -> _GraspPlan:
-    """The grasp pose (both jaw yaws) solved from the ready pose, then its pregrasp."""
+    """The grasp pose (both jaw yaws) solved from the ready pose, then its pregrasp: from the
+    ready pose too, or, where that local solve ends outside the execution's tolerance, from
+    the grasp's solution, ``standoff_m`` away."""
     depth_m = usable_grasp_depth_m(table_height_m, _T_world_tcp(grasp, 0.0), opening_m, config)
     T_world_grasp = _T_world_tcp(grasp, depth_m)
     grasp_ik, flipped = ex.ik.solve_either_yaw(T_world_grasp, ex.ready_qpos)
@@ -376,6 +379,8 @@ def _plan_grasp(
         T_world_grasp = _T_world_tcp(grasp.flipped(), depth_m)
     T_world_pregrasp = _standoff(T_world_grasp, config.standoff_m)
     pregrasp_ik = ex.ik.solve(T_world_pregrasp, ex.ready_qpos)
+    if not pregrasp_ik.within(config.position_tolerance_m, config.orientation_tolerance_rad):
+        pregrasp_ik = ex.ik.solve(T_world_pregrasp, grasp_ik.arm_qpos)
     return _GraspPlan(T_world_grasp, T_world_pregrasp, grasp_ik, pregrasp_ik, flipped, depth_m)
 
 

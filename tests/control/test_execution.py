@@ -12,6 +12,7 @@ from simgrasp.control import (
     execute_grasp,
     usable_grasp_depth_m,
 )
+from simgrasp.control.ik import ArmIK, IKConfig
 from simgrasp.grasp.outcome import Failure
 from simgrasp.grasp.pose import GraspPose
 from simgrasp.sim.world import World
@@ -90,6 +91,30 @@ def test_a_grasp_out_of_reach_is_unreachable(box_world: World):
     result = execute_grasp(box_world, far, box_world.table_height_m)
     assert result.failure is Failure.UNREACHABLE
     assert result.ik_position_error_m["grasp"] > ExecutionConfig().position_tolerance_m
+
+
+def test_a_pregrasp_the_solve_from_ready_misses_is_solved_from_the_grasp(box_world: World):
+    # pca's grasp of the apple in results/power/all50/pca (trial 14): its pregrasp, solved from
+    # the ready pose, ended 160 mm off (a local solver's dead end) and the trial was recorded
+    # `unreachable`; solved again from the grasp's own solution, 10 cm away, it is reached.
+    position, approach = [0.696862, 0.158961, 0.056917], [-0.068723, 0.230615, -0.970615]
+    grasp = GraspPose(position, approach, [0.958353, 0.285587, 0.0], 0.086926)
+    config = ExecutionConfig()
+    # The pregrasp the trial planned: the jaw yawed by 180 degrees (the IK's choice), the TCP
+    # grasp_depth_m in along the approach, then standoff_m back.
+    flipped = grasp.flipped()
+    T_pregrasp = np.eye(4)
+    T_pregrasp[:3, :3] = flipped.rotation()
+    back_m = config.grasp_depth_m - config.standoff_m
+    T_pregrasp[:3, 3] = flipped.position_m + back_m * flipped.approach
+    ik = ArmIK(IKConfig())
+    ik.set_posture(box_world.rest_poses.ready_qpos)
+    assert ik.solve(T_pregrasp, box_world.rest_poses.ready_qpos).position_error_m > 0.1
+    box_world.reset()
+    box_world.spawn_object(np.random.default_rng(2))  # a box away from the grasp
+    result = execute_grasp(box_world, grasp, box_world.table_height_m)
+    assert result.failure is not Failure.UNREACHABLE, result.detail
+    assert result.ik_position_error_m["pregrasp"] < config.position_tolerance_m
 
 
 def test_closing_beside_the_box_is_an_empty_grasp(box_world: World):
