@@ -1,7 +1,9 @@
 #!/usr/bin/env bash
 # The rows after hole lifting (17b27d6: a rectangle on a depth hole, the transparent glass
 # under the Kinect-like sensor, is read at the top that the hole's outline gives on the
-# sensed table; simgrasp.grasp.silhouette). Only rectangles without depth are affected:
+# sensed table; simgrasp.grasp.silhouette), re-run at 680723c (a pregrasp that the IK from
+# the ready pose misses is solved again from the grasp's solution). Only rectangles without
+# depth and trials `unreachable` at the pregrasp are affected:
 #
 # - paper/: the README's `paper` comparison again (oracle, pca, the shipped detector; 24
 #   objects x 10, seed 0), to pair with results/paper/ trial by trial;

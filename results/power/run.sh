@@ -1,11 +1,12 @@
 #!/usr/bin/env bash
 # Is the shipped detector above pca with five times the trials? 24 objects x 50 trials on a
 # new trial list (seed 1, independent of the seed-0 lists of results/paper and
-# results/comparisons/all21), under `paper`, at 7427027 or later (hole lifting); and the
-# glass* row's RGB model on the same glass trials, so the glass can be counted as the paper
-# counts it (results/comparisons/power_*.md, python results/comparisons/compare_committed_runs.py).
+# results/comparisons/all21), under `paper`, at 680723c or later (hole lifting, the
+# pregrasp re-solve); and the glass* row's RGB model on the same glass trials, so the glass
+# can be counted as the paper counts it (results/comparisons/power_*.md,
+# python results/comparisons/compare_committed_runs.py).
 #
-#   results/power/run.sh              # about 12 minutes with 2 workers on the 2-core Xeon
+#   results/power/run.sh              # about 8 minutes with 2 workers on the 2-core Xeon
 set -euo pipefail
 cd "$(git -C "$(dirname "$0")" rev-parse --show-toplevel)"
 export MUJOCO_GL=egl
