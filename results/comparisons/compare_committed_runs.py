@@ -263,17 +263,23 @@ SETS["paper_bound_depth"] = (
     },
 )
 
-#: Hole lifting (17b27d6, results/hole_lifting/run.sh): the `paper` comparison again, each
-#: policy beside its rows from before; the glass* row's RGB model on all 24 objects after it.
+#: Hole lifting and the pregrasp re-solve (17b27d6, 680723c; results/hole_lifting/run.sh):
+#: the README's `paper`, `ideal` and held-out comparisons again, each policy beside its rows
+#: from before; the glass* row's RGB model on all 24 objects after it.
 HOLE = Path("results/hole_lifting")
-SETS["hole_lifting_paper"] = (
-    "all objects (paper), before and after hole lifting",
-    {
-        f"{policy}{when}": folder / policy
-        for policy in POLICIES
-        for when, folder in ((" before", Path("results/paper")), ("", HOLE / "paper"))
-    },
-)
+for name, scope in (
+    ("paper", "all objects (paper)"),
+    ("ideal", "all objects (ideal)"),
+    ("heldout", "held-out meshes (paper)"),
+):
+    SETS[f"hole_lifting_{name}"] = (
+        f"{scope}, before and after hole lifting",
+        {
+            f"{policy}{when}": folder / policy
+            for policy in POLICIES
+            for when, folder in ((" before", Path("results") / name), ("", HOLE / name))
+        },
+    )
 SETS["hole_lifting_glass_rgb"] = (
     "all objects (paper), after hole lifting",
     {

@@ -8,12 +8,14 @@
 # - paper/: the README's `paper` comparison again (oracle, pca, the shipped detector; 24
 #   objects x 10, seed 0), to pair with results/paper/ trial by trial;
 # - glass_star/: the paper's `glass*` row, the RGB model ft_rgb on the glass under `paper`
-#   and `ideal`, and on all 24 objects under `paper` (ft_rgb_all/).
+#   and `ideal`, and on all 24 objects under `paper` (ft_rgb_all/);
+# - ideal/ and heldout/: the README's `ideal` comparison and its 32 held-out meshes x 5
+#   under `paper` again, to pair with results/ideal/ and results/heldout/.
 #
 # The pairs with the rows from before are in results/comparisons/hole_lifting_*.{md,json}
 # (python results/comparisons/compare_committed_runs.py).
 #
-#   results/hole_lifting/run.sh       # about 5 minutes with 2 workers on a 2-core Xeon
+#   results/hole_lifting/run.sh       # about 12 minutes with 2 workers on a 2-core Xeon
 set -euo pipefail
 cd "$(git -C "$(dirname "$0")" rev-parse --show-toplevel)"
 export MUJOCO_GL=egl
@@ -26,4 +28,11 @@ for protocol in paper ideal; do
   $S run --objects glass --trials 10 --policy $RGB --protocol $protocol --out $H/glass_star/$protocol $W
 done
 $S run --policy $RGB --out $H/glass_star/ft_rgb_all $W
+$S compare oracle pca policies/default.pt --trials 10 --seed 0 --protocol ideal --out $H/ideal $W
+SCRATCH=$(mktemp -d)
+MESHES=$SCRATCH/heldout  # the folder's name is the comparison's scope, as in results/heldout
+.venv/bin/python -m simgrasp.sim.objects.heldout --out "$MESHES" --seed 0 --per-kind 8
+$S compare oracle pca policies/default.pt --objects-dir "$MESHES" --trials 5 --seed 0 \
+  --out $H/heldout $W
+rm -rf "$SCRATCH"
 echo "hole_lifting done"
