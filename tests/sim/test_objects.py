@@ -4,6 +4,7 @@ from __future__ import annotations
 
 import hashlib
 import json
+import re
 import shutil
 
 import numpy as np
@@ -11,7 +12,9 @@ import pytest
 import trimesh
 
 import simgrasp.sim.objects as objects
+from simgrasp.control.arm_scene import ArmScene
 from simgrasp.errors import UserError
+from simgrasp.sim.depth_sensor import sense
 from simgrasp.sim.objects import load_library, load_objects_dir
 from simgrasp.sim.objects.build import build_library, compare_libraries
 from simgrasp.sim.objects.decompose import MAX_PART_VERTICES, MAX_PARTS, convex_decomposition
@@ -22,6 +25,7 @@ from simgrasp.sim.objects.manifest import LIBRARY_DIR, MANIFEST_NAME, read_manif
 from simgrasp.sim.objects.materials import DEFAULT_MATERIAL, MATERIALS
 from simgrasp.sim.objects.meshfile import mesh_sha256
 from simgrasp.sim.objects.user_meshes import MeshPreparation
+from simgrasp.sim.world import WorldConfig
 from tests import native_steps
 
 #: The paper's objects (Robotic Experiments), by split and category.
@@ -301,6 +305,55 @@ def test_load_objects_dir_keeps_good_meshes_and_warns_about_the_rest(tmp_path):
 def test_load_objects_dir_with_nothing_usable(tmp_path):
     trimesh.creation.box([0.3, 0.3, 0.3]).export(tmp_path / "huge.stl")
     with pytest.raises(UserError, match="no usable mesh.*too big for the gripper"):
+        load_objects_dir(tmp_path, cache_dir=tmp_path / "cache")
+
+
+def _bottle_and_block(folder, properties: object) -> None:
+    """A 5 x 12 cm cylinder (``bottle``), a box (``block``) and ``objects.json``."""
+    folder.mkdir(parents=True, exist_ok=True)
+    bottle = trimesh.creation.cylinder(radius=0.025, height=0.12, sections=32)
+    bottle.export(folder / "bottle.obj")
+    trimesh.creation.box([0.05, 0.03, 0.02]).export(folder / "block.stl")
+    (folder / "objects.json").write_text(json.dumps(properties))
+
+
+@pytest.mark.sim
+def test_objects_json_makes_a_users_mesh_transparent_glass(tmp_path):
+    folder = tmp_path / "meshes"
+    _bottle_and_block(folder, {"bottle": {"material": "glass", "transparent": True}})
+    assets, _ = load_objects_dir(folder, cache_dir=tmp_path / "cache")
+    by_name = {a.name: a for a in assets}
+    bottle, block = by_name["bottle"], by_name["block"]
+    assert bottle.transparent and bottle.material == "glass" and bottle.rgba[3] < 1.0
+    assert not block.transparent and block.material == DEFAULT_MATERIAL
+    # The Kinect-like sensor returns no depth on the bottle.
+    scene = ArmScene(bottle, WorldConfig())
+    try:
+        scene.world.reset()
+        scene.world.spawn_object(np.random.default_rng(0))
+        frame = scene.camera.capture(scene.world.data)
+        depth = sense(frame, scene.world, "kinect", np.random.default_rng(0))
+        on_bottle = np.isin(frame.geom_ids, list(scene.world.objects[0].geom_ids))
+        assert on_bottle.sum() > 500
+        assert not np.isfinite(depth[on_bottle]).any()
+        assert np.isfinite(depth[~on_bottle]).mean() > 0.9
+    finally:
+        scene.close()
+
+
+@pytest.mark.parametrize(
+    "properties, message",
+    [
+        ({"jug": {"transparent": True}}, "'jug': no mesh of that name; meshes: block, bottle"),
+        ({"bottle": {"colour": "red"}}, "unknown key 'colour'; keys: material, transparent"),
+        ({"bottle": {"material": "crystal"}}, "unknown material 'crystal'; valid materials: glass"),
+        ({"bottle": {"transparent": "yes"}}, "transparent must be true or false"),
+        (["bottle"], "must map mesh names to objects"),
+    ],
+)
+def test_objects_json_is_refused_with_its_mistake(tmp_path, properties, message):
+    _bottle_and_block(tmp_path, properties)
+    with pytest.raises(UserError, match=re.escape(message)):
         load_objects_dir(tmp_path, cache_dir=tmp_path / "cache")
 
 

@@ -19,6 +19,11 @@ Rules, in order, for each ``*.obj`` / ``*.stl`` file (case-insensitive) directly
 5. Mass = :data:`DENSITY_KG_M3` x volume, clamped to [:data:`MIN_MASS_KG`,
    :data:`MAX_MASS_KG`]; material
    :data:`~simgrasp.sim.objects.materials.DEFAULT_MATERIAL`; split ``custom``.
+6. An optional :data:`PROPERTIES_FILE` in the folder gives meshes, by file stem, another
+   ``material`` (one of :data:`~simgrasp.sim.objects.materials.MATERIALS`) or
+   ``"transparent": true`` (the depth sensor sees through it, as through the library's
+   glass; it is drawn like the glass, see-through). A stem no mesh has, another key or a
+   wrong value is refused.
 
 Each kept mesh is decomposed with :func:`~simgrasp.sim.objects.decompose.convex_decomposition`
 and written to ``<cache_dir>/<sha256 of the file and settings>/`` (reused on the next run).
@@ -31,7 +36,7 @@ import json
 import os
 import time
 from collections.abc import Callable
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from pathlib import Path
 from typing import cast
 
@@ -42,12 +47,17 @@ from simgrasp.errors import UserError
 from simgrasp.sim.objects.asset import ObjectAsset
 from simgrasp.sim.objects.decompose import convex_decomposition
 from simgrasp.sim.objects.isolated import DEFAULT_TIMEOUT_S, IsolatedStepError, run_isolated
-from simgrasp.sim.objects.materials import DEFAULT_MATERIAL
+from simgrasp.sim.objects.materials import DEFAULT_MATERIAL, get_material
 from simgrasp.sim.objects.meshfile import load_mesh, write_object_meshes
 from simgrasp.sim.objects.resting_poses import mesh_resting_poses
 from simgrasp.sim.objects.shapes import Solid, to_object_frame
 
 MESH_SUFFIXES = (".obj", ".stl")
+#: The optional file of per-mesh properties in a user's folder (rule 6).
+PROPERTIES_FILE = "objects.json"
+#: How a mesh is drawn: opaque grey, or see-through like the library's glass.
+OPAQUE_RGBA = (0.6, 0.6, 0.6, 1.0)
+TRANSPARENT_RGBA = (0.85, 0.92, 0.95, 0.3)
 #: The category of meshes lying directly in the folder.
 ROOT_CATEGORY = "custom"
 DENSITY_KG_M3 = 500.0
@@ -130,6 +140,7 @@ def load_objects_dir(
     assets: list[ObjectAsset] = []
     warnings: list[str] = []
     files = find_mesh_files(directory)
+    properties = read_mesh_properties(directory, {file.stem for file, _ in files})
     for number, (file, category) in enumerate(files, start=1):
         started = time.perf_counter()
         asset, notes, decomposed = _load_one(file, category, preparation, cache)
@@ -145,10 +156,66 @@ def load_objects_dir(
         if any(a.name == asset.name for a in assets):
             warnings.append(f"{file}: skipped, another mesh is already named {asset.name!r}")
             continue
-        assets.append(asset)
+        assets.append(properties.get(asset.name, MeshProperties()).applied_to(asset))
     if not assets:
         raise UserError(f"no usable mesh in {directory}: " + "; ".join(warnings))
     return assets, warnings
+
+
+@dataclass(frozen=True)
+class MeshProperties:
+    """What :data:`PROPERTIES_FILE` says of one mesh (rule 6).
+
+    Attributes:
+        material: its material's name.
+        transparent: the depth sensor sees through it.
+    """
+
+    material: str = DEFAULT_MATERIAL
+    transparent: bool = False
+
+    def applied_to(self, asset: ObjectAsset) -> ObjectAsset:
+        """``asset`` with this material and transparency (and the matching colour)."""
+        rgba = TRANSPARENT_RGBA if self.transparent else OPAQUE_RGBA
+        return replace(asset, material=self.material, transparent=self.transparent, rgba=rgba)
+
+
+def read_mesh_properties(directory: Path, stems: set[str]) -> dict[str, MeshProperties]:
+    """The properties of ``directory``'s :data:`PROPERTIES_FILE` by mesh stem (none if the
+    file is absent).
+
+    Raises:
+        UserError: the file is not a JSON object of objects, names a stem not in ``stems``,
+            or holds another key, an unknown material or a non-boolean ``transparent``.
+    """
+    path = directory / PROPERTIES_FILE
+    if not path.is_file():
+        return {}
+    try:
+        records = json.loads(path.read_text())
+    except (OSError, UnicodeDecodeError, json.JSONDecodeError) as error:
+        raise UserError(f"{path}: not readable as JSON ({error})") from None
+    if not isinstance(records, dict) or not all(isinstance(r, dict) for r in records.values()):
+        raise UserError(f'{path}: must map mesh names to objects, e.g. {{"bottle": {{...}}}}')
+    properties = {}
+    for stem, record in records.items():
+        where = f"{path}: {stem!r}"
+        if stem not in stems:
+            raise UserError(f"{where}: no mesh of that name; meshes: {', '.join(sorted(stems))}")
+        unknown = set(record) - {"material", "transparent"}
+        if unknown:
+            raise UserError(
+                f"{where}: unknown key {sorted(unknown)[0]!r}; keys: material, transparent"
+            )
+        material = record.get("material", DEFAULT_MATERIAL)
+        if not isinstance(material, str):
+            raise UserError(f"{where}: material must be a name")
+        get_material(material)  # a UserError lists the valid names
+        transparent = record.get("transparent", False)
+        if not isinstance(transparent, bool):
+            raise UserError(f"{where}: transparent must be true or false")
+        properties[stem] = MeshProperties(material, transparent)
+    return properties
 
 
 def _is_mesh(path: Path) -> bool:
@@ -262,7 +329,7 @@ def _load_one(
         visual_mesh=directory / meta["visual_mesh"],
         collision_meshes=tuple(directory / n for n in meta["collision_meshes"]),
         size_m=tuple(meta["size_m"]),
-        rgba=(0.6, 0.6, 0.6, 1.0),
+        rgba=OPAQUE_RGBA,
     )
     return asset, notes, decomposed
 
