@@ -36,7 +36,7 @@ import json
 import os
 import time
 from collections.abc import Callable
-from dataclasses import dataclass, replace
+from dataclasses import dataclass
 from pathlib import Path
 from typing import cast
 
@@ -143,7 +143,8 @@ def load_objects_dir(
     properties = read_mesh_properties(directory, {file.stem for file, _ in files})
     for number, (file, category) in enumerate(files, start=1):
         started = time.perf_counter()
-        asset, notes, decomposed = _load_one(file, category, preparation, cache)
+        mesh_properties = properties.get(file.stem, MeshProperties())
+        asset, notes, decomposed = _load_one(file, category, mesh_properties, preparation, cache)
         if decomposed and progress is not None:
             outcome = "skipped" if asset is None else f"{len(asset.collision_meshes)} convex parts"
             progress(
@@ -156,7 +157,7 @@ def load_objects_dir(
         if any(a.name == asset.name for a in assets):
             warnings.append(f"{file}: skipped, another mesh is already named {asset.name!r}")
             continue
-        assets.append(properties.get(asset.name, MeshProperties()).applied_to(asset))
+        assets.append(asset)
     if not assets:
         raise UserError(f"no usable mesh in {directory}: " + "; ".join(warnings))
     return assets, warnings
@@ -174,10 +175,10 @@ class MeshProperties:
     material: str = DEFAULT_MATERIAL
     transparent: bool = False
 
-    def applied_to(self, asset: ObjectAsset) -> ObjectAsset:
-        """``asset`` with this material and transparency (and the matching colour)."""
-        rgba = TRANSPARENT_RGBA if self.transparent else OPAQUE_RGBA
-        return replace(asset, material=self.material, transparent=self.transparent, rgba=rgba)
+    @property
+    def rgba(self) -> tuple[float, float, float, float]:
+        """How the mesh is drawn: see-through if transparent, else opaque grey."""
+        return TRANSPARENT_RGBA if self.transparent else OPAQUE_RGBA
 
 
 def read_mesh_properties(directory: Path, stems: set[str]) -> dict[str, MeshProperties]:
@@ -286,10 +287,14 @@ def _checked_mesh(file: Path, max_opening_m: float) -> tuple[trimesh.Trimesh | N
 
 
 def _load_one(
-    file: Path, category: str, preparation: MeshPreparation, cache: Path
+    file: Path,
+    category: str,
+    properties: MeshProperties,
+    preparation: MeshPreparation,
+    cache: Path,
 ) -> tuple[ObjectAsset | None, list[str], bool]:
-    """One user mesh as an asset (None if skipped), its warnings, and whether it was
-    decomposed now (not found in the cache)."""
+    """One user mesh as an asset with ``properties`` (None if skipped), its warnings, and
+    whether it was decomposed now (not found in the cache)."""
     mesh, notes = _checked_mesh(file, preparation.max_opening_m)
     if mesh is None:
         return None, notes, False
@@ -325,11 +330,12 @@ def _load_one(
         category=category,
         split="custom",
         mass_kg=meta["mass_kg"],
-        material=DEFAULT_MATERIAL,
+        material=properties.material,
         visual_mesh=directory / meta["visual_mesh"],
         collision_meshes=tuple(directory / n for n in meta["collision_meshes"]),
         size_m=tuple(meta["size_m"]),
-        rgba=OPAQUE_RGBA,
+        rgba=properties.rgba,
+        transparent=properties.transparent,
     )
     return asset, notes, decomposed
 
