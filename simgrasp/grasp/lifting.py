@@ -248,10 +248,10 @@ def grasp_over_hole(
     )
     if found is None:
         return None
-    R, t = T_robot_camera[:3, :3], T_robot_camera[:3, 3]
-    norm = float(np.linalg.norm(table.normal))
-    up_camera = R.T @ (table.normal / norm)
-    top = table.offset / norm + found.height_m - float(table.normal @ t) / norm
+    R, eye = T_robot_camera[:3, :3], T_robot_camera[:3, 3]
+    up_camera = R.T @ (table.normal / np.linalg.norm(table.normal))
+    # The level plane of the top, up_camera . p = top in the camera frame (at the origin).
+    top = found.height_m - float(table.height_above_m(eye))
     half_jaw = jaw_axis(rect[4]) * rect[2] / 2.0
     centre, end_a, end_b = on_plane(
         np.stack([rect[:2], rect[:2] - half_jaw, rect[:2] + half_jaw]),

@@ -90,7 +90,7 @@ def measure_hole_object(
         return None
     R, eye = T_robot_camera[:3, :3], T_robot_camera[:3, 3]
     up = table.normal / np.linalg.norm(table.normal)
-    camera_height = float(up @ eye - table.offset / np.linalg.norm(table.normal))
+    camera_height = float(table.height_above_m(eye))
     rows, cols = np.nonzero(hole)
     rays = intrinsics.deproject(np.column_stack([cols, rows]), np.ones(len(rows))) @ R.T
     down_speed = -(rays @ up)
@@ -127,5 +127,5 @@ def _ringed_by_table(
     if not ring.any():
         return False
     points = points_camera[ring] @ T_robot_camera[:3, :3].T + T_robot_camera[:3, 3]
-    distance = np.abs(points @ table.normal - table.offset) / np.linalg.norm(table.normal)
+    distance = np.abs(table.height_above_m(points))
     return bool(np.mean(distance < config.table_tolerance_m) >= config.min_table_fraction)

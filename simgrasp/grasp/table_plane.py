@@ -72,6 +72,12 @@ class TablePlane:
         n = self.normal
         return float((self.offset - n[0] * x - n[1] * y) / n[2])
 
+    def height_above_m(self, points_robot_m: np.ndarray) -> np.ndarray:
+        """Signed distance [m] of ``points_robot_m (..., 3)`` from the plane, positive on
+        the side its normal points to (above the table); shape ``(...)``."""
+        n = np.asarray(self.normal, dtype=np.float64)
+        return (np.asarray(points_robot_m) @ n - self.offset) / np.linalg.norm(n)
+
 
 def estimate_table_plane(
     depth_m: np.ndarray,

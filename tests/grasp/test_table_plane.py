@@ -5,7 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
-from simgrasp.grasp.table_plane import estimate_table_plane, fit_table_plane
+from simgrasp.grasp.table_plane import TablePlane, estimate_table_plane, fit_table_plane
 from simgrasp.sim.camera import CameraIntrinsics
 
 
@@ -64,3 +64,12 @@ def test_the_fitted_normal_faces_the_camera():
     normal, offset = fit_table_plane(points, rng)
     np.testing.assert_allclose(normal, [0.0, 0.0, -1.0], atol=1e-9)
     assert offset == pytest.approx(-0.8)
+
+
+def test_height_above_is_the_signed_distance_to_a_tilted_plane():
+    normal = np.array([0.1, -0.2, 1.0])  # not unit: the distance divides by its length
+    plane = TablePlane(normal, 0.3)
+    foot = normal * 0.3 / (normal @ normal)  # the plane's point nearest the origin
+    unit = normal / np.linalg.norm(normal)
+    points = np.stack([foot + 0.05 * unit, foot - 0.02 * unit, foot + np.cross(unit, [1, 0, 0])])
+    np.testing.assert_allclose(plane.height_above_m(points), [0.05, -0.02, 0.0], atol=1e-12)
