@@ -18,7 +18,7 @@ import argparse
 import json
 from pathlib import Path
 
-import numpy as np
+from scipy.stats import spearmanr
 
 from simgrasp.analysis.report import read_trials
 
@@ -51,21 +51,9 @@ CHECKPOINTS = {
 }
 
 
-def ranks(values: list[float]) -> np.ndarray:
-    """Ranks from 1, ties given the mean of the ranks they span."""
-    array = np.asarray(values, dtype=float)
-    order = np.argsort(array, kind="stable")
-    result = np.empty(len(array))
-    result[order] = np.arange(1, len(array) + 1)
-    for value in np.unique(array):
-        tied = array == value
-        result[tied] = result[tied].mean()
-    return result
-
-
 def spearman(a: list[float], b: list[float]) -> float:
-    """Spearman's rho: Pearson's correlation of the two rank vectors."""
-    return float(np.corrcoef(ranks(a), ranks(b))[0, 1])
+    """Spearman's rho (ties given their average rank)."""
+    return float(spearmanr(a, b).statistic)
 
 
 def table() -> str:
