@@ -35,9 +35,9 @@ _PUBLIC = {
     "ClutterConfig": "simgrasp.sim.clutter",
     "PerturbationConfig": "simgrasp.sim.perturbation",
     # objects
-    "ObjectAsset": "simgrasp.sim.objects.asset",
-    "load_library": "simgrasp.sim.objects.library",
-    "load_objects_dir": "simgrasp.sim.objects.user_meshes",
+    "ObjectAsset": "simgrasp.objects.asset",
+    "load_library": "simgrasp.objects.library",
+    "load_objects_dir": "simgrasp.objects.user_meshes",
     # policies: what they see and return
     "Policy": "simgrasp.policies.base",
     "View": "simgrasp.policies.base",
@@ -50,7 +50,7 @@ _PUBLIC = {
     "GraspRectangle": "simgrasp.grasp.rectangle",
     "GraspPoses": "simgrasp.grasp.pose",
     "GraspPose": "simgrasp.grasp.pose",
-    "CameraIntrinsics": "simgrasp.sim.camera",
+    "CameraIntrinsics": "simgrasp.camera_model",
 }
 
 __all__ = ["__version__", *_PUBLIC]

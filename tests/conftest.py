@@ -14,8 +14,8 @@ try:  # torchvision pulls in triton, whose LLVM crashes when Mesa's (EGL renderi
 except ImportError:  # the unit tier may run without torch
     pass
 
-from simgrasp.sim.candidate_cache import CACHE_ENV
-from simgrasp.sim.objects.asset import ObjectAsset
+from simgrasp.groundtruth.candidate_cache import CACHE_ENV
+from simgrasp.objects.asset import ObjectAsset
 from tests.helpers import box_asset
 
 

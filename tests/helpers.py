@@ -9,7 +9,7 @@ from pathlib import Path
 import trimesh
 
 from simgrasp.cli.main import main
-from simgrasp.sim.objects.asset import ObjectAsset
+from simgrasp.objects.asset import ObjectAsset
 
 
 def box_asset(folder: Path, size_m=(0.05, 0.05, 0.05), mass_kg: float = 0.2) -> ObjectAsset:

@@ -9,7 +9,7 @@ import time
 
 import trimesh
 
-from simgrasp.sim.objects.decompose import convex_decomposition
+from simgrasp.objects.decompose import convex_decomposition
 
 
 def segfault() -> None:

@@ -3,6 +3,7 @@
 from __future__ import annotations
 
 import json
+import shlex
 import subprocess
 import sys
 
@@ -83,6 +84,12 @@ def test_run_on_user_meshes_writes_the_run_folder(capsys, tmp_path):
     assert "Suc./Tr." in (out / "table.md").read_text()
     summary = json.loads((out / "summary.json").read_text())
     assert summary["overall"]["trials"] == 2
+    # run.json keeps the command line that made the folder, to run it again.
+    command = json.loads((out / "run.json").read_text())["command"]
+    assert command == shlex.join(
+        ["simgrasp", "run", "--objects-dir", str(tmp_path / "meshes"), "--trials", "2"]
+        + ["--out", str(out), "--policy", "oracle"]
+    )
     # ``report`` recomputes the same summary from trials.jsonl.
     assert main(["report", str(out)]) == 0
     assert json.loads((out / "summary.json").read_text()) == summary

@@ -11,12 +11,13 @@ PACKAGES = [
     "simgrasp.control",
     "simgrasp.data",
     "simgrasp.datagen",
-    "simgrasp.detector",
+    "simgrasp.detectors.oriented_anchor",
+    "simgrasp.detectors.ggcnn",
     "simgrasp.grasp",
     "simgrasp.policies",
-    "simgrasp.sim.objects",
-    "simgrasp.sim.objects.generators",
-    "simgrasp.sim.objects.shapes",
+    "simgrasp.objects",
+    "simgrasp.objects.generators",
+    "simgrasp.objects.shapes",
 ]
 
 

@@ -4,14 +4,14 @@ from __future__ import annotations
 
 import pytest
 
-from simgrasp.datagen.training_objects import TRAINING_FAMILIES
-from simgrasp.detector.backbones import BACKBONES
-from simgrasp.detector.matching import MATCHERS
+from simgrasp.detectors.oriented_anchor.backbones import BACKBONES
+from simgrasp.detectors.oriented_anchor.matching import MATCHERS
 from simgrasp.errors import UserError
+from simgrasp.objects.generators import GENERATORS
+from simgrasp.objects.generators.training_families import TRAINING_FAMILIES
 from simgrasp.policies import registry as policy_registry
 from simgrasp.registry import Registry
 from simgrasp.sim.depth_sensor import DEPTH_SENSORS
-from simgrasp.sim.objects.generators import GENERATORS
 
 
 def test_a_registry_keeps_order_rejects_a_second_name_and_lists_the_valid_ones():

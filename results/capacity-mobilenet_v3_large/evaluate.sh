@@ -15,7 +15,7 @@ splits=(image object train1500)
 if [ $# -gt 0 ]; then splits=("$@"); fi
 D=data/sim_v5_13500
 H=results/capacity-mobilenet_v3_large
-.venv/bin/python $H/train_sample.py $D/generation.json $H/train1500.json
+.venv/bin/python scripts/$H/train_sample.py $D/generation.json $H/train1500.json
 for split in "${splits[@]}"; do
   ids=$D/generation.json:splits.${split}_test_images
   [ $split = train1500 ] && ids=$H/train1500.json:images

@@ -13,7 +13,7 @@
 #   under `paper` again, to pair with results/ideal/ and results/heldout/.
 #
 # The pairs with the rows from before are in results/comparisons/hole_lifting_*.{md,json}
-# (python results/comparisons/compare_committed_runs.py).
+# (python scripts/results/comparisons/compare_committed_runs.py).
 #
 #   results/hole_lifting/run.sh       # about 12 minutes with 2 workers on a 2-core Xeon
 set -euo pipefail
@@ -31,7 +31,7 @@ $S run --policy $RGB --out $H/glass_star/ft_rgb_all $W
 $S compare oracle pca policies/default.pt --trials 10 --seed 0 --protocol ideal --out $H/ideal $W
 SCRATCH=$(mktemp -d)
 MESHES=$SCRATCH/heldout  # the folder's name is the comparison's scope, as in results/heldout
-.venv/bin/python -m simgrasp.sim.objects.heldout --out "$MESHES" --seed 0 --per-kind 8
+.venv/bin/python -m simgrasp.objects.generators.heldout --out "$MESHES" --seed 0 --per-kind 8
 $S compare oracle pca policies/default.pt --objects-dir "$MESHES" --trials 5 --seed 0 \
   --out $H/heldout $W
 rm -rf "$SCRATCH"

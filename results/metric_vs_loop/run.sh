@@ -14,9 +14,9 @@ export MUJOCO_GL=egl
 D=data/sim_v5_13500
 H=results/metric_vs_loop
 grep -q '"totals"' $D/generation.json || { echo "$D is not finished: resume its dataset command" >&2; exit 2; }
-.venv/bin/python $H/table.py --list | while read -r name checkpoint; do
+.venv/bin/python scripts/$H/table.py --list | while read -r name checkpoint; do
   [ -f $H/rows_$name.jsonl ] && continue
   .venv/bin/simgrasp eval --data $D/images --checkpoint "$checkpoint" --images $H/images.json \
     --simulate $D --workers 2 --threads 1 --json $H/eval_$name.json --rows $H/rows_$name.jsonl
 done
-.venv/bin/python $H/table.py --out $H/table.md
+.venv/bin/python scripts/$H/table.py --out $H/table.md

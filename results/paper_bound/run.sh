@@ -7,12 +7,12 @@
 #   are still sensed), for the checkpoints and pca.
 #
 # The pairs are in results/comparisons/paper_bound_*.{md,json}
-# (python results/comparisons/compare_committed_runs.py).
+# (python scripts/results/comparisons/compare_committed_runs.py).
 #
 #   results/paper_bound/run.sh        # WORKERS=1 by default (the rows do not depend on it)
 set -euo pipefail
 cd "$(git -C "$(dirname "$0")" rev-parse --show-toplevel)"
-export MUJOCO_GL=egl PYTHONPATH=results/paper_bound
+export MUJOCO_GL=egl PYTHONPATH=scripts/results/paper_bound
 H=results/paper_bound
 run() { .venv/bin/simgrasp run --workers "${WORKERS:-1}" --quiet --resume "$@"; }
 for checkpoint in policies/default.pt results/retrain-sim_v5_13500/leg2.pt; do

@@ -4,7 +4,7 @@
 # results/comparisons/all21), under `paper`, at 680723c or later (hole lifting, the
 # pregrasp re-solve); and the glass* row's RGB model on the same glass trials, so the glass
 # can be counted as the paper counts it (results/comparisons/power_*.md,
-# python results/comparisons/compare_committed_runs.py).
+# python scripts/results/comparisons/compare_committed_runs.py).
 #
 #   results/power/run.sh              # about 8 minutes with 2 workers on the 2-core Xeon
 set -euo pipefail

@@ -11,7 +11,7 @@ leg=${1:-1}
 S=.venv/bin/simgrasp
 H=${2:-results/retrain-sim_v5_13500}
 M=runs/heldout_meshes
-[ -d $M ] || .venv/bin/python -m simgrasp.sim.objects.heldout --out $M --seed 0 --per-kind 8
+[ -d $M ] || .venv/bin/python -m simgrasp.objects.generators.heldout --out $M --seed 0 --per-kind 8
 $S run --policy $H/leg$leg.pt --trials 21 --out $H/all21_leg$leg --workers 2 --quiet
 $S run --objects-dir $M --trials 5 --policy $H/leg$leg.pt --out $H/heldout_leg$leg --workers 2 --quiet
 $S run --policy $H/leg$leg.pt --protocol ideal --out $H/ideal_leg$leg --workers 2 --quiet

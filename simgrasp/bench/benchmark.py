@@ -13,7 +13,7 @@ from __future__ import annotations
 
 import tempfile
 from collections.abc import Sequence
-from dataclasses import dataclass, field, replace
+from dataclasses import dataclass, field
 from pathlib import Path
 
 from simgrasp.analysis.record import TrialRecord
@@ -21,12 +21,12 @@ from simgrasp.analysis.report import read_trials
 from simgrasp.bench.protocol import DEFAULT_PROTOCOL, get_protocol
 from simgrasp.bench.ray_backend import RayBackend
 from simgrasp.bench.run_folder import FolderMode
-from simgrasp.bench.runner import RunOrigin, TrialSpec, run_benchmark, trial_list
+from simgrasp.bench.runner import RunOrigin, TrialSpec, trial_list
+from simgrasp.bench.runs import Execution, run_policy
 from simgrasp.bench.trial import TrialConfig
-from simgrasp.errors import UserError
+from simgrasp.objects.asset import ObjectAsset
 from simgrasp.policies.base import Policy
 from simgrasp.sim.clutter import ClutterConfig
-from simgrasp.sim.objects.asset import ObjectAsset
 
 
 @dataclass(frozen=True)
@@ -80,7 +80,7 @@ class Benchmark:
 
     def assets(self) -> list[ObjectAsset]:
         if isinstance(self.objects, str):
-            from simgrasp.sim.objects import load_library
+            from simgrasp.objects import load_library
 
             return load_library().select(self.objects)
         return list(self.objects)
@@ -114,22 +114,9 @@ class Benchmark:
         run_dir = Path(out) if out is not None else Path(tempfile.mkdtemp(prefix="simgrasp-"))
         mode = FolderMode.RESUME if resume else FolderMode.NEW
         origin = RunOrigin(seed=self.seed, policy_source=source)
-        config = self.trial_config()
-        if config.protocol.clutter:
-            from simgrasp.bench.clutter import run_clutter_benchmark, scene_list
-
-            if backend is not None:
-                raise UserError("clutter scenes run on this machine's workers, not on Ray")
-            clutter = config.clutter or ClutterConfig()
-            scenes = scene_list(self.assets(), self.trials, self.seed, clutter)
-            config = replace(config, clutter=clutter)
-            summary = run_clutter_benchmark(
-                scenes, label, policy, run_dir, config, mode=mode, origin=origin,
-                workers=workers or 1, policy_spec=policy_spec,
-            )  # fmt: skip
-        else:
-            summary = run_benchmark(
-                self.trial_list(), label, policy, run_dir, config, mode=mode, origin=origin,
-                workers=workers, policy_spec=policy_spec, backend=backend,
-            )  # fmt: skip
+        execution = Execution(mode=mode, workers=workers, backend=backend)
+        summary = run_policy(
+            self.assets(), self.trials, self.trial_config(), label, policy, run_dir, execution,
+            origin, policy_spec,
+        )  # fmt: skip
         return RunResult(run_dir, read_trials(run_dir), summary)

@@ -42,12 +42,12 @@ from simgrasp.bench.trial import (
 )
 from simgrasp.bench.workers import run_in_workers
 from simgrasp.grasp.outcome import Failure
+from simgrasp.objects.asset import ObjectAsset
+from simgrasp.objects.materials import get_material
 from simgrasp.phase_timer import PhaseTimer
 from simgrasp.policies.base import Policy
 from simgrasp.sim.calibration import Calibration
 from simgrasp.sim.clutter import ClutterConfig, park_object, place_objects, remove_departed
-from simgrasp.sim.objects.asset import ObjectAsset
-from simgrasp.sim.objects.materials import get_material
 
 #: Mixed into the run seed to draw each scene's objects (its own stream).
 SCENE_STREAM = 0xC1A7

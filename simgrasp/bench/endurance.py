@@ -23,10 +23,10 @@ from simgrasp.bench.run_folder import FolderMode
 from simgrasp.bench.runner import Progress, RunOrigin, run_benchmark, trial_list
 from simgrasp.bench.trial import TrialConfig
 from simgrasp.grasp.outcome import Failure
+from simgrasp.objects.asset import ObjectAsset
 from simgrasp.output_paths import write_text_atomically
 from simgrasp.policies import make_policy
 from simgrasp.policies.registry import policy_label, policy_source
-from simgrasp.sim.objects.asset import ObjectAsset
 
 #: Failures that are errors of the software, not outcomes of a grasp.
 ERROR_FAILURES = frozenset(

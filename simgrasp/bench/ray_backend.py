@@ -28,10 +28,10 @@ from typing import Any
 
 from simgrasp.analysis.record import TrialRecord
 from simgrasp.errors import UserError
+from simgrasp.groundtruth.candidate_cache import default_cache_dir
+from simgrasp.objects.asset import ObjectAsset
 from simgrasp.policies.base import Policy
 from simgrasp.policies.registry import parse_policy_spec
-from simgrasp.sim.candidate_cache import default_cache_dir
-from simgrasp.sim.objects.asset import ObjectAsset
 
 
 @dataclass(frozen=True)

@@ -5,7 +5,8 @@ A run folder holds:
 - ``run.json``, written when a run starts: every input that changes rows (the trial list
   with its seeds, each object with the sha256 of its mesh, the policy with its checkpoint's
   sha256, the full :class:`~simgrasp.bench.trial.TrialConfig`) and, as provenance that does not
-  change the rows' meaning, simgrasp's version, git revision and library versions.
+  change the rows' meaning, simgrasp's version, git revision and library versions, and the
+  command line that started the run (``command``; None from the Python API).
 - ``trials.jsonl``, one row per finished trial, each appended in one write, flushed and
   fsynced, so a crash or ``kill -9`` leaves at most a torn last line, which a resume drops.
 - ``.lock``, held with ``flock`` by the one process writing the folder; the kernel releases
@@ -43,9 +44,9 @@ from simgrasp.analysis.report import (
 )
 from simgrasp.analysis.run_reader import RUN_FILE
 from simgrasp.errors import UserError
+from simgrasp.objects.asset import ObjectAsset
 from simgrasp.output_paths import writable_folder, write_text_atomically
 from simgrasp.provenance import git_revision
-from simgrasp.sim.objects.asset import ObjectAsset
 
 LOCK_FILE = ".lock"
 #: Bumped when run.json's layout changes.
@@ -229,13 +230,18 @@ def _reason(error: OSError) -> str:
 
 @contextmanager
 def open_run_folder(
-    path: Path, inputs: dict, mode: FolderMode, resume_hint: str, calibration: dict | None = None
+    path: Path,
+    inputs: dict,
+    mode: FolderMode,
+    resume_hint: str,
+    calibration: dict | None = None,
+    command: str | None = None,
 ) -> Iterator[RunFolder]:
     """Lock ``path`` for this process, check or write ``run.json``, and yield the folder.
 
-    ``calibration`` (the run's estimated camera calibration, its residual and error) is
-    recorded in a new ``run.json`` beside the inputs; it is a measurement, not compared on
-    resume.
+    ``calibration`` (the run's estimated camera calibration, its residual and error) and
+    ``command`` (the command line that started the run) are recorded in a new ``run.json``
+    beside the inputs; they are not compared on resume.
 
     Raises:
         UserError: the folder cannot be written; another process holds it; it holds rows
@@ -246,7 +252,7 @@ def open_run_folder(
     path = writable_folder(path, "--out")
     path.mkdir(parents=True, exist_ok=True)
     with _exclusive_lock(path):
-        rows = _prepare(path, inputs, mode, resume_hint, calibration)
+        rows = _prepare(path, inputs, mode, resume_hint, calibration, command)
         folder = RunFolder(path, rows, resume_hint)
         try:
             yield folder
@@ -277,7 +283,12 @@ def _exclusive_lock(path: Path) -> Iterator[None]:
 
 
 def _prepare(
-    path: Path, inputs: dict, mode: FolderMode, resume_hint: str, calibration: dict | None
+    path: Path,
+    inputs: dict,
+    mode: FolderMode,
+    resume_hint: str,
+    calibration: dict | None,
+    command: str | None,
 ) -> list[TrialRecord]:
     trials_path, run_path = path / TRIALS_FILE, path / RUN_FILE
     has_rows = trials_path.is_file() and trials_path.stat().st_size > 0
@@ -299,6 +310,7 @@ def _prepare(
         "inputs": inputs,
         "calibration": calibration,
         "provenance": provenance(),
+        "command": command,
     }
     write_text_atomically(run_path, json.dumps(record, indent=1) + "\n")
     trials_path.touch()

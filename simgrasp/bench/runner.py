@@ -30,9 +30,9 @@ from simgrasp.bench.trial import ObjectSession, TrialConfig, run_trial, trial_he
 from simgrasp.bench.workers import run_in_workers
 from simgrasp.errors import RunInterrupted, UserError
 from simgrasp.grasp.outcome import Failure
+from simgrasp.objects.asset import ObjectAsset
 from simgrasp.policies.base import Policy
 from simgrasp.sim.calibration import Calibration, run_calibration
-from simgrasp.sim.objects.asset import ObjectAsset
 
 
 @dataclass(frozen=True)
@@ -52,11 +52,13 @@ class RunOrigin:
         seed: the run seed the trial seeds were derived from (recorded; None if unknown).
         policy_source: a learned policy's checkpoint file (its sha256 is recorded).
         resume_hint: the exact command that continues the run, shown when it stops.
+        command: the command line that started the run (recorded in ``run.json``).
     """
 
     seed: int | None = None
     policy_source: Path | None = None
     resume_hint: str | None = None
+    command: str | None = None
 
 
 def trial_list(objects: Sequence[ObjectAsset], trials: int, run_seed: int) -> list[TrialSpec]:
@@ -254,7 +256,8 @@ def run_into_folder(
     early on SIGINT/SIGTERM after the batch in progress, raising
     :class:`~simgrasp.errors.RunInterrupted` with ``done(folder)`` ("12 of 48 trials")."""
     hint = origin.resume_hint or f"the same command with --resume --out {run_dir}"
-    with open_run_folder(run_dir, inputs, mode, hint, calibration.as_dict()) as folder:
+    opened = open_run_folder(run_dir, inputs, mode, hint, calibration.as_dict(), origin.command)
+    with opened as folder:
         with _signals_end_the_run() as stop_signal:
             try:
                 for batch in batches(folder):

@@ -32,6 +32,7 @@ import numpy as np
 from simgrasp.analysis.media import VideoRecorder, draw_grasps
 from simgrasp.analysis.record import TrialRecord
 from simgrasp.bench.protocol import DEFAULT_PROTOCOL, Protocol, get_protocol
+from simgrasp.camera_model import CameraFrame, CameraIntrinsics
 from simgrasp.control.arm_scene import ArmScene
 from simgrasp.control.execution import ExecutionConfig, execute_grasp
 from simgrasp.grasp.lifting import (
@@ -52,27 +53,26 @@ from simgrasp.grasp.rectangle import (
 )
 from simgrasp.grasp.selection import CANDIDATE_SCORE, select_grasp
 from simgrasp.grasp.table_plane import PlaneFitConfig, TablePlane, estimate_table_plane
-from simgrasp.phase_timer import PhaseTimer
-from simgrasp.policies.base import Policy, PrivilegedView, View, is_privileged
-from simgrasp.sim.calibration import Calibration
-from simgrasp.sim.camera import CameraFrame, CameraIntrinsics
-from simgrasp.sim.candidate_cache import cached_object_grasp_candidates, default_cache_dir
-from simgrasp.sim.clutter import ClutterConfig
-from simgrasp.sim.depth_sensor import sense
-from simgrasp.sim.grasp_labels import (
+from simgrasp.groundtruth.candidate_cache import cached_object_grasp_candidates, default_cache_dir
+from simgrasp.groundtruth.grasp_labels import (
     LabelConfig,
     ObjectGraspCandidates,
     chord_rectangles,
     ground_truth_rectangles,
 )
-from simgrasp.sim.objects.asset import ObjectAsset
-from simgrasp.sim.objects.materials import get_material
-from simgrasp.sim.objects.resting_poses import (
+from simgrasp.objects.asset import ObjectAsset
+from simgrasp.objects.materials import get_material
+from simgrasp.objects.resting_poses import (
     RestingPose,
     closest_resting_pose,
     other_resting_pose,
     posed_mesh_file,
 )
+from simgrasp.phase_timer import PhaseTimer
+from simgrasp.policies.base import Policy, PrivilegedView, View, is_privileged
+from simgrasp.sim.calibration import Calibration
+from simgrasp.sim.clutter import ClutterConfig
+from simgrasp.sim.depth_sensor import sense
 from simgrasp.sim.perturbation import LightsAndCamera, Perturbation, PerturbationConfig
 from simgrasp.sim.robot import HEAD_CAMERA, SIDE_CAMERA
 from simgrasp.sim.world import World, WorldConfig
@@ -142,7 +142,7 @@ class ObjectSession(ArmScene):
         self._natural = {a.name: self._object_candidates(a, a.visual_mesh) for a in self.assets}
         #: Each object's candidates, in the world's order, in its rest frame.
         self.candidates: list[ObjectGraspCandidates] = [self._natural[a.name] for a in self.assets]
-        #: Each object's rest frame (:mod:`~simgrasp.sim.objects.resting_poses`): identity
+        #: Each object's rest frame (:mod:`~simgrasp.objects.resting_poses`): identity
         #: while it rests in its natural pose.
         self.T_rest_object: list[np.ndarray] = [np.eye(4) for _ in self.assets]
         self._posed: dict[tuple[str, str], ObjectGraspCandidates] = {}

@@ -10,6 +10,7 @@ from __future__ import annotations
 SIM = "simgrasp.cli.sim_commands"
 DETECTOR = "simgrasp.cli.detector_commands"
 DATASET = "simgrasp.cli.dataset_commands"
+GGCNN = "simgrasp.cli.ggcnn_commands"
 
 #: command -> (module that registers it, one-line help)
 COMMANDS: dict[str, tuple[str, str]] = {
@@ -37,6 +38,7 @@ COMMANDS: dict[str, tuple[str, str]] = {
         DETECTOR,
         "the paper's Table II ablation (RGB/RGD, C4/C5, k) at equal budgets on held-out splits",
     ),
+    "ggcnn": (GGCNN, "GG-CNN, the second detector family: train and evaluate one"),
     "bench": (DETECTOR, "benchmarks: matching (Table I), detector speed, a trial's cost"),
     "dataset": (
         DATASET,

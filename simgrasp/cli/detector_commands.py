@@ -21,7 +21,27 @@ from simgrasp.cli.sim_commands import add_bench_trials_arguments
 from simgrasp.data.cornell import CornellDataset
 from simgrasp.data.splits import SPLITS
 from simgrasp.data.synthetic import write_bar_dataset
-from simgrasp.detector.ablation import (
+from simgrasp.detectors.common.evaluation import (
+    evaluate,
+    format_tables,
+    paper_tables,
+    simulated_summary,
+    unscored,
+)
+from simgrasp.detectors.common.input import INPUT_MODES
+from simgrasp.detectors.oriented_anchor.backbones import BACKBONES, FEATURE_STRIDES
+from simgrasp.detectors.oriented_anchor.checkpoint import (
+    load_checkpoint,
+    save_checkpoint,
+    shipping_copy,
+)
+from simgrasp.detectors.oriented_anchor.config import DetectorConfig
+from simgrasp.detectors.oriented_anchor.inference import Detector
+from simgrasp.detectors.oriented_anchor.matching import MATCHERS
+from simgrasp.detectors.oriented_anchor.model import GraspNet
+from simgrasp.detectors.oriented_anchor.training import TrainConfig, train
+from simgrasp.errors import UserError
+from simgrasp.experiments.ablation import (
     VARIANT_SETS,
     Ablation,
     Budget,
@@ -31,25 +51,9 @@ from simgrasp.detector.ablation import (
     refuse_existing,
     run_ablation,
 )
-from simgrasp.detector.backbones import BACKBONES, FEATURE_STRIDES
-from simgrasp.detector.bench_matching import format_matching_table, matching_table
-from simgrasp.detector.bench_speed import benchmark_detector
-from simgrasp.detector.checkpoint import load_checkpoint, save_checkpoint, shipping_copy
-from simgrasp.detector.config import DetectorConfig
-from simgrasp.detector.crossval import cross_validate
-from simgrasp.detector.evaluation import (
-    evaluate,
-    format_tables,
-    paper_tables,
-    simulated_summary,
-    unscored,
-)
-from simgrasp.detector.inference import Detector
-from simgrasp.detector.input import INPUT_MODES
-from simgrasp.detector.matching import MATCHERS
-from simgrasp.detector.model import GraspNet
-from simgrasp.detector.training import TrainConfig, train
-from simgrasp.errors import UserError
+from simgrasp.experiments.bench_matching import format_matching_table, matching_table
+from simgrasp.experiments.bench_speed import benchmark_detector
+from simgrasp.experiments.crossval import cross_validate
 from simgrasp.output_paths import writable_file, writable_folder, write_text_atomically
 from simgrasp.provenance import git_revision, machine_description
 

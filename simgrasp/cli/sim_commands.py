@@ -205,20 +205,26 @@ def _add_workers(parser: argparse.ArgumentParser) -> None:
     )
 
 
-def _parallelism(args: argparse.Namespace) -> dict:
-    """``workers`` and ``backend`` for the run functions, from ``--workers``, ``--backend``
-    and ``--address``."""
+def _execution(args: argparse.Namespace, progress: bool = True):
+    """How the run executes, from ``--workers``, ``--backend``, ``--address``, ``--resume``,
+    ``--overwrite``, ``--quiet`` and ``--save-media`` (those the command has)."""
     from simgrasp.bench.ray_backend import RayBackend
+    from simgrasp.bench.runs import Execution
 
-    if args.backend != "ray":
-        if args.address is not None:
-            raise UserError("--address names a Ray cluster: use it with --backend ray")
-        return {"workers": args.workers or 1, "backend": None}
-    return {"workers": args.workers, "backend": RayBackend(args.address)}
+    if args.backend != "ray" and args.address is not None:
+        raise UserError("--address names a Ray cluster: use it with --backend ray")
+    ray = args.backend == "ray"
+    return Execution(
+        mode=_folder_mode(args),
+        workers=args.workers if ray else args.workers or 1,
+        backend=RayBackend(args.address) if ray else None,
+        progress=progress and not getattr(args, "quiet", False),
+        save_media=getattr(args, "save_media", False),
+    )
 
 
 def _add_decompose_timeout(parser: argparse.ArgumentParser) -> None:
-    from simgrasp.sim.objects.isolated import DEFAULT_TIMEOUT_S
+    from simgrasp.objects.isolated import DEFAULT_TIMEOUT_S
 
     parser.add_argument(
         "--decompose-timeout",
@@ -265,7 +271,10 @@ def _origin(args: argparse.Namespace, spec: str, seed: int, out: Path):
     from simgrasp.bench.runner import RunOrigin
 
     return RunOrigin(
-        seed=seed, policy_source=policy_source(spec), resume_hint=_resume_command(args, out)
+        seed=seed,
+        policy_source=policy_source(spec),
+        resume_hint=_resume_command(args, out),
+        command=shlex.join(["simgrasp", *args.argv]),
     )
 
 
@@ -290,17 +299,6 @@ def _trial_config(args: argparse.Namespace):
     )
 
 
-def _single_object_config(args: argparse.Namespace, command: str):
-    """:func:`_trial_config` for a command that pairs or judges single-object trials."""
-    config = _trial_config(args)
-    if config.protocol.clutter:
-        raise UserError(
-            f"{command} pairs single-object trials (protocols paper, ideal); run clutter "
-            "scenes with 'simgrasp run --protocol clutter'"
-        )
-    return config
-
-
 def _default_run_dir(kind: str, seed: int | str) -> Path:
     return Path("results") / f"{time.strftime('%Y%m%d-%H%M%S')}-{kind}-s{seed}"
 
@@ -308,7 +306,7 @@ def _default_run_dir(kind: str, seed: int | str) -> Path:
 def _user_objects(args: argparse.Namespace) -> list:
     """The usable meshes of ``--objects-dir``, each decomposition in a child process with
     ``--decompose-timeout``; progress and warnings go to stderr."""
-    from simgrasp.sim.objects.user_meshes import MeshPreparation, load_objects_dir
+    from simgrasp.objects.user_meshes import MeshPreparation, load_objects_dir
 
     assets, warnings = load_objects_dir(
         args.objects_dir,
@@ -321,7 +319,7 @@ def _user_objects(args: argparse.Namespace) -> list:
 
 
 def _select_objects(args: argparse.Namespace) -> list:
-    from simgrasp.sim.objects import load_library
+    from simgrasp.objects import load_library
 
     if args.objects_dir is not None:
         return _user_objects(args)
@@ -333,10 +331,10 @@ def run_command(args: argparse.Namespace) -> int:
 
     from simgrasp.analysis.report import format_report
     from simgrasp.analysis.seeds import format_seed_table, summarize_seeds
+    from simgrasp.bench.runs import run_policy
     from simgrasp.policies import make_policy
 
-    mode = _folder_mode(args)
-    parallel = _parallelism(args)
+    execution = _execution(args)
     policy_name = policy_label(args.policy)
     seeds = args.seeds or [args.seed]
     kind_seed = args.seed if args.seeds is None else "s".join(map(str, args.seeds))
@@ -356,9 +354,10 @@ def run_command(args: argparse.Namespace) -> int:
             f"{config.depth_sensor}) -> {run_dir}",
             file=sys.stderr,
         )
-        summary = _run_one_seed(
-            args, objects, policy_name, policy, config, seed, run_dir, mode, parallel
-        )
+        summary = run_policy(
+            objects, args.trials, config, policy_name, policy, run_dir, execution,
+            _origin(args, args.policy, seed, run_dir), args.policy,
+        )  # fmt: skip
         summaries.append(summary)
         print(format_report(summary), end="")
         print(f"results: {run_dir}")
@@ -370,148 +369,57 @@ def run_command(args: argparse.Namespace) -> int:
     return 0
 
 
-def _run_one_seed(
-    args, objects, policy_name, policy, config, seed, run_dir, mode, parallel
-) -> dict:
-    """One run of ``simgrasp run``: single-object trials, or clutter scenes."""
-    from simgrasp.bench.clutter import print_scene_progress, run_clutter_benchmark, scene_list
-    from simgrasp.bench.runner import print_progress, run_benchmark, trial_list
-
-    origin = _origin(args, args.policy, seed, run_dir)
-    if config.protocol.clutter:
-        if parallel["backend"] is not None:
-            raise UserError("clutter scenes run on this machine's workers: use --backend local")
-        return run_clutter_benchmark(
-            scene_list(objects, args.trials, seed, config.clutter),
-            policy_name,
-            policy,
-            run_dir,
-            config,
-            progress=None if args.quiet else print_scene_progress,
-            mode=mode,
-            save_media=args.save_media,
-            origin=origin,
-            workers=parallel["workers"],
-            policy_spec=args.policy,
-        )
-    return run_benchmark(
-        trial_list(objects, args.trials, seed),
-        policy_name,
-        policy,
-        run_dir,
-        config,
-        progress=None if args.quiet else print_progress(),
-        mode=mode,
-        save_media=args.save_media,
-        origin=origin,
-        policy_spec=args.policy,
-        **parallel,
-    )
-
-
 def compare_command(args: argparse.Namespace) -> int:
-    import json
-
-    from simgrasp.analysis.compare import compare_runs, format_comparison
-    from simgrasp.analysis.report import read_trials
-    from simgrasp.bench.runner import (
-        print_progress,
-        protocol_calibration,
-        run_benchmark,
-        trial_list,
-    )
+    from simgrasp.analysis.compare import format_comparison
+    from simgrasp.bench.runs import run_comparison
     from simgrasp.policies import make_policy
 
-    if len(args.policies) < 2:
-        raise UserError("compare needs at least two policies or checkpoints")
-    labels = [policy_label(spec) for spec in args.policies]
-    if len(set(labels)) != len(labels):
-        raise UserError(f"policies must have distinct names, got {', '.join(labels)}")
-    mode = _folder_mode(args)
-    parallel = _parallelism(args)
+    execution = _execution(args)
     out = writable_folder(args.out or _default_run_dir("compare", args.seed), "--out")
     objects = _select_objects(args)
-    policies = [make_policy(spec) for spec in args.policies]  # fail early on a bad one
-    config = _single_object_config(args, "compare")
-    calibration = protocol_calibration(config, args.seed)
-    specs = trial_list(objects, args.trials, args.seed)
-    runs = {}
-    for label, spec, policy in zip(labels, args.policies, policies, strict=True):
-        print(f"simgrasp compare: {label} ({len(specs)} trials) -> {out / label}", file=sys.stderr)
-        progress = None if args.quiet else print_progress()
-        origin = _origin(args, spec, args.seed, out)
-        run_benchmark(
-            specs,
-            label,
-            policy,
-            out / label,
-            config,
-            progress,
-            mode,
-            calibration,
-            origin=origin,
-            policy_spec=spec,
-            **parallel,
-        )
-        runs[label] = read_trials(out / label)
-    scope = args.objects_dir.name if args.objects_dir else f"{args.objects} objects"
-    comparison = compare_runs(runs, scope)
-    write_text_atomically(out / "compare.json", json.dumps(comparison, indent=2) + "\n")
-    text = format_comparison(comparison)
-    write_text_atomically(out / "compare.md", text)
-    print(text, end="")
+    policies = [(policy_label(s), s, make_policy(s)) for s in args.policies]  # fail early
+    comparison = run_comparison(
+        policies,
+        objects,
+        args.trials,
+        _trial_config(args),
+        out,
+        scope=args.objects_dir.name if args.objects_dir else f"{args.objects} objects",
+        execution=execution,
+        origin=lambda spec: _origin(args, spec, args.seed, out),
+        announce=lambda line: print(f"simgrasp compare: {line}", file=sys.stderr),
+    )
+    print(format_comparison(comparison), end="")
     print(f"results: {out}")
     return 0
 
 
 def regress_command(args: argparse.Namespace) -> int:
-    from simgrasp.analysis.regression import (
-        RegressionSpec,
-        baseline_path,
-        judge,
-        read_baseline,
-        write_baseline,
-    )
-    from simgrasp.bench.protocol import get_protocol
-    from simgrasp.bench.runner import run_benchmark, trial_list
-    from simgrasp.bench.trial import TrialConfig
+    from simgrasp.analysis.regression import RegressionSpec, baseline_path, read_baseline
+    from simgrasp.bench.runs import run_regression
     from simgrasp.policies import make_policy
-    from simgrasp.sim.objects import load_library
 
     policy = make_policy(args.policy)  # an unknown policy is named as such, first
-    parallel = _parallelism(args)
+    execution = _execution(args, progress=False)
     label = policy_label(args.policy)
     path = baseline_path(label)
-    spec = RegressionSpec(policy=label)
-    if not args.update:
-        spec, baseline_successes, baseline_trials = read_baseline(path)
-    mode = _folder_mode(args)
+    spec = RegressionSpec(policy=label) if args.update else read_baseline(path)[0]
     run_dir = writable_folder(args.out or _default_run_dir(f"regress-{label}", spec.seed), "--out")
-    specs = trial_list(load_library().select(spec.objects), spec.trials, spec.seed)
-    summary = run_benchmark(
-        specs,
-        label,
-        policy,
-        run_dir,
-        TrialConfig(protocol=get_protocol(spec.protocol)),
-        mode=mode,
-        origin=_origin(args, args.policy, spec.seed, run_dir),
-        policy_spec=args.policy,
-        **parallel,
-    )
-    successes, trials = summary["overall"]["successes"], summary["overall"]["trials"]
-    if args.update:
-        write_baseline(path, spec, successes, trials)
+    verdict = run_regression(
+        label, args.policy, policy, path, run_dir, args.update, execution,
+        origin=lambda seed: _origin(args, args.policy, seed, run_dir),
+    )  # fmt: skip
+    if verdict is None:
+        _, successes, trials = read_baseline(path)
         print(f"baseline {path}: {successes} / {trials} successes")
         return 0
-    verdict = judge(successes, trials, baseline_successes, baseline_trials)
     print(verdict.line())
     return 0 if verdict.passed else 1
 
 
 def endurance_command(args: argparse.Namespace) -> int:
     from simgrasp.bench.endurance import run_endurance
-    from simgrasp.sim.objects import load_library
+    from simgrasp.objects import load_library
 
     out = writable_folder(args.out, "--out")
     objects = load_library().select("all")
@@ -531,7 +439,7 @@ def endurance_command(args: argparse.Namespace) -> int:
 
 
 def objects_command(args: argparse.Namespace) -> int:
-    from simgrasp.sim.objects import load_library
+    from simgrasp.objects import load_library
 
     assets = _user_objects(args) if args.objects_dir is not None else load_library().select("all")
     print(

@@ -15,8 +15,8 @@ from collections.abc import Callable, Sequence
 import mujoco
 
 from simgrasp.control.ik import build_arm_world
+from simgrasp.objects.asset import ObjectAsset
 from simgrasp.sim.camera import RGBDCamera
-from simgrasp.sim.objects.asset import ObjectAsset
 from simgrasp.sim.robot import HEAD_CAMERA
 from simgrasp.sim.world import WorldConfig
 

@@ -39,7 +39,7 @@ from simgrasp.control.execution import (
 )
 from simgrasp.grasp.outcome import Failure
 from simgrasp.grasp.pose import GraspPose
-from simgrasp.sim.objects.asset import ObjectAsset
+from simgrasp.objects.asset import ObjectAsset
 from simgrasp.sim.robot import (
     GRIPPER_ACTUATOR,
     GRIPPER_MAX_OPENING_M,

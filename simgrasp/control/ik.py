@@ -20,7 +20,7 @@ import mink
 import mujoco
 import numpy as np
 
-from simgrasp.sim.objects.asset import ObjectAsset
+from simgrasp.objects.asset import ObjectAsset
 from simgrasp.sim.robot import ARM_JOINTS, ARM_XML, TCP_SITE, ArmRestPoses
 from simgrasp.sim.scene import build_world, scene_table_height_m
 from simgrasp.sim.world import World, WorldConfig

@@ -7,7 +7,7 @@ centre by up to ``max_rotation_deg`` either way, then flipped horizontally and/o
 rectangles' corners are mapped by the same matrix, so image and grasps stay consistent; a
 rectangle whose centre leaves the crop is dropped. Pixel centres are at integer coordinates
 (OpenCV's convention). At test time there is no augmentation, only the centre crop of
-:func:`simgrasp.detector.input.centre_crop`.
+:func:`simgrasp.detectors.common.input.centre_crop`.
 """
 
 from __future__ import annotations

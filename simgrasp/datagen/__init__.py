@@ -5,7 +5,8 @@ verified by the free-floating gripper of :mod:`simgrasp.control.free_gripper`
 (:mod:`.sim_dataset`), which writes the Cornell layout of :mod:`simgrasp.data`."""
 
 from simgrasp.datagen.sim_dataset import DatasetConfig, SplitConfig, generate_dataset
-from simgrasp.datagen.training_objects import TRAINING_FAMILIES, build_training_library
+from simgrasp.datagen.training_library import build_training_library
+from simgrasp.objects.generators.training_families import TRAINING_FAMILIES
 
 __all__ = [
     "TRAINING_FAMILIES",

@@ -1,6 +1,6 @@
 """Physics-verified grasp labels (as the Jacquard dataset was labelled by simulated trials).
 
-The candidates are a view's geometric ground truth (:func:`~simgrasp.sim.grasp_labels.
+The candidates are a view's geometric ground truth (:func:`~simgrasp.groundtruth.grasp_labels.
 ground_truth_grasps`): antipodal pairs with finger clearance, seen from the camera. Up to
 ``max_candidates`` of them, drawn at random, are each tried by the free gripper
 (:class:`~simgrasp.control.free_gripper.FreeGripperWorld`) from straight above, at the
@@ -26,7 +26,7 @@ from simgrasp.control.free_gripper import FreeGraspConfig, FreeGripperWorld
 from simgrasp.grasp.lifting import GraspPointConfig
 from simgrasp.grasp.outcome import Failure
 from simgrasp.grasp.pose import GraspPose
-from simgrasp.sim.grasp_labels import ViewGrasps
+from simgrasp.groundtruth.grasp_labels import ViewGrasps
 
 #: Every verified grasp comes from straight above (the candidates are top-down grasps).
 DOWN = (0.0, 0.0, -1.0)

@@ -43,6 +43,7 @@ import numpy as np
 import trimesh
 
 from simgrasp import __version__
+from simgrasp.camera_model import CameraFrame
 from simgrasp.control.arm_scene import ArmScene
 from simgrasp.control.free_gripper import FreeGripperWorld
 from simgrasp.data.cornell import sample_stem, write_sample
@@ -58,17 +59,12 @@ from simgrasp.datagen.scene_variation import (
     add_texture_bank,
     draw_variation,
 )
-from simgrasp.datagen.training_objects import (
-    TrainingLibrary,
-    build_training_library,
-    plan_library,
-)
+from simgrasp.datagen.training_library import TrainingLibrary, build_training_library, plan_library
 from simgrasp.errors import UserError
+from simgrasp.groundtruth.grasp_labels import LabelConfig, ViewGrasps, ground_truth_grasps
 from simgrasp.output_paths import write_text_atomically
 from simgrasp.provenance import git_revision
-from simgrasp.sim.camera import CameraFrame
 from simgrasp.sim.depth_sensor import sense
-from simgrasp.sim.grasp_labels import LabelConfig, ViewGrasps, ground_truth_grasps
 from simgrasp.sim.robot import HEAD_CAMERA
 from simgrasp.sim.world import WorldConfig
 

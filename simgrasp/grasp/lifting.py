@@ -28,12 +28,12 @@ from dataclasses import dataclass
 import cv2
 import numpy as np
 
+from simgrasp.camera_model import CameraIntrinsics, point_cloud, surface_normals
 from simgrasp.grasp.outcome import Failure
 from simgrasp.grasp.pose import GraspPose
 from simgrasp.grasp.rectangle import jaw_axis, rectangle_corners, wrap_angle_deg
 from simgrasp.grasp.silhouette import HoleConfig, hole_under, measure_hole_object
 from simgrasp.grasp.table_plane import TablePlane
-from simgrasp.sim.camera import CameraIntrinsics, point_cloud, surface_normals
 
 
 @dataclass(frozen=True)

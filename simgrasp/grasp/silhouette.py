@@ -24,8 +24,8 @@ from dataclasses import dataclass
 import cv2
 import numpy as np
 
+from simgrasp.camera_model import CameraIntrinsics
 from simgrasp.grasp.table_plane import TablePlane
-from simgrasp.sim.camera import CameraIntrinsics
 
 
 @dataclass(frozen=True)

@@ -10,7 +10,7 @@ from dataclasses import dataclass
 
 import numpy as np
 
-from simgrasp.sim.camera import CameraIntrinsics, point_cloud
+from simgrasp.camera_model import CameraIntrinsics, point_cloud
 
 
 @dataclass(frozen=True)

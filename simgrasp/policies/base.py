@@ -21,9 +21,9 @@ from typing import Protocol, runtime_checkable
 
 import numpy as np
 
+from simgrasp.camera_model import CameraIntrinsics
 from simgrasp.grasp.pose import GraspPoses
 from simgrasp.grasp.rectangle import Detections
-from simgrasp.sim.camera import CameraIntrinsics
 
 #: What a policy returns.
 PolicyOutput = Detections | GraspPoses
@@ -59,7 +59,7 @@ class PrivilegedView(View):
             a rectangle, with the arm in the trial's world, and rewinds the simulation; None
             where no trial runs.
         chord_rects: ``chord_rects() -> (K, 5)`` draws rectangles across the objects' true
-            silhouette (:func:`~simgrasp.sim.grasp_labels.chord_rectangles`); drawn on call.
+            silhouette (:func:`~simgrasp.groundtruth.grasp_labels.chord_rectangles`); drawn on call.
     """
 
     ground_truth: np.ndarray = field(default_factory=lambda: np.zeros((0, 5)))

@@ -1,9 +1,16 @@
-"""A trained oriented-anchor-box detector as a policy: ``--policy PATH/TO/checkpoint.pt``
-(a checkpoint whose stored model type is ``simgrasp-detector``)."""
+"""A trained detector of any learned family as a policy.
+
+:class:`LearnedPolicy` runs a detector's ``detect(rgb, depth_m) -> Detections`` on the head
+camera's view; each family adds only its checkpoint loader. The oriented-anchor detector's is
+here (``--policy PATH/TO/checkpoint.pt``, a checkpoint whose stored model type is
+``simgrasp-detector``); GG-CNN's enters through entry points (:mod:`simgrasp.policies.ggcnn`).
+"""
 
 from __future__ import annotations
 
+from collections.abc import Callable
 from pathlib import Path
+from typing import Protocol
 
 import numpy as np
 
@@ -12,7 +19,7 @@ from simgrasp.policies.base import View
 from simgrasp.policies.registry import register_checkpoint_format
 
 #: The ``format`` field of an oriented-anchor detector checkpoint
-#: (:mod:`simgrasp.detector.checkpoint`).
+#: (:mod:`simgrasp.detectors.oriented_anchor.checkpoint`).
 DETECTOR_MODEL_TYPE = "simgrasp-detector"
 
 #: torch CPU threads of a detector in a benchmark run. The result of a convolution depends
@@ -23,33 +30,45 @@ DETECTOR_MODEL_TYPE = "simgrasp-detector"
 DETECTOR_THREADS = 1
 
 
-class LearnedPolicy:
-    """Runs a :class:`simgrasp.detector.Detector` on the head camera's RGB-D view.
+class RectangleDetector(Protocol):
+    """What a learned family's inference offers: rectangles in image pixels of one view."""
 
-    Returns every detection above the paper's 0.5 score (after rotated NMS), and always the
-    top-1; the trial's selection rule then picks the rectangle to execute.
+    def detect(self, rgb: np.ndarray, depth_m: np.ndarray | None) -> Detections: ...
+
+
+class LearnedPolicy:
+    """Runs a learned :class:`RectangleDetector` on the head camera's RGB-D view.
+
+    Returns every detection above the family's score threshold (the paper's 0.5), and always
+    the top-1; the trial's selection rule then picks the rectangle to execute.
     """
 
-    def __init__(self, detector, name: str = "detector") -> None:
+    def __init__(self, detector: RectangleDetector, name: str = "detector") -> None:
         self.detector = detector
         self.name = name
 
     @classmethod
-    def from_checkpoint(cls, path: Path, threads: int = DETECTOR_THREADS) -> LearnedPolicy:
-        """The detector stored at ``path``, with torch pinned to ``threads`` CPU threads
-        (process-wide: see :data:`DETECTOR_THREADS`)."""
+    def from_checkpoint(
+        cls,
+        path: Path,
+        load_detector: Callable[[Path], RectangleDetector],
+        threads: int = DETECTOR_THREADS,
+    ) -> LearnedPolicy:
+        """The detector ``load_detector(path)`` builds, named after the file's stem, with torch
+        pinned to ``threads`` CPU threads (process-wide: see :data:`DETECTOR_THREADS`)."""
         import torch  # imported only for learned policies
 
-        from simgrasp.detector import Detector
-
         torch.set_num_threads(threads)
-        return cls(Detector.from_checkpoint(path), Path(path).stem)
+        return cls(load_detector(Path(path)), Path(path).stem)
 
     def __call__(self, view: View, rng: np.random.Generator) -> Detections:
-        del rng
+        del rng  # deterministic
         return self.detector.detect(view.rgb, view.depth_m)
 
 
 @register_checkpoint_format(DETECTOR_MODEL_TYPE)
 def load_detector_policy(path: Path) -> LearnedPolicy:
-    return LearnedPolicy.from_checkpoint(path)
+    """The loader of checkpoints whose model type is ``simgrasp-detector``."""
+    from simgrasp.detectors.oriented_anchor.inference import Detector
+
+    return LearnedPolicy.from_checkpoint(path, Detector.from_checkpoint)

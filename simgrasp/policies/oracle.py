@@ -1,7 +1,8 @@
 """``oracle``: verified ground-truth grasps of the view, the ceiling of the closed loop.
 
 The ground truth comes from the object's mesh in its actual pose (antipodal contact pairs,
-finger clearance, reach and visibility; :mod:`simgrasp.sim.grasp_labels`), projected into the
+finger clearance, reach and visibility;
+:mod:`simgrasp.groundtruth.grasp_labels`), projected into the
 image as rectangles. Geometry alone does not make a grasp: the oracle tries its rectangles,
 in the order the paper's selection rule prefers them (closest to the centre estimated from
 all of them first), each through the view's privileged ``verify``: the grasp the trial would

@@ -12,11 +12,11 @@ from dataclasses import dataclass, field
 import cv2
 import numpy as np
 
+from simgrasp.camera_model import point_cloud
 from simgrasp.grasp.rectangle import Detections, grasp_corners_3d, rectangles_from_corners
 from simgrasp.grasp.table_plane import MIN_PLANE_POINTS, PlaneFitConfig, fit_table_plane
 from simgrasp.policies.base import NamedPolicy, Policy, View
 from simgrasp.policies.registry import no_argument, register_policy
-from simgrasp.sim.camera import point_cloud
 
 
 @dataclass(frozen=True)

@@ -193,7 +193,7 @@ def no_argument(name: str, arg: str | None) -> None:
 def checkpoint_model_type(path: Path) -> str:
     """The model type a checkpoint stores (its ``format`` field); a :class:`UserError` for a
     file that is not a checkpoint simgrasp can read."""
-    from simgrasp.detector.checkpoint import read_checkpoint_payload
+    from simgrasp.detectors.common.checkpoint_file import read_checkpoint_payload
 
     payload = read_checkpoint_payload(path, "simgrasp train")
     model_type = payload.get("format") if isinstance(payload, dict) else None

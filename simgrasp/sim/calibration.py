@@ -25,7 +25,8 @@ from dataclasses import dataclass, replace
 import mujoco
 import numpy as np
 
-from simgrasp.sim.camera import CameraFrame, RGBDCamera
+from simgrasp.camera_model import CameraFrame
+from simgrasp.sim.camera import RGBDCamera
 from simgrasp.sim.depth_sensor import sense_frame
 from simgrasp.sim.robot import HEAD_CAMERA, TABLE_XML
 from simgrasp.sim.scene import add_cameras

@@ -2,7 +2,7 @@
 ``packed`` scenarios (Breyer et al. 2020).
 
 - ``pile``: the objects are dropped one after another, each in one of its stable poses
-  (drawn with the poses' drop probabilities, :mod:`simgrasp.sim.objects.resting_poses`)
+  (drawn with the poses' drop probabilities, :mod:`simgrasp.objects.resting_poses`)
   and a random yaw, from just above the pile's current top at a random point within
   ``pile_radius_m`` of the workspace centre, and left to settle: they tip over, lean on and
   lie across each other.
@@ -24,7 +24,7 @@ from dataclasses import dataclass
 import mujoco
 import numpy as np
 
-from simgrasp.sim.objects.resting_poses import any_resting_pose
+from simgrasp.objects.resting_poses import any_resting_pose
 from simgrasp.sim.world import World, object_collision_geoms, pose_matrix
 
 #: The scene kinds.

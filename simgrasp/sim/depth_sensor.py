@@ -13,8 +13,8 @@ from dataclasses import dataclass
 import cv2
 import numpy as np
 
+from simgrasp.camera_model import CameraFrame, point_cloud, surface_normals
 from simgrasp.registry import Registry
-from simgrasp.sim.camera import CameraFrame, point_cloud, surface_normals
 from simgrasp.sim.world import World
 
 

@@ -9,7 +9,7 @@ physics is untouched); the dataset's appearance variation uses it too. A
 A camera moved after calibration is what makes this a perturbation: the trial still maps
 grasps with the calibration of the unmoved camera, as a robot whose camera was knocked would.
 The ``pose`` knob rests the object in a stable pose other than its natural one
-(:mod:`simgrasp.sim.objects.resting_poses`: a flipped pair of scissors, a cup on its side),
+(:mod:`simgrasp.objects.resting_poses`: a flipped pair of scissors, a cup on its side),
 drawn with the poses' drop probabilities; the trial applies it when it spawns the object.
 """
 

@@ -21,8 +21,8 @@ import mujoco
 import numpy as np
 import trimesh
 
-from simgrasp.sim.objects.asset import ObjectAsset
-from simgrasp.sim.objects.materials import (
+from simgrasp.objects.asset import ObjectAsset
+from simgrasp.objects.materials import (
     CONTACT_SOLIMP,
     CONTACT_SOLREF,
     OBJECT_CONTACT_PRIORITY,
@@ -113,7 +113,7 @@ def add_object(spec: mujoco.MjSpec, obj: ObjectAsset, index: int = 0) -> None:
 
     The asset's mass is split over the parts in proportion to their convex volumes. The parts
     have the highest contact priority, so every contact with the object uses the object's
-    friction (its material's, :mod:`simgrasp.sim.objects.materials`), not the larger of two.
+    friction (its material's, :mod:`simgrasp.objects.materials`), not the larger of two.
     """
     name = object_body_name(index)
     body = spec.worldbody.add_body(name=name, pos=[0.0, 0.0, 0.5 + 0.3 * index])

@@ -23,8 +23,8 @@ from dataclasses import dataclass
 import mujoco
 import numpy as np
 
-from simgrasp.sim.objects.asset import ObjectAsset
-from simgrasp.sim.objects.resting_poses import RestingPose
+from simgrasp.objects.asset import ObjectAsset
+from simgrasp.objects.resting_poses import RestingPose
 from simgrasp.sim.robot import (
     ARM_ACTUATORS,
     ARM_JOINTS,

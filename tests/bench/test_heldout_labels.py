@@ -9,10 +9,10 @@ import pytest
 from simgrasp.bench.runner import protocol_calibration
 from simgrasp.bench.trial import ObjectSession, TrialConfig, run_trial, trial_seed
 from simgrasp.grasp.outcome import Failure
+from simgrasp.objects import load_objects_dir
+from simgrasp.objects.generators.heldout import HELDOUT_KINDS, generate_heldout_set
+from simgrasp.objects.meshfile import write_obj
 from simgrasp.policies import make_policy
-from simgrasp.sim.objects import load_objects_dir
-from simgrasp.sim.objects.heldout import HELDOUT_KINDS, generate_heldout_set
-from simgrasp.sim.objects.meshfile import write_obj
 
 pytestmark = [pytest.mark.sim, pytest.mark.slow]  # CoACD decomposes four meshes
 

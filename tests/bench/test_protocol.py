@@ -15,8 +15,8 @@ from simgrasp.bench.trial import TrialConfig
 from simgrasp.errors import UserError
 from simgrasp.grasp.outcome import Failure
 from simgrasp.grasp.rectangle import Detections
+from simgrasp.objects.materials import get_material
 from simgrasp.policies import NamedPolicy, make_policy
-from simgrasp.sim.objects.materials import get_material
 from simgrasp.sim.perturbation import combined_perturbations
 
 pytestmark = pytest.mark.sim

@@ -7,7 +7,7 @@ import pytest
 
 from simgrasp.control import build_arm_world
 from simgrasp.grasp.pose import GraspPose
-from simgrasp.sim.objects.asset import ObjectAsset
+from simgrasp.objects.asset import ObjectAsset
 from simgrasp.sim.world import World
 from tests.helpers import box_asset as write_box_asset
 

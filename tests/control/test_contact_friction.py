@@ -11,7 +11,7 @@ import pytest
 from simgrasp.control.free_gripper import FreeGripperWorld
 from simgrasp.grasp.outcome import Failure
 from simgrasp.grasp.pose import GraspPose
-from simgrasp.sim.objects.materials import MATERIALS
+from simgrasp.objects.materials import MATERIALS
 from simgrasp.sim.robot import GRIPPER_ACTUATOR, PAD_GEOMS
 from simgrasp.sim.world import object_collision_geoms, set_object_friction
 from tests.helpers import box_asset

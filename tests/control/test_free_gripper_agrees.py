@@ -16,7 +16,7 @@ import pytest
 from simgrasp.control import ExecutionConfig, build_arm_world, execute_grasp
 from simgrasp.control.free_gripper import FreeGripperWorld
 from simgrasp.grasp.pose import GraspPose
-from simgrasp.sim.objects.library import load_library
+from simgrasp.objects.library import load_library
 from simgrasp.sim.world import set_object_friction
 
 pytestmark = pytest.mark.sim

@@ -16,7 +16,7 @@ from simgrasp.data.cornell import read_rectangles, sample_stem
 from simgrasp.datagen.label_verification import VerificationConfig
 from simgrasp.datagen.rectangle_trials import simulate_rectangles
 from simgrasp.datagen.sim_dataset import IMAGES_DIR, DatasetConfig, generate_dataset
-from simgrasp.detector.evaluation import evaluation_row, simulated_summary
+from simgrasp.detectors.common.evaluation import evaluation_row, simulated_summary
 from simgrasp.errors import UserError
 from simgrasp.resources import shipped_dir
 

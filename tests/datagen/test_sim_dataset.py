@@ -26,9 +26,7 @@ from simgrasp.datagen.sim_dataset import (
     held_out_splits,
     image_rngs,
 )
-from simgrasp.datagen.training_objects import (
-    GENERIC_FAMILIES,
-    TRAINING_FAMILIES,
+from simgrasp.datagen.training_library import (
     TRAINING_MANIFEST,
     TrainingLibrary,
     benchmark_sha256s,
@@ -39,8 +37,9 @@ from simgrasp.datagen.training_objects import (
 from simgrasp.errors import UserError
 from simgrasp.grasp.outcome import Failure
 from simgrasp.grasp.pose import GraspPose
-from simgrasp.sim.objects.generators import BENCHMARK_SEED, GENERATORS
-from simgrasp.sim.objects.manifest import read_manifest
+from simgrasp.objects.generators import BENCHMARK_SEED, GENERATORS
+from simgrasp.objects.generators.training_families import GENERIC_FAMILIES, TRAINING_FAMILIES
+from simgrasp.objects.manifest import read_manifest
 from tests.helpers import box_asset
 
 # Import every command module (torch among them) now, before a test opens a renderer:

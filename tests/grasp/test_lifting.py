@@ -5,6 +5,7 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
+from simgrasp.camera_model import CameraIntrinsics
 from simgrasp.control import build_arm_world
 from simgrasp.grasp.lifting import (
     DepthSurface,
@@ -14,7 +15,7 @@ from simgrasp.grasp.lifting import (
     grasp_on_surface,
 )
 from simgrasp.grasp.rectangle import jaw_axis, rectangles_from_corners
-from simgrasp.sim.camera import CameraIntrinsics, RGBDCamera
+from simgrasp.sim.camera import RGBDCamera
 from simgrasp.sim.robot import HEAD_CAMERA
 
 pytestmark = pytest.mark.sim  # every test here drives MuJoCo

@@ -14,9 +14,9 @@ from simgrasp.control.arm_scene import ArmScene
 from simgrasp.grasp.lifting import DepthSurface, grasp_over_hole, rectangle_mask
 from simgrasp.grasp.silhouette import hole_under, measure_hole_object
 from simgrasp.grasp.table_plane import TablePlane
+from simgrasp.objects import load_library
+from simgrasp.objects.asset import ObjectAsset
 from simgrasp.sim.depth_sensor import sense
-from simgrasp.sim.objects import load_library
-from simgrasp.sim.objects.asset import ObjectAsset
 from simgrasp.sim.world import WorldConfig
 
 

@@ -5,8 +5,8 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
+from simgrasp.camera_model import CameraIntrinsics
 from simgrasp.grasp.table_plane import TablePlane, estimate_table_plane, fit_table_plane
-from simgrasp.sim.camera import CameraIntrinsics
 
 
 def _camera_looking_down(tilt_deg: float) -> np.ndarray:

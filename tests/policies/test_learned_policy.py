@@ -4,10 +4,10 @@ machine's thread count."""
 import numpy as np
 import torch
 
+from simgrasp.camera_model import CameraIntrinsics
 from simgrasp.policies.base import View
 from simgrasp.policies.learned import DETECTOR_THREADS
 from simgrasp.policies.registry import DEFAULT_CHECKPOINT, make_policy
-from simgrasp.sim.camera import CameraIntrinsics
 
 
 def _view() -> View:

@@ -122,8 +122,8 @@ def test_a_view_carries_no_ground_truth_and_only_a_privileged_policy_gets_it(box
 
 
 def test_grasp_poses_project_to_the_rectangle_of_their_jaw(tmp_path):
+    from simgrasp.camera_model import CameraIntrinsics
     from simgrasp.grasp.lifting import pose_rectangles
-    from simgrasp.sim.camera import CameraIntrinsics
 
     intrinsics = CameraIntrinsics(width=320, height=320, fx=400.0, fy=400.0, cx=160.0, cy=160.0)
     # 0.5 m ahead, jaw along the camera's x axis, 8 cm open: 64 px wide, level in the image

@@ -5,8 +5,9 @@ from __future__ import annotations
 import numpy as np
 import pytest
 
+from simgrasp.camera_model import CameraIntrinsics, point_cloud, surface_normals
 from simgrasp.control import build_arm_world
-from simgrasp.sim.camera import CameraIntrinsics, RGBDCamera, point_cloud, surface_normals
+from simgrasp.sim.camera import RGBDCamera
 from simgrasp.sim.robot import HEAD_CAMERA
 
 pytestmark = pytest.mark.sim  # every test here drives MuJoCo

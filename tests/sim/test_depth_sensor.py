@@ -9,10 +9,10 @@ from simgrasp.bench.protocol import get_protocol
 from simgrasp.bench.trial import ObjectSession, TrialConfig, run_trial, trial_seed
 from simgrasp.errors import UserError
 from simgrasp.grasp.outcome import Failure
+from simgrasp.objects import load_library
 from simgrasp.policies import make_policy
 from simgrasp.sim.calibration import run_calibration
 from simgrasp.sim.depth_sensor import DepthInput, get_depth_sensor
-from simgrasp.sim.objects import load_library
 
 
 def _plane(depth_m: float, normal=(0.0, 0.0, -1.0), shape=(60, 60)) -> DepthInput:

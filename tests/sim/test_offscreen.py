@@ -7,7 +7,7 @@ import numpy as np
 import pytest
 
 from simgrasp.control import build_arm_world
-from simgrasp.sim.objects.library import load_library
+from simgrasp.objects.library import load_library
 from simgrasp.sim.offscreen import OffscreenRenderer
 from simgrasp.sim.robot import HEAD_CAMERA
 

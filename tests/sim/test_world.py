@@ -9,7 +9,7 @@ import numpy as np
 import pytest
 
 from simgrasp.control import build_arm_world
-from simgrasp.sim.objects.materials import MATERIALS
+from simgrasp.objects.materials import MATERIALS
 from simgrasp.sim.robot import (
     ARM_JOINTS,
     FINGERTIP_BEYOND_TCP_M,
