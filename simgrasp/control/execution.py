@@ -202,6 +202,21 @@ def grasp_succeeded(world: JudgedWorld, rest_height_m: float, min_lift_m: float)
     return height_m - rest_height_m >= min_lift_m and all(world.object_touches_pads())
 
 
+def judge_closing(
+    world: JudgedWorld, before_m: np.ndarray, drag_tolerance_m: float
+) -> tuple[Failure | None, float]:
+    """The judgement once the gripper has closed: ``EMPTY_GRASP`` unless the object touches
+    both finger pads, else ``DRAGGED`` if it moved more than ``drag_tolerance_m`` [m] across
+    the table from ``before_m`` (its position ``(3,)`` [m] in the world frame before closing),
+    else None; and that horizontal drag [m]."""
+    drag_m = horizontal_drag_m(before_m, world.object_pose()[0])
+    if not all(world.object_touches_pads()):
+        return Failure.EMPTY_GRASP, drag_m
+    if drag_m > drag_tolerance_m:
+        return Failure.DRAGGED, drag_m
+    return None, drag_m
+
+
 def usable_grasp_depth_m(
     table_height_m: float, T_world_grasp: np.ndarray, opening_m: float, config: ExecutionConfig
 ) -> float:
@@ -413,16 +428,16 @@ def _close(ex: _Executor, plan: _GraspPlan, opening_m: float, timer: PhaseTimer)
     ex.watch_push = False  # closing may move the object onto the jaw centre, a little
     before_m = world.object_pose()[0]
     ex.close_gripper(opening_m)
-    ex.drag_m = horizontal_drag_m(before_m, world.object_pose()[0])
+    failure, ex.drag_m = judge_closing(world, before_m, ex.config.drag_tolerance_m)
     timer.lap("close")
-    if not all(world.object_touches_pads()):
+    if failure is Failure.EMPTY_GRASP:
         left, right = world.object_touches_pads()
         raise _Abort(
             Failure.EMPTY_GRASP,
             f"the fingers closed to {world.gripper_opening_m() * 1e3:.0f} mm without "
             f"holding the object (left pad {left}, right pad {right})",
         )
-    if ex.drag_m > ex.config.drag_tolerance_m:
+    if failure is Failure.DRAGGED:
         raise _Abort(
             Failure.DRAGGED,
             f"closing dragged the object {ex.drag_m * 1e3:.0f} mm across the table "

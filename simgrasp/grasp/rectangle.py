@@ -36,8 +36,13 @@ METRIC_JACCARD = 0.25
 
 
 def wrap_angle_deg(angle_deg: np.ndarray | float) -> np.ndarray | float:
-    """Wrap grasp angles [deg] to ``[-90, 90)``: the only modular angle arithmetic in simgrasp."""
-    wrapped = np.mod(np.asarray(angle_deg, dtype=np.float64) + 90.0, 180.0) - 90.0
+    """Wrap grasp angles [deg] to ``[-90, 90)``: the only modular angle arithmetic in simgrasp.
+
+    ``np.mod`` of a tiny negative number rounds up to the modulus itself (``mod(-1e-15, 180)``
+    is 180.0), which would give 90: that case is folded back to -90.
+    """
+    turned = np.mod(np.asarray(angle_deg, dtype=np.float64) + 90.0, 180.0)
+    wrapped = np.where(turned >= 180.0, turned - 180.0, turned) - 90.0
     return float(wrapped) if np.ndim(wrapped) == 0 else wrapped
 
 
@@ -149,79 +154,109 @@ def _cross2(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     return a[..., 0] * b[..., 1] - a[..., 1] * b[..., 0]
 
 
-def _inside(points: np.ndarray, quads: np.ndarray, eps: float) -> np.ndarray:
-    """Whether ``points (..., P, 2)`` lie in convex ``quads (..., 4, 2)`` (boundary included)."""
-    edges = np.roll(quads, -1, axis=-2) - quads  # (..., 4, 2)
-    rel = points[..., :, None, :] - quads[..., None, :, :]  # (..., P, 4, 2)
-    side = _cross2(edges[..., None, :, :], rel)  # (..., P, 4)
-    orientation = np.sign(_cross2(edges[..., 0, :], edges[..., 1, :]))[..., None, None]
-    return np.all(side * orientation >= -eps, axis=-1)
+def _has_area(rects: np.ndarray) -> np.ndarray:
+    """Whether rectangles ``(N, 5)`` have area: a zero width or height makes a segment or a
+    point, whose intersection with anything has zero area."""
+    return (rects[:, 2] != 0.0) & (rects[:, 3] != 0.0)
 
 
-def _polygon_area(points: np.ndarray) -> np.ndarray:
-    """Shoelace area of closed polygons ``(..., P, 2)``."""
-    return 0.5 * np.abs(np.sum(_cross2(points, np.roll(points, -1, axis=-2)), axis=-1))
+def _orientation(rects: np.ndarray) -> np.ndarray:
+    """``+1`` where the corners p0..p3 of rectangles ``(N, 5)`` turn counter-clockwise in
+    ``(x, y)`` (``w h >= 0``), ``-1`` where they turn the other way (one negative side)."""
+    return np.where(rects[:, 2] * rects[:, 3] < 0.0, -1.0, 1.0)
+
+
+def _clip_half_plane(
+    polygon: np.ndarray, count: np.ndarray, point: np.ndarray, normal: np.ndarray
+) -> tuple[np.ndarray, np.ndarray]:
+    """One Sutherland-Hodgman step: convex polygons ``(..., K, 2)`` whose first ``count (...)``
+    vertices are valid, clipped to the half-planes ``normal . (p - point) >= 0`` (``point``,
+    ``normal`` ``(..., 2)``). Returns the clipped polygons ``(..., K + 2, 2)``, valid vertices
+    first, and their counts.
+
+    Each vertex keeps itself if inside, and each edge whose ends lie on opposite sides adds its
+    crossing; a convex polygon crosses a line at most twice, hence ``K + 2``. A zero normal (a
+    degenerate clip edge) keeps everything.
+    """
+    k = polygon.shape[-2]
+    index = np.arange(k)
+    valid = index < count[..., None]  # (..., K)
+    following = np.where(index + 1 < count[..., None], index + 1, 0)
+    nxt = np.take_along_axis(polygon, following[..., None], axis=-2)
+    side = np.sum((polygon - point[..., None, :]) * normal[..., None, :], axis=-1)  # (..., K)
+    side_next = np.take_along_axis(side, following, axis=-1)
+    inside = side >= 0.0
+    crosses = valid & (inside != (side_next >= 0.0))
+    fraction = side / np.where(crosses, side - side_next, 1.0)  # side - side_next != 0 there
+    crossing = polygon + fraction[..., None] * (nxt - polygon)
+    emitted = np.stack([polygon, crossing], axis=-2).reshape(*polygon.shape[:-2], 2 * k, 2)
+    emitted_valid = np.stack([valid & inside, crosses], axis=-1).reshape(*valid.shape[:-1], 2 * k)
+    order = np.argsort(~emitted_valid, axis=-1, kind="stable")[..., : k + 2]
+    clipped = np.take_along_axis(emitted, order[..., None], axis=-2)
+    return clipped, np.minimum(emitted_valid.sum(axis=-1), k + 2)
+
+
+def _polygon_area(polygon: np.ndarray, count: np.ndarray) -> np.ndarray:
+    """Shoelace area ``(...)`` of polygons ``(..., K, 2)`` with ``count`` valid vertices first
+    (the others are replaced by the first vertex: repeated points add no area)."""
+    valid = np.arange(polygon.shape[-2]) < count[..., None]
+    closed = np.where(valid[..., None], polygon, polygon[..., :1, :])
+    return 0.5 * np.abs(np.sum(_cross2(closed, np.roll(closed, -1, axis=-2)), axis=-1))
+
+
+def _quad_intersection_area(
+    ca: np.ndarray, cb: np.ndarray, orientation_b: np.ndarray
+) -> np.ndarray:
+    """Intersection areas ``(...)`` of convex quads given as same-shaped corners ``(..., 4, 2)``:
+    quad a clipped by the four half-planes of quad b (Sutherland-Hodgman), whose corners turn
+    by ``orientation_b (...)`` (+1 counter-clockwise in ``(x, y)``, -1 clockwise).
+
+    Exact up to rounding for every pair, degenerate ones included: a zero-width a is traversed
+    forth and back (zero shoelace area); a zero-width b has two coincident, opposed edges that
+    clip a down to a segment. Coordinates are taken relative to b's centre.
+    """
+    origin = cb.mean(axis=-2, keepdims=True)
+    polygon, corners_b = ca - origin, cb - origin
+    count = np.full(polygon.shape[:-2], 4)
+    edges = np.roll(corners_b, -1, axis=-2) - corners_b  # (..., 4, 2)
+    inward = orientation_b[..., None, None] * np.stack([-edges[..., 1], edges[..., 0]], axis=-1)
+    for j in range(4):
+        polygon, count = _clip_half_plane(polygon, count, corners_b[..., j, :], inward[..., j, :])
+    return np.where(count >= 3, _polygon_area(polygon, count), 0.0)
 
 
 def intersection_area(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     """Exact intersection areas ``(N, M)`` [px^2] of rotated rectangles ``a (N, 5)``, ``b (M, 5)``.
 
-    The intersection of two convex quadrilaterals is the convex hull of the corners of each
-    inside the other plus the pairwise edge crossings; those points are sorted by angle about
-    their mean and summed with the shoelace formula. Vectorised over all pairs.
+    Rectangle a is clipped by the four half-planes of rectangle b (Sutherland-Hodgman, which a
+    convex clip polygon makes exact), vectorised over all pairs. A rectangle with a zero side
+    (a segment or a point) intersects nothing with any area; for every other pair the result
+    never exceeds the smaller rectangle beyond rounding, so no clamp is needed downstream.
     """
+    a = np.asarray(a, dtype=np.float64).reshape(-1, 5)
+    b = np.asarray(b, dtype=np.float64).reshape(-1, 5)
     ca = rectangle_corners(a)[:, None]  # (N, 1, 4, 2)
     cb = rectangle_corners(b)[None]  # (1, M, 4, 2)
-    return _quad_intersection_area(*np.broadcast_arrays(ca, cb))
+    ca, cb = np.broadcast_arrays(ca, cb)
+    orientation_b = np.broadcast_to(_orientation(b)[None, :], ca.shape[:2])
+    area = _quad_intersection_area(ca, cb, orientation_b)
+    return np.where(_has_area(a)[:, None] & _has_area(b)[None, :], area, 0.0)
 
 
-def _quad_intersection_area(ca: np.ndarray, cb: np.ndarray) -> np.ndarray:
-    """Intersection areas ``(...)`` of convex quads given as same-shaped corners ``(..., 4, 2)``."""
-    batch_shape = ca.shape[:-2]
-    scale = max(1.0, float(np.abs(np.concatenate([ca.ravel(), cb.ravel()])).max(initial=1.0)))
-    eps = 1e-9 * scale * scale
-
-    a_in_b = _inside(ca, cb, eps)  # (..., 4)
-    b_in_a = _inside(cb, ca, eps)
-
-    # Edge crossings: edge i of a (p + s r) with edge j of b (q + t e), s, t in [0, 1].
-    p = ca[..., :, None, :]
-    r = (np.roll(ca, -1, axis=-2) - ca)[..., :, None, :]
-    q = cb[..., None, :, :]
-    e = (np.roll(cb, -1, axis=-2) - cb)[..., None, :, :]
-    denom = _cross2(r, e)  # (..., 4, 4)
-    parallel = np.abs(denom) < eps
-    safe = np.where(parallel, 1.0, denom)
-    s = _cross2(q - p, e) / safe
-    t = _cross2(q - p, r) / safe
-    crossing = (~parallel) & (s >= 0) & (s <= 1) & (t >= 0) & (t <= 1)
-    cross_pts = (p + s[..., None] * r).reshape(*batch_shape, 16, 2)
-
-    points = np.concatenate([ca, cb, cross_pts], axis=-2)  # (..., 24, 2)
-    valid = np.concatenate([a_in_b, b_in_a, crossing.reshape(*batch_shape, 16)], axis=-1)
-    count = valid.sum(axis=-1)
-    centre = np.sum(points * valid[..., None], axis=-2) / np.maximum(count, 1)[..., None]
-    rel = points - centre[..., None, :]
-    angle = np.where(valid, np.arctan2(rel[..., 1], rel[..., 0]), np.inf)
-    order = np.argsort(angle, axis=-1)
-    ordered = np.take_along_axis(points, order[..., None], axis=-2)
-    ordered_valid = np.take_along_axis(valid, order, axis=-1)
-    # Pad with the first valid point: repeated points add zero area and close the loop.
-    ordered = np.where(ordered_valid[..., None], ordered, ordered[..., :1, :])
-    area = _polygon_area(ordered)
-    return np.where(count >= 3, area, 0.0)
+def _jaccard(inter: np.ndarray, area_a: np.ndarray, area_b: np.ndarray) -> np.ndarray:
+    """Intersection over union from the intersection and both areas (same shapes); 0 where
+    the union is empty."""
+    union = area_a + area_b - inter
+    return np.where(union > 0, inter / np.where(union > 0, union, 1.0), 0.0)
 
 
 def rotated_iou(a: np.ndarray, b: np.ndarray) -> np.ndarray:
-    """Jaccard index ``(N, M)`` of rotated rectangles ``a (N, 5)`` and ``b (M, 5)``."""
+    """Jaccard index ``(N, M)`` of rotated rectangles ``a (N, 5)`` and ``b (M, 5)``, in
+    ``[0, 1]``; 0 for a rectangle without area."""
     a = np.asarray(a, dtype=np.float64).reshape(-1, 5)
     b = np.asarray(b, dtype=np.float64).reshape(-1, 5)
     area_a, area_b = np.abs(a[:, 2] * a[:, 3])[:, None], np.abs(b[:, 2] * b[:, 3])[None, :]
-    # No intersection exceeds the smaller rectangle: the clamp keeps a degenerate (zero-width)
-    # rectangle, whose corners coincide and fool the hull, at Jaccard 0 instead of above 1.
-    inter = np.minimum(intersection_area(a, b), np.minimum(area_a, area_b))
-    union = area_a + area_b - inter
-    return np.where(union > 0, inter / np.maximum(union, 1e-12), 0.0)
+    return _jaccard(intersection_area(a, b), area_a, area_b)
 
 
 def rotated_iou_pairs(a: np.ndarray, b: np.ndarray) -> np.ndarray:
@@ -232,9 +267,9 @@ def rotated_iou_pairs(a: np.ndarray, b: np.ndarray) -> np.ndarray:
     """
     a = np.asarray(a, dtype=np.float64).reshape(-1, 5)
     b = np.asarray(b, dtype=np.float64).reshape(-1, 5)
-    inter = _quad_intersection_area(rectangle_corners(a), rectangle_corners(b))
-    union = a[:, 2] * a[:, 3] + b[:, 2] * b[:, 3] - inter
-    return np.where(union > 0, inter / np.maximum(union, 1e-12), 0.0)
+    area = _quad_intersection_area(rectangle_corners(a), rectangle_corners(b), _orientation(b))
+    inter = np.where(_has_area(a) & _has_area(b), area, 0.0)
+    return _jaccard(inter, np.abs(a[:, 2] * a[:, 3]), np.abs(b[:, 2] * b[:, 3]))
 
 
 def rectangle_metric(
