@@ -12,6 +12,28 @@ SPLITS = ("familiar", "unseen", "custom")
 
 
 @dataclass(frozen=True)
+class CollisionSource:
+    """How a user mesh's collision parts were made (:mod:`.decomposition_chain`).
+
+    Attributes:
+        method: the step that made them: ``convex`` (the mesh is convex: its hull),
+            ``coacd``, ``coacd_preprocessed``, ``vhacd`` or ``convex_hull`` (the last
+            resort: concave regions filled in).
+        parts: how many convex parts.
+        seconds: how long that step took when the mesh was prepared (possibly by an earlier
+            run, whose result was cached) [s].
+    """
+
+    method: str
+    parts: int
+    seconds: float
+
+    def as_dict(self) -> dict[str, str | int | float]:
+        """``{method, parts, seconds}``, as ``run.json`` and the rows record it."""
+        return {"method": self.method, "parts": self.parts, "seconds": self.seconds}
+
+
+@dataclass(frozen=True)
 class ObjectAsset:
     """One object of the library, as stored on disk.
 
@@ -34,6 +56,8 @@ class ObjectAsset:
         size_m: axis-aligned bounding box extents ``(x, y, z)`` in the object frame [m].
         rgba: base colour, each channel in ``[0, 1]``.
         transparent: True if a depth sensor sees through it (the glass).
+        collision: how the collision parts of a user's mesh were made; None for the
+            library's objects (their generators build their parts).
     """
 
     name: str
@@ -46,6 +70,7 @@ class ObjectAsset:
     size_m: tuple[float, float, float]
     rgba: tuple[float, float, float, float]
     transparent: bool = False
+    collision: CollisionSource | None = None
 
     @property
     def friction_range(self) -> tuple[float, float]:

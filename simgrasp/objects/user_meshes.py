@@ -1,56 +1,87 @@
-"""Users' own meshes (``--objects-dir``): checked, put in the object frame, decomposed and
-cached like library objects.
+"""Users' own meshes (``--objects-dir``): checked, repaired, put in the object frame,
+decomposed and cached like library objects.
 
 Rules, in order, for each ``*.obj`` / ``*.stl`` file (case-insensitive) directly in the folder
 (category ``custom``) or in one of its sub-folders (category = the sub-folder's name):
 
-1. Units are metres; if the bounding-box diagonal exceeds :data:`MILLIMETRE_DIAGONAL_M` the
-   file is taken to be in millimetres, scaled by 1/1000, and a warning says so.
-2. The mesh must load, have finite vertices, be watertight, enclose at least
-   :data:`MIN_VOLUME_M3`, be at least :data:`MIN_THICKNESS_M` thick and :data:`MIN_SIZE_M`
-   long, else it is skipped with a warning that says which.
+1. Units are metres; if the bounding-box diagonal exceeds
+   :data:`~simgrasp.objects.mesh_checks.MILLIMETRE_DIAGONAL_M` the file is taken to be in
+   millimetres, scaled by 1/1000, and a warning says so.
+2. The mesh must load, have finite vertices and at most
+   :data:`~simgrasp.objects.mesh_checks.MAX_FACES` triangles. Duplicate vertices are merged,
+   disconnected specks removed, inverted normals turned outward and holes closed
+   (:mod:`~simgrasp.objects.repair`; a warning lists the repairs and the volume change); a
+   mesh whose repair would be large is refused with the reason. It must then enclose at
+   least :data:`~simgrasp.objects.mesh_checks.MIN_VOLUME_M3`, be at least
+   :data:`~simgrasp.objects.mesh_checks.MIN_THICKNESS_M` thick and
+   :data:`~simgrasp.objects.mesh_checks.MIN_SIZE_M` long.
 3. The mesh rests as given (z up) if that is one of its stable poses
    (:mod:`~simgrasp.objects.resting_poses`); otherwise, since it would topple and roll
    for seconds after it is put down, it is turned into its most likely stable pose and a
    warning says so. It is moved so its footprint is centred at the origin and its lowest
    vertex is at z = 0.
 4. It must fit the gripper: the smaller side of its horizontal bounding box must not exceed
-   ``max_opening_m``, else it is skipped with a warning.
-5. Mass = :data:`DENSITY_KG_M3` x volume, clamped to [:data:`MIN_MASS_KG`,
+   ``max_opening_m``, else it is refused, with the scale factor that would make it fit.
+5. Its collision parts come from the first step of a decomposition chain that succeeds
+   (:mod:`~simgrasp.objects.decomposition_chain`: CoACD, CoACD preprocessed, V-HACD, the
+   convex hull); a convex mesh is its own hull. A fallback is a warning; the method, part
+   count and time are in :attr:`ObjectAsset.collision` (and so in ``run.json`` and rows).
+6. Mass = :data:`DENSITY_KG_M3` x volume, clamped to [:data:`MIN_MASS_KG`,
    :data:`MAX_MASS_KG`]; material
    :data:`~simgrasp.objects.materials.DEFAULT_MATERIAL`; split ``custom``.
-6. An optional :data:`PROPERTIES_FILE` in the folder gives meshes, by file stem, another
+7. An optional :data:`PROPERTIES_FILE` in the folder gives meshes, by file stem, another
    ``material`` (one of :data:`~simgrasp.objects.materials.MATERIALS`) or
    ``"transparent": true`` (the depth sensor sees through it, as through the library's
    glass; it is drawn like the glass, see-through). A stem no mesh has, another key or a
    wrong value is refused.
 
-Each kept mesh is decomposed with :func:`~simgrasp.objects.decompose.convex_decomposition`
-and written to ``<cache_dir>/<sha256 of the file and settings>/`` (reused on the next run).
+Rules 1-5 run in child processes under one CPU-time limit and one memory limit per mesh
+(:class:`MeshPreparation`), so a crash, a hang or a huge scan costs one mesh, not the run.
+Each outcome, a refusal included, is cached by the file's bytes, the settings and the code
+(:mod:`~simgrasp.objects.preparation_cache`): the next run with the same folder prepares
+nothing, and a mesh that failed is not tried again.
 """
 
 from __future__ import annotations
 
-import hashlib
 import json
-import os
+import sys
 import time
 from collections.abc import Callable
-from dataclasses import dataclass
+from dataclasses import asdict, dataclass
 from pathlib import Path
-from typing import cast
+from typing import Any
 
 import numpy as np
-import trimesh
 
 from simgrasp.errors import UserError
-from simgrasp.objects.asset import ObjectAsset
-from simgrasp.objects.decompose import convex_decomposition
-from simgrasp.objects.isolated import DEFAULT_TIMEOUT_S, IsolatedStepError, run_isolated
+from simgrasp.objects.asset import CollisionSource, ObjectAsset
+from simgrasp.objects.decompose import HullSettings, hull_parts
+from simgrasp.objects.decomposition_chain import (
+    DEFAULT_CHAIN,
+    HULL_METHOD,
+    Decomposition,
+    DecompositionFailed,
+    DecompositionStep,
+    decompose_with_fallback,
+    wall_limit_s,
+)
+from simgrasp.objects.isolated import (
+    DEFAULT_TIMEOUT_S,
+    IsolatedStepError,
+    children_cpu_s,
+    run_isolated,
+)
 from simgrasp.objects.materials import DEFAULT_MATERIAL, get_material
-from simgrasp.objects.meshfile import load_mesh, write_object_meshes
-from simgrasp.objects.resting_poses import mesh_resting_poses
-from simgrasp.objects.shapes import Solid, to_object_frame
+from simgrasp.objects.mesh_checks import MAX_FACES, CheckedMesh, CheckSettings, check_mesh_file
+from simgrasp.objects.meshfile import write_object_meshes
+from simgrasp.objects.preparation_cache import (
+    cache_root,
+    preparation_key,
+    read_entry,
+    write_entry,
+)
+from simgrasp.objects.repair import RepairLimits
 
 MESH_SUFFIXES = (".obj", ".stl")
 #: The optional file of per-mesh properties in a user's folder (rule 6).
@@ -62,22 +93,10 @@ TRANSPARENT_RGBA = (0.85, 0.92, 0.95, 0.3)
 ROOT_CATEGORY = "custom"
 DENSITY_KG_M3 = 500.0
 MIN_MASS_KG, MAX_MASS_KG = 0.02, 1.0
-#: A bounding-box diagonal above this means the file is in millimetres [m].
-MILLIMETRE_DIAGONAL_M = 2.0
-#: Less enclosed volume than this is a sheet or a degenerate mesh, not a solid [m^3] (1 mm^3).
-MIN_VOLUME_M3 = 1e-9
-#: A mesh thinner than this along a bounding-box axis is a sheet, not a solid [m].
-MIN_THICKNESS_M = 5e-4
-#: A mesh whose largest side is shorter than this cannot be grasped by the 2 cm pads [m].
-MIN_SIZE_M = 0.015
-#: Changes whenever processing changes, so stale cache entries are not reused.
-_PIPELINE_VERSION = "user-mesh-2"
-
-
-def default_cache_dir() -> Path:
-    """``$XDG_CACHE_HOME/simgrasp/objects``, or ``~/.cache/simgrasp/objects``."""
-    root = os.environ.get("XDG_CACHE_HOME") or Path.home() / ".cache"
-    return Path(root) / "simgrasp" / "objects"
+#: The default address-space limit of each child process that prepares a mesh [bytes].
+DEFAULT_MEMORY_LIMIT_BYTES = 4 * 2**30
+#: The collision geometry of a convex mesh: its hull, one part.
+CONVEX_CHAIN = (DecompositionStep("convex", hull_parts, HullSettings(), max_s=DEFAULT_TIMEOUT_S),)
 
 
 def find_mesh_files(directory: Path) -> list[tuple[Path, str]]:
@@ -108,16 +127,37 @@ class MeshPreparation:
     """How users' meshes are turned into objects.
 
     Attributes:
-        max_opening_m: the gripper's opening; a wider mesh is skipped [m].
-        decompose_timeout_s: a convex decomposition that runs longer is stopped and its mesh
-            skipped [s].
-        decompose: the decomposition, run in a child process (a module-level function,
-            ``decompose(mesh) -> list[Trimesh]``).
+        max_opening_m: the gripper's opening; a wider mesh is refused [m].
+        decompose_timeout_s: the CPU-time limit of one mesh's whole preparation (reading,
+            repair, stable poses and every decomposition step but the last resort, all
+            child processes together); a mesh that needs more is refused or falls back [s].
+        memory_limit_bytes: the address-space limit of each child process that prepares a
+            mesh [bytes].
+        max_faces: a mesh with more triangles is refused at once.
+        repair: how large a repair may be.
+        chain: the decomposition steps, tried in order (:mod:`.decomposition_chain`).
     """
 
     max_opening_m: float = 0.10
     decompose_timeout_s: float = DEFAULT_TIMEOUT_S
-    decompose: Callable[[trimesh.Trimesh], list[trimesh.Trimesh]] = convex_decomposition
+    memory_limit_bytes: int = DEFAULT_MEMORY_LIMIT_BYTES
+    max_faces: int = MAX_FACES
+    repair: RepairLimits = RepairLimits()
+    chain: tuple[DecompositionStep, ...] = DEFAULT_CHAIN
+
+    @property
+    def checks(self) -> CheckSettings:
+        """The settings of :func:`~simgrasp.objects.mesh_checks.check_mesh_file`."""
+        return CheckSettings(self.max_opening_m, self.max_faces, self.repair)
+
+    def key(self) -> dict[str, Any]:
+        """What of these settings a preparation depends on, JSON-ready (cache key)."""
+        return {
+            "checks": asdict(self.checks),
+            "time_limit_s": self.decompose_timeout_s,
+            "memory_limit_bytes": self.memory_limit_bytes,
+            "chain": [step.key() for step in self.chain],
+        }
 
 
 def load_objects_dir(
@@ -126,31 +166,35 @@ def load_objects_dir(
     preparation: MeshPreparation = MeshPreparation(),
     progress: Callable[[str], None] | None = None,
 ) -> tuple[list[ObjectAsset], list[str]]:
-    """The usable meshes of a user's folder as objects, and one warning per skipped or
-    rescaled mesh (see the module docstring for the rules).
+    """The usable meshes of a user's folder as objects, and one warning per refused,
+    repaired, turned, rescaled or fallen-back mesh (see the module docstring for the rules).
 
-    Each mesh not yet in the cache is decomposed in a child process (a crash or a timeout
-    skips that mesh with a warning that says so); ``progress`` gets one line per such mesh.
+    Each mesh not yet in the cache (``cache_dir``, else
+    :func:`~simgrasp.objects.preparation_cache.cache_root`'s default) is prepared in child
+    processes; ``progress`` gets one line per such mesh, and one for the folder.
 
     Raises:
         UserError: the folder is missing, unreadable, holds no meshes, or none is usable.
     """
     directory = Path(path).expanduser()
-    cache = default_cache_dir() if cache_dir is None else Path(cache_dir)
+    cache = cache_root(cache_dir)
     assets: list[ObjectAsset] = []
     warnings: list[str] = []
     files = find_mesh_files(directory)
     properties = read_mesh_properties(directory, {file.stem for file, _ in files})
+    folder_started = time.perf_counter()
+    prepared = 0
     for number, (file, category) in enumerate(files, start=1):
         started = time.perf_counter()
         mesh_properties = properties.get(file.stem, MeshProperties())
-        asset, notes, decomposed = _load_one(file, category, mesh_properties, preparation, cache)
-        if decomposed and progress is not None:
-            outcome = "skipped" if asset is None else f"{len(asset.collision_meshes)} convex parts"
-            progress(
-                f"mesh {number}/{len(files)} {file.name}: {outcome} "
-                f"({time.perf_counter() - started:.1f} s)"
-            )
+        asset, notes, cached = _load_one(file, category, mesh_properties, preparation, cache)
+        if not cached:
+            prepared += 1
+            if progress is not None:
+                progress(
+                    f"mesh {number}/{len(files)} {file.name}: {_outcome(asset)} "
+                    f"({time.perf_counter() - started:.1f} s)"
+                )
         warnings += notes
         if asset is None:
             continue
@@ -158,9 +202,20 @@ def load_objects_dir(
             warnings.append(f"{file}: skipped, another mesh is already named {asset.name!r}")
             continue
         assets.append(asset)
+    if progress is not None:
+        progress(
+            f"{len(files)} meshes ({len(files) - prepared} from the cache in {cache}): "
+            f"{len(assets)} accepted in {time.perf_counter() - folder_started:.1f} s"
+        )
     if not assets:
         raise UserError(f"no usable mesh in {directory}: " + "; ".join(warnings))
     return assets, warnings
+
+
+def _outcome(asset: ObjectAsset | None) -> str:
+    if asset is None or asset.collision is None:
+        return "skipped"
+    return f"{asset.collision.parts} convex parts ({asset.collision.method})"
 
 
 @dataclass(frozen=True)
@@ -223,69 +278,6 @@ def _is_mesh(path: Path) -> bool:
     return path.is_file() and path.suffix.lower() in MESH_SUFFIXES
 
 
-def _checked_mesh(file: Path, max_opening_m: float) -> tuple[trimesh.Trimesh | None, list[str]]:
-    """The mesh of ``file`` in the object frame if it passes the rules (None if not), and
-    its warnings."""
-    notes: list[str] = []
-    try:
-        # trimesh types load() as Geometry; force="mesh" makes it a Trimesh.
-        unprocessed = cast(trimesh.Trimesh, trimesh.load(file, force="mesh", process=False))
-        mesh = load_mesh(file)
-    except Exception as error:  # any loader failure (format, parse, IO) means "unreadable"
-        # trimesh reports undecodable bytes as a missing text-encoding module: say what it is.
-        detail = "damaged, or not OBJ/STL" if isinstance(error, ImportError) else str(error)
-        return None, [f"{file}: skipped, cannot read it as a mesh ({detail})"]
-    if len(unprocessed.vertices) == 0:  # parsed, but nothing in it (with an encoding module
-        # installed, trimesh parses undecodable bytes as an empty text file)
-        return None, [
-            f"{file}: skipped, cannot read it as a mesh (no vertices: damaged, or not OBJ/STL)"
-        ]
-    if not np.all(np.isfinite(np.asarray(unprocessed.vertices))):
-        return None, [f"{file}: skipped, it has NaN or infinite vertex coordinates"]
-    if len(mesh.faces) == 0:
-        return None, [f"{file}: skipped, it has no triangles"]
-    if not mesh.is_watertight:
-        return None, [
-            f"{file}: skipped, the mesh is not watertight (it has holes or open edges); "
-            "close it (e.g. trimesh.repair.fill_holes, or MeshLab) and try again"
-        ]
-    if np.linalg.norm(mesh.extents) > MILLIMETRE_DIAGONAL_M:
-        mesh.apply_scale(0.001)
-        notes.append(
-            f"{file}: bounding box diagonal over {MILLIMETRE_DIAGONAL_M:g} m, "
-            "assuming millimetres and scaling by 1/1000"
-        )
-    if mesh.volume < 0:
-        mesh.invert()
-    if mesh.volume < MIN_VOLUME_M3 or float(min(mesh.extents)) < MIN_THICKNESS_M:
-        return None, notes + [
-            f"{file}: skipped, it encloses no volume to simulate ({mesh.volume * 1e9:.2g} mm^3, "
-            f"{min(mesh.extents) * 1000:.2g} mm thin: a sheet or a degenerate mesh); a solid "
-            f"needs at least {MIN_THICKNESS_M * 1000:g} mm of thickness"
-        ]
-    if float(max(mesh.extents)) < MIN_SIZE_M:
-        return None, notes + [
-            f"{file}: skipped, too small to grasp: its largest side is "
-            f"{max(mesh.extents) * 1000:.1f} mm, the least is {MIN_SIZE_M * 1000:.0f} mm "
-            "(is it in metres?)"
-        ]
-    poses = mesh_resting_poses(mesh)
-    if poses and not any(p.natural for p in poses):
-        mesh.apply_transform(poses[0].T_rest_object)
-        notes.append(
-            f"{file}: it does not rest stably z up as given; turned onto its most likely "
-            f"stable pose ({100 * poses[0].probability:.0f}% of random drops)"
-        )
-    mesh = to_object_frame(Solid(visual=mesh, convex_parts=())).visual
-    width_m = float(min(mesh.extents[:2]))
-    if width_m > max_opening_m:
-        return None, notes + [
-            f"{file}: skipped, too big for the gripper: its narrower horizontal side is "
-            f"{width_m * 100:.1f} cm, the gripper opens {max_opening_m * 100:.1f} cm"
-        ]
-    return mesh, notes
-
-
 def _load_one(
     file: Path,
     category: str,
@@ -293,38 +285,23 @@ def _load_one(
     preparation: MeshPreparation,
     cache: Path,
 ) -> tuple[ObjectAsset | None, list[str], bool]:
-    """One user mesh as an asset with ``properties`` (None if skipped), its warnings, and
-    whether it was decomposed now (not found in the cache)."""
-    mesh, notes = _checked_mesh(file, preparation.max_opening_m)
-    if mesh is None:
-        return None, notes, False
-    key = hashlib.sha256(
-        file.read_bytes() + f"{_PIPELINE_VERSION}:{mesh.extents.tolist()}".encode()
-    )
-    directory = cache / key.hexdigest()[:24]
-    meta_path = directory / "meta.json"
-    decomposed = not meta_path.is_file()
-    if not decomposed:
-        meta = json.loads(meta_path.read_text())
-    else:
-        try:
-            parts = run_isolated(
-                _decompose_arrays,
-                (preparation.decompose, mesh.vertices, mesh.faces),
-                preparation.decompose_timeout_s,
-            )
-        except IsolatedStepError as error:
-            return None, notes + [f"{file}: skipped, its convex decomposition {error}"], True
-        visual_name, collision_names, sha = write_object_meshes(mesh, parts, directory)
-        mass = float(np.clip(DENSITY_KG_M3 * mesh.volume, MIN_MASS_KG, MAX_MASS_KG))
-        meta = {
-            "visual_mesh": visual_name,
-            "collision_meshes": collision_names,
-            "visual_sha256": sha,
-            "mass_kg": mass,
-            "size_m": [float(v) for v in mesh.extents],
-        }
-        meta_path.write_text(json.dumps(meta, indent=2) + "\n")
+    """One user mesh as an asset with ``properties`` (None if refused), its warnings, and
+    whether its preparation came from the cache."""
+    try:
+        data = file.read_bytes()
+    except OSError as error:
+        return None, [f"{file}: skipped, cannot read it ({error.strerror or error})"], False
+    key = preparation_key(data, preparation.key(), extra_sources=(sys.modules[__name__],))
+    directory = cache / key[:24]
+    meta = read_entry(directory)
+    cached = meta is not None
+    if meta is None:
+        meta = _prepare(file, preparation, directory)
+        write_entry(directory, meta)
+    notes = [f"{file}: {note}" for note in meta["notes"]]
+    if meta["status"] == "refused":
+        again = f" (cached: delete {directory} to try again)" if cached else ""
+        return None, notes + [f"{file}: skipped, {meta['reason']}{again}"], cached
     asset = ObjectAsset(
         name=file.stem,
         category=category,
@@ -336,14 +313,73 @@ def _load_one(
         size_m=tuple(meta["size_m"]),
         rgba=properties.rgba,
         transparent=properties.transparent,
+        collision=CollisionSource(**meta["collision"]),
     )
-    return asset, notes, decomposed
+    return asset, notes, cached
 
 
-def _decompose_arrays(
-    decompose: Callable[[trimesh.Trimesh], list[trimesh.Trimesh]],
-    vertices: np.ndarray,
-    faces: np.ndarray,
-) -> list[trimesh.Trimesh]:
-    """``decompose`` of the mesh ``(vertices, faces)``: what the child process runs."""
-    return decompose(trimesh.Trimesh(vertices, faces, process=False))
+def _prepare(file: Path, preparation: MeshPreparation, directory: Path) -> dict[str, Any]:
+    """Check, repair and decompose ``file`` in child processes under the preparation's time
+    and memory limits; the outcome as a cache entry (mesh files written to ``directory``)."""
+    started, used_before_s = time.monotonic(), children_cpu_s()
+    limit_s = preparation.decompose_timeout_s
+    try:
+        checked: CheckedMesh = run_isolated(
+            check_mesh_file,
+            (file, preparation.checks),
+            wall_limit_s(limit_s),
+            preparation.memory_limit_bytes,
+            cpu_limit_s=limit_s,
+        )
+    except IsolatedStepError as error:
+        reason = f"reading, repairing and finding its stable poses {error}"
+        return _refusal(reason, [], started)
+    if checked.refusal is not None:
+        return _refusal(checked.refusal, list(checked.notes), started)
+    mesh = checked.mesh
+    chain = CONVEX_CHAIN if checked.convex else preparation.chain
+    try:
+        left_s = limit_s - (children_cpu_s() - used_before_s)
+        decomposition = decompose_with_fallback(mesh, chain, left_s, preparation.memory_limit_bytes)
+    except DecompositionFailed as error:
+        reason = f"its convex decomposition failed with every method ({error})"
+        return _refusal(reason, list(checked.notes), started)
+    visual_name, collision_names, sha = write_object_meshes(mesh, decomposition.parts, directory)
+    return {
+        "status": "accepted",
+        "notes": [*checked.notes, *_fallback_notes(decomposition)],
+        "visual_mesh": visual_name,
+        "collision_meshes": collision_names,
+        "visual_sha256": sha,
+        "mass_kg": float(np.clip(DENSITY_KG_M3 * mesh.volume, MIN_MASS_KG, MAX_MASS_KG)),
+        "size_m": [float(v) for v in mesh.extents],
+        "collision": CollisionSource(
+            decomposition.method, len(decomposition.parts), decomposition.seconds
+        ).as_dict(),
+        "preparation_s": round(time.monotonic() - started, 2),
+    }
+
+
+def _fallback_notes(decomposition: Decomposition) -> list[str]:
+    """The warnings of a decomposition that did not come from the chain's first step."""
+    notes = []
+    if decomposition.failures:
+        notes.append(
+            f"convex decomposition: {'; '.join(decomposition.failures)}; "
+            f"used {decomposition.method} ({len(decomposition.parts)} parts)"
+        )
+    if decomposition.method == HULL_METHOD:
+        notes.append(
+            "its collision shape is its convex hull: contact on its concave parts is "
+            "approximate (the hull fills them in)"
+        )
+    return notes
+
+
+def _refusal(reason: str, notes: list[str], started: float) -> dict[str, Any]:
+    return {
+        "status": "refused",
+        "reason": reason,
+        "notes": notes,
+        "preparation_s": round(time.monotonic() - started, 2),
+    }

@@ -7,6 +7,7 @@ import numpy as np
 import pytest
 import trimesh
 
+from simgrasp.objects.decomposition_chain import DEFAULT_CHAIN
 from simgrasp.objects.generators.heldout import HELDOUT_KINDS, generate_heldout_set, main
 from simgrasp.objects.meshfile import write_obj
 from simgrasp.objects.user_meshes import MeshPreparation, load_objects_dir
@@ -23,11 +24,6 @@ def meshes() -> dict[tuple[str, int], trimesh.Trimesh]:
         for kind, make in HELDOUT_KINDS.items()
         for seed in SEEDS
     }
-
-
-def hull_only(mesh: trimesh.Trimesh) -> list[trimesh.Trimesh]:
-    """A stand-in for the slow CoACD decomposition (a spawned child imports it by name)."""
-    return [mesh.convex_hull]
 
 
 @pytest.mark.parametrize("seed", SEEDS)
@@ -52,12 +48,13 @@ def test_every_mesh_passes_the_user_mesh_checks(meshes, tmp_path):
         (folder / kind).mkdir(parents=True, exist_ok=True)
         write_obj(mesh, folder / kind / f"{kind}_{seed}.obj")
 
-    assets, warnings = load_objects_dir(
-        folder, cache_dir=tmp_path / "cache", preparation=MeshPreparation(decompose=hull_only)
-    )
+    hull_only = MeshPreparation(chain=DEFAULT_CHAIN[-1:])  # the slow CoACD is not under test
+    assets, warnings = load_objects_dir(folder, cache_dir=tmp_path / "cache", preparation=hull_only)
 
-    # the only warnings: blobs that would topple as generated are turned onto a stable pose
-    assert all("turned onto its most likely stable pose" in w for w in warnings)
+    # the only warnings: blobs that would topple as generated are turned onto a stable pose,
+    # and concave ones get the hull (the only step of this chain)
+    expected = ("turned onto its most likely stable pose", "its collision shape is its convex hull")
+    assert all(any(phrase in w for phrase in expected) for w in warnings)
     assert sorted((a.category, a.name) for a in assets) == sorted(
         (kind, f"{kind}_{seed}") for kind, seed in meshes
     )

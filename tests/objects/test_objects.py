@@ -17,6 +17,7 @@ from simgrasp.errors import UserError
 from simgrasp.objects import load_library, load_objects_dir
 from simgrasp.objects.build import build_library, compare_libraries
 from simgrasp.objects.decompose import MAX_PART_VERTICES, MAX_PARTS, convex_decomposition
+from simgrasp.objects.decomposition_chain import DecompositionStep
 from simgrasp.objects.deviation import MeshTolerance, mesh_deviation
 from simgrasp.objects.generators import BENCHMARK_SEED, CATEGORIES, GENERATORS
 from simgrasp.objects.isolated import IsolatedStepError, run_isolated
@@ -27,6 +28,7 @@ from simgrasp.objects.user_meshes import MeshPreparation
 from simgrasp.sim.depth_sensor import sense
 from simgrasp.sim.world import WorldConfig
 from tests import native_steps
+from tests.objects.preparation_steps import CallLog, segfaulting_step
 
 #: The paper's objects (Robotic Experiments), by split and category.
 PAPER_OBJECTS = {
@@ -396,25 +398,31 @@ def test_isolated_steps_return_or_say_how_they_crashed():
         run_isolated(native_steps.fail, ("no parts",), timeout_s=60)
 
 
-def test_a_decomposition_that_crashes_skips_its_mesh_and_keeps_the_others(tmp_path):
+def test_a_mesh_every_decomposition_fails_on_is_skipped_and_the_others_kept(tmp_path):
     folder = tmp_path / "meshes"
     folder.mkdir()
     trimesh.creation.box([0.05, 0.03, 0.02]).export(folder / "block.stl")
     _u_shape().export(folder / "holder.obj")
     lines: list[str] = []
-    preparation = MeshPreparation(decompose=native_steps.crash_on_non_convex)
+    crash = DecompositionStep("crashing", segfaulting_step, CallLog(str(tmp_path / "log")), 60.0)
+    preparation = MeshPreparation(chain=(crash,))  # a chain of one step, which crashes
 
     assets, warnings = load_objects_dir(
         folder, cache_dir=tmp_path / "cache", preparation=preparation, progress=lines.append
     )
 
-    assert [a.name for a in assets] == ["block"]
+    assert [a.name for a in assets] == ["block"]  # a box is convex: its hull, no decomposition
     assert any(
-        "holder.obj: skipped, its convex decomposition crashed (killed by SIGSEGV)" in w
+        "holder.obj: skipped, its convex decomposition failed with every method (crashing "
+        "crashed (killed by SIGSEGV))" in w
         for w in warnings
     )
-    assert [line.split(":")[0] for line in lines] == ["mesh 1/2 block.stl", "mesh 2/2 holder.obj"]
-    assert "1 convex parts" in lines[0] and "skipped" in lines[1]
+    assert [line.split(":")[0] for line in lines[:2]] == [
+        "mesh 1/2 block.stl",
+        "mesh 2/2 holder.obj",
+    ]
+    assert "1 convex parts (convex)" in lines[0] and "skipped" in lines[1]
+    assert lines[2].startswith("2 meshes (0 from the cache in ")
 
 
 def test_a_mesh_that_would_topple_as_given_is_turned_onto_a_stable_pose(tmp_path):
