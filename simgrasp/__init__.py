@@ -46,6 +46,8 @@ _PUBLIC = {
     "make_policy": "simgrasp.policies.registry",
     "register_policy": "simgrasp.policies.registry",
     "register_checkpoint_format": "simgrasp.policies.registry",
+    "IsolatedPolicy": "simgrasp.policies.isolation",
+    "PolicyLimits": "simgrasp.policies.isolation",
     "Detections": "simgrasp.grasp.rectangle",
     "GraspRectangle": "simgrasp.grasp.rectangle",
     "GraspPoses": "simgrasp.grasp.pose",

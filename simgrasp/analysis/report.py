@@ -13,11 +13,13 @@ interval says how much the sample can tell.
 from __future__ import annotations
 
 import json
+import sys
 from collections import Counter, defaultdict
 from collections.abc import Iterable, Sequence
 from pathlib import Path
 
 from simgrasp.analysis.record import TrialRecord
+from simgrasp.analysis.run_rows import TRIALS_FILE, read_run_rows
 from simgrasp.analysis.stats import wilson_interval
 from simgrasp.errors import UserError
 from simgrasp.output_paths import write_text_atomically
@@ -26,85 +28,32 @@ from simgrasp.output_paths import write_text_atomically
 CATEGORY_ORDER = ("fruits", "tools", "containers", "others")
 SPLIT_ORDER = ("familiar", "unseen", "custom")
 
-TRIALS_FILE = "trials.jsonl"
 SUMMARY_FILE = "summary.json"
 TABLE_FILE = "table.md"
 
 
-def parse_rows(data: bytes, path: Path) -> tuple[list[dict], int | None]:
-    """The rows in ``data`` (the bytes of ``path``, a ``trials.jsonl``).
-
-    Returns:
-        The rows, and the byte offset where a torn last line starts (a line without its
-        newline that is not JSON: the writer stopped in the middle of it), or None.
-
-    Raises:
-        UserError: a line other than the last is not a JSON object; the message names it.
-    """
-    rows: list[dict] = []
-    offset = 0
-    lines = data.split(b"\n")
-    for number, line in enumerate(lines, start=1):
-        is_last = number == len(lines)
-        if line.strip():
-            try:
-                row = json.loads(line)
-                if not isinstance(row, dict):
-                    raise ValueError("not a JSON object")
-            except ValueError as error:
-                if is_last:  # no newline after it: a row cut short by a crash or a full disk
-                    return rows, offset
-                reason = error.msg if isinstance(error, json.JSONDecodeError) else str(error)
-                raise UserError(
-                    f"{path}:{number}: not a trial row ({reason}); the file is damaged: "
-                    "delete that line to keep the others (its trial runs again with --resume), "
-                    "or re-run with --overwrite"
-                ) from None
-            rows.append(row)
-        offset += len(line) + 1
-    return rows, None
-
-
-def records_from_rows(rows: Sequence[dict], path: Path) -> list[TrialRecord]:
-    """The :class:`TrialRecord` of each row of ``path``; a :class:`UserError` names the row
-    that is not one."""
-    records = []
-    for number, row in enumerate(rows, start=1):
-        try:
-            records.append(TrialRecord.from_json(row))
-        except UserError as error:
-            raise UserError(f"{path}: row {number}: {error}") from None
-    return records
-
-
 def read_trials(run_dir: Path) -> list[TrialRecord]:
-    """The trials of ``run_dir/trials.jsonl``, each row checked against :class:`TrialRecord`.
+    """The trials of ``run_dir/trials.jsonl``, each row checked as ``--resume`` checks it
+    (:func:`~simgrasp.analysis.run_rows.read_run_rows`: the record's types, the trial list
+    of ``run.json``, no repeats). A torn last line (its run stopped while writing it) is not
+    counted, with a warning, as ``--resume`` drops it.
 
     Raises:
-        UserError: the file is missing, empty, damaged or torn (its run stopped while
-            writing; ``--resume`` repairs it), or two rows are the same trial.
+        UserError: the file is missing or empty, or a row is not kept (line and field named).
     """
     path = Path(run_dir) / TRIALS_FILE
     if not path.is_file():
         raise UserError(f"{path} not found: RUN_DIR must be a folder written by 'simgrasp run'")
-    rows, torn_offset = parse_rows(path.read_bytes(), path)
-    if torn_offset is not None:
-        raise UserError(
-            f"{path}: the last line is torn (the run stopped while writing it); continue the "
-            "run with --resume, which drops it and runs that trial again"
+    rows = read_run_rows(run_dir)
+    if rows.torn_line is not None:
+        print(
+            f"simgrasp: warning: {path}:{rows.torn_line}: a torn last line (the run stopped "
+            "while writing it) is not counted; --resume drops it and runs that trial again",
+            file=sys.stderr,
         )
-    if not rows:
+    if not rows.records:
         raise UserError(f"{path} holds no trials")
-    records = records_from_rows(rows, path)
-    counts = Counter(r.key for r in records)
-    repeated = [f"{o} #{t}" for (o, t), n in counts.items() if n > 1]
-    if repeated:
-        raise UserError(
-            f"{path} holds the same trial more than once ({', '.join(repeated[:5])}"
-            f"{', ...' if len(repeated) > 5 else ''}): two runs wrote into one folder; re-run "
-            "it with --overwrite"
-        )
-    return records
+    return rows.records
 
 
 def _rate(numerator: int, denominator: int) -> float | None:

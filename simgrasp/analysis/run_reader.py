@@ -15,9 +15,7 @@ from typing import Any
 
 from simgrasp.analysis.record import TrialRecord
 from simgrasp.analysis.report import read_trials
-
-#: The run folder's record of its inputs (written by :mod:`simgrasp.bench.run_folder`).
-RUN_FILE = "run.json"
+from simgrasp.analysis.run_rows import RUN_FILE
 
 
 @dataclass(frozen=True)

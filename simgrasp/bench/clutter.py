@@ -31,6 +31,7 @@ import numpy as np
 
 from simgrasp.analysis.record import TrialRecord
 from simgrasp.bench.run_folder import FolderMode, RunFolder, run_inputs
+from simgrasp.bench.run_limits import check_seed, check_trials
 from simgrasp.bench.runner import RunOrigin, protocol_calibration, run_into_folder
 from simgrasp.bench.trial import (
     Attempt,
@@ -72,7 +73,10 @@ def scene_list(
     objects: Sequence[ObjectAsset], scenes: int, run_seed: int, config: ClutterConfig
 ) -> list[SceneSpec]:
     """``scenes`` scenes, each of ``min_objects``..``max_objects`` objects drawn from
-    ``objects`` (without repeats where there are enough), each from its own seed."""
+    ``objects`` (without repeats where there are enough), each from its own seed; a
+    :class:`~simgrasp.errors.UserError` for counts or seeds outside :mod:`.run_limits`."""
+    check_trials(scenes, "scenes")
+    check_seed(run_seed, "seed")
     specs = []
     for index in range(scenes):
         sequence = np.random.SeedSequence([SCENE_STREAM, int(run_seed), index])
@@ -342,4 +346,6 @@ def run_clutter_benchmark(
     def done(folder: RunFolder) -> str:
         return f"{len(finished)} of {len(specs)} scenes"
 
-    return run_into_folder(Path(run_dir), inputs, mode, calibration, origin, batches, done)
+    return run_into_folder(
+        Path(run_dir), inputs, mode, calibration, origin, batches, done, policy
+    )

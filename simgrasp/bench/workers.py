@@ -32,6 +32,7 @@ from typing import Any, TypeVar
 
 from simgrasp.errors import UserError
 from simgrasp.policies.base import Policy
+from simgrasp.policies.isolation import IsolatedPolicy
 
 T = TypeVar("T")
 
@@ -69,8 +70,10 @@ class _WorkerFailed:
 
 def policy_payload(policy: Policy, policy_spec: str | None) -> tuple[str | None, bytes | None]:
     """What a worker builds its policy from: the spec when there is one, else the pickled
-    policy; a :class:`UserError` when the policy cannot be sent to another process."""
-    if policy_spec is not None:
+    policy (an :class:`~simgrasp.policies.isolation.IsolatedPolicy` always: it pickles as
+    its spec and time limits, and starts its own child process in the worker); a
+    :class:`UserError` when the policy cannot be sent to another process."""
+    if policy_spec is not None and not isinstance(policy, IsolatedPolicy):
         return policy_spec, None
     try:
         return None, pickle.dumps(policy)

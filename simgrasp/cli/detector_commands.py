@@ -426,6 +426,7 @@ def _bench_matching(args: argparse.Namespace) -> int:
 
 
 def _export(args: argparse.Namespace) -> int:
+    writable_file(args.out, "--out")  # before reading: a file where its folder would be
     if args.out.resolve() == args.checkpoint.resolve():
         raise UserError("export: --out must differ from --checkpoint (it keeps the original)")
     save_checkpoint(args.out, shipping_copy(load_checkpoint(args.checkpoint), args.fp16))

@@ -18,6 +18,8 @@ class Failure(str, Enum):
     LANDED_ON_TOP = "landed_on_top"  # the pads met the object from above, not beside it
     PHYSICS_ERROR = "physics_error"  # the simulation diverged or raised an error
     POLICY_ERROR = "policy_error"  # the policy raised, or returned non-finite numbers
+    POLICY_TIMEOUT = "policy_timeout"  # a call outlasted --policy-timeout: its process killed
+    POLICY_CRASHED = "policy_crashed"  # the policy's process exited, crashed or was killed
     NO_GRASP_POSE = "no_grasp_pose"  # the chosen rectangle gave no finite 3D grasp pose
     OBJECT_ERROR = "object_error"  # the object could not be built into a world (bad mesh)
     TRIAL_ERROR = "trial_error"  # an unexpected exception in the trial itself (a bug)

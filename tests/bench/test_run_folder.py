@@ -159,8 +159,8 @@ def test_a_torn_last_line_is_dropped_on_resume_and_the_rows_equal_an_uninterrupt
     _run(specs, run_dir, calibration)
     lines = (run_dir / TRIALS_FILE).read_bytes().splitlines(keepends=True)
     (run_dir / TRIALS_FILE).write_bytes(lines[0] + lines[1][: len(lines[1]) // 2])
-    with pytest.raises(UserError, match="the last line is torn.*--resume"):
-        read_trials(run_dir)
+    assert _without_timings(read_trials(run_dir)) == rows[:1]  # as --resume: not counted
+    assert "torn last line" in capsys.readouterr().err
     summary = _run(specs, run_dir, calibration, mode=FolderMode.RESUME)
     assert "dropped a torn last line" in capsys.readouterr().err
     assert _without_timings(read_trials(run_dir)) == rows
@@ -248,14 +248,32 @@ def _simgrasp(*args: str) -> list[str]:
     return [sys.executable, "-m", "simgrasp.cli.main", *args]
 
 
-def _wait_for_rows(run_dir: Path, count: int, process: subprocess.Popen) -> None:
+#: The command without --quiet: the child prints one progress line per finished trial.
+_TALKING = [a for a in _COMMAND if a != "--quiet"]
+
+
+def _wait_for_progress(process: subprocess.Popen, count: int) -> list[str]:
+    """Read the child's standard error until its progress line of trial ``count`` (printed
+    as the trial finishes, just before its row is appended) and return the lines read; no
+    deadline: it waits on the child's own output, and fails if the child ends first."""
+    assert process.stderr is not None
+    lines = []
+    for line in process.stderr:  # blocks until the child writes a line or closes the pipe
+        lines.append(line)
+        if line.startswith(f"[{count:>4}/"):
+            return lines
+    raise AssertionError(f"the run ended (exit {process.wait()}) before trial {count}: {lines}")
+
+
+def _wait_for_rows(run_dir: Path, count: int, process: subprocess.Popen) -> list[str]:
+    """:func:`_wait_for_progress`, then until trials.jsonl holds those ``count`` rows (the
+    child appends a trial's row just after printing its line; no deadline either)."""
+    lines = _wait_for_progress(process, count)
     path = run_dir / TRIALS_FILE
-    deadline = time.monotonic() + 300
-    while time.monotonic() < deadline and process.poll() is None:
-        if path.is_file() and path.read_bytes().count(b"\n") >= count:
-            return
-        time.sleep(0.05)
-    raise AssertionError(f"the run never reached {count} rows (exit {process.poll()})")
+    while not (path.is_file() and path.read_bytes().count(b"\n") >= count):
+        assert process.poll() is None, f"the run ended before writing {count} rows"
+        time.sleep(0.01)
+    return lines
 
 
 @pytest.fixture(scope="module")
@@ -269,15 +287,16 @@ def cli_reference(tmp_path_factory):
 @pytest.mark.parametrize("rows_before_kill", [0, 1, 2])
 def test_kill_9_then_resume_equals_an_uninterrupted_run(cli_reference, tmp_path, rows_before_kill):
     run_dir = tmp_path / "run"
-    process = subprocess.Popen(_simgrasp("run", *_COMMAND, "--out", str(run_dir)))
+    process = subprocess.Popen(
+        _simgrasp("run", *_TALKING, "--out", str(run_dir)), stderr=subprocess.PIPE, text=True
+    )
     if rows_before_kill:
         _wait_for_rows(run_dir, rows_before_kill, process)
-    else:
-        deadline = time.monotonic() + 120
-        while not (run_dir / RUN_FILE).is_file() and time.monotonic() < deadline:
+    else:  # as soon as the folder exists (or the child has ended): polled, no deadline
+        while not (run_dir / RUN_FILE).is_file() and process.poll() is None:
             time.sleep(0.05)
     process.kill()
-    process.wait()
+    process.communicate()
     # A second run without --resume is refused; with it, the rows equal the reference.
     if (run_dir / TRIALS_FILE).is_file() and (run_dir / TRIALS_FILE).stat().st_size:
         refused = subprocess.run(
@@ -294,16 +313,18 @@ def test_sigterm_ends_after_the_trial_writes_the_report_and_prints_the_resume_co
 ):
     run_dir = tmp_path / "run"
     command = [*_COMMAND[:3], "8", *_COMMAND[4:]]  # 8 trials: still running when signalled
+    command = [a for a in command if a != "--quiet"]
     process = subprocess.Popen(
         _simgrasp("run", *command, "--out", str(run_dir)), stderr=subprocess.PIPE, text=True
     )
-    _wait_for_rows(run_dir, 1, process)
+    before = "".join(_wait_for_rows(run_dir, 1, process))
     # A second writer is refused at once while the first holds the folder, naming it.
     with pytest.raises(UserError, match=f"being written by process {process.pid}"):
         with open_run_folder(run_dir, {}, FolderMode.RESUME, "hint"):
             pass
     process.send_signal(signal.SIGTERM)
-    _, stderr = process.communicate(timeout=120)
+    _, rest = process.communicate()  # until the child ends: no deadline
+    stderr = before + rest
     assert process.returncode == 143, stderr
     assert "stopped by SIGTERM" in stderr
     resume = stderr.strip().splitlines()[-1].split("continue with: ", 1)[1]

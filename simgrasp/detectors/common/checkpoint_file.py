@@ -173,8 +173,43 @@ NetworkT = TypeVar("NetworkT", bound=torch.nn.Module)
 def with_weights(network: NetworkT, checkpoint: ModelCheckpoint, source: Path | str, what: str):
     """``network`` (built from ``checkpoint.config``) with the checkpoint's weights, CPU, in
     eval mode; a :class:`CheckpointError` if they do not fit ``what`` (the network, in words)."""
+    mismatch = weights_mismatch(network.state_dict(), checkpoint.model_state)
+    if mismatch is not None:
+        raise CheckpointError(f"{source}: weights do not fit {what}: {mismatch}")
     try:
         network.load_state_dict(checkpoint.model_state)
     except (RuntimeError, TypeError, AttributeError) as error:
-        raise CheckpointError(f"{source}: weights do not fit {what}: {error}") from error
+        first_line = str(error).strip().splitlines()[0][:200] if str(error).strip() else ""
+        raise CheckpointError(
+            f"{source}: weights do not fit {what}: {type(error).__name__}: {first_line}"
+        ) from None
     return network.eval()
+
+
+def weights_mismatch(expected: dict, found: object) -> str | None:
+    """One line on how the state dict ``found`` differs from a network's ``expected`` one
+    (counts of missing, unexpected and other-shaped entries, the first of each), or None
+    when every entry is there with its shape."""
+    if not isinstance(found, dict):
+        return f"the file's weights are a {type(found).__name__}, not a state dict"
+    missing = [k for k in expected if k not in found]
+    unexpected = [k for k in found if k not in expected]
+    reshaped = [
+        k
+        for k in expected
+        if k in found and tuple(getattr(found[k], "shape", ())) != tuple(expected[k].shape)
+    ]
+    parts = []
+    if missing:
+        parts.append(f"{len(missing)} missing (first: {missing[0]})")
+    if unexpected:
+        parts.append(f"{len(unexpected)} unexpected (first: {unexpected[0]})")
+    if reshaped:
+        k = reshaped[0]
+        parts.append(
+            f"{len(reshaped)} of another shape (first: {k}, {list(found[k].shape)} in the file, "
+            f"{list(expected[k].shape)} here)"
+        )
+    if not parts:
+        return None
+    return "; ".join(parts) + " (a checkpoint of another architecture or configuration)"

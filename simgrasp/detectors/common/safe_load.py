@@ -25,12 +25,26 @@ def load_tensors(path: Path) -> object:
     try:
         return torch.load(path, map_location="cpu", weights_only=True)
     except pickle.UnpicklingError as error:
-        # torch names the refused object ("Unsupported global: GLOBAL io.open ..."); other
-        # unpickling errors ("Unsupported operand") are damaged files, for the caller.
-        refused = re.search(r"Unsupported global: GLOBAL (\S+)", str(error))
-        if refused is None:
+        # torch names the refused object ("Unsupported global: GLOBAL io.open ...", or
+        # "Trying to load unsupported GLOBAL posix.system whose module posix is blocked").
+        refused = re.search(r"(?:Unsupported global:|unsupported) GLOBAL (\S+)", str(error))
+        if refused is not None:
+            raise UnsafeFileError(
+                f"{path} is not a plain-tensor file: unpickling it would call "
+                f"{refused.group(1)} (it could run code), so it was refused"
+            ) from None
+        # A raw pickle (no torch zip archive) the safe loader cannot follow ("Unsupported
+        # operand 149"): refused unread, it may be hostile. Anything else is damage.
+        operand = re.search(r"Unsupported operand \d+", str(error))
+        if operand is None or not _is_raw_pickle(path):
             raise
         raise UnsafeFileError(
-            f"{path} is not a plain-tensor file: unpickling it would call {refused.group(1)} "
-            "(it could run code), so it was refused"
+            f"{path} is a raw pickle, not a torch file of plain tensors ({operand.group(0)}): "
+            "it was refused without running any of it"
         ) from None
+
+
+def _is_raw_pickle(path: Path) -> bool:
+    """Whether ``path`` starts as a pickle of protocol 2 or later does (a torch file is a zip)."""
+    with Path(path).open("rb") as f:
+        return f.read(1) == pickle.PROTO

@@ -1,5 +1,7 @@
 """Checkpoints: identical outputs after a round trip; clear errors for bad files."""
 
+import re
+
 import numpy as np
 import pytest
 import torch
@@ -61,8 +63,12 @@ def test_foreign_and_incompatible_files_are_reported(tmp_path):
     with pytest.raises(CheckpointError, match="incompatible.*valid backbones"):
         load_checkpoint(path)
     torch.save(payload | {"config": payload["config"] | {"k": 6}}, path)
-    with pytest.raises(CheckpointError, match="weights do not fit"):
+    with pytest.raises(CheckpointError, match="weights do not fit") as refused:
         model_from_checkpoint(load_checkpoint(path), path)
+    # One line that counts the mismatches, not the kilobytes of every key torch lists.
+    message = str(refused.value)
+    assert "\n" not in message and len(message) < 600, message
+    assert re.search(r"\d+ of another shape \(first: \S+, \[\d+", message), message
     with pytest.raises(CheckpointError, match="no checkpoint file"):
         load_checkpoint(tmp_path / "missing.pt")
 
@@ -88,3 +94,32 @@ def test_a_checkpoint_whose_unpickling_would_create_a_file_is_refused(tmp_path):
     ):
         load_checkpoint(path)
     assert not created.exists()
+
+
+@pytest.mark.parametrize("module", ["os", "posix"])
+def test_a_raw_or_blocked_module_pickle_is_refused_as_such_not_as_damage(tmp_path, module):
+    # Two hostile files that were once reported as "corrupted or truncated": a raw pickle
+    # (not torch's zip) and a torch file calling a function of a module torch blocks.
+    import pickle
+
+    created = tmp_path / "created.txt"
+    path = tmp_path / "hostile.pt"
+    if module == "os":
+        path.write_bytes(pickle.dumps(_CreatesAFile(created), protocol=4))
+        expected = r"is a raw pickle, not a torch file of plain tensors \(Unsupported operand"
+    else:
+        torch.save({"payload": _CallsSystem(f"touch {created}")}, path)
+        expected = r"not a plain-tensor file: unpickling it would call posix.system"
+    with pytest.raises(CheckpointError, match=expected):
+        load_checkpoint(path)
+    assert not created.exists()
+
+
+class _CallsSystem:
+    def __init__(self, command):
+        self.command = command
+
+    def __reduce__(self):
+        import os
+
+        return (os.system, (self.command,))

@@ -149,6 +149,10 @@ def test_cross_validation_writes_per_fold_and_mean(bars, tmp_path, capsys):
             "--rows .*bad.pt is a file, not a folder",
         ),
         (["train", "--data", "{bars}", "--out", "/proc/simgrasp/m.pt"], "--out .* cannot write"),
+        (
+            ["export", "--checkpoint", "{tmp}/bad.pt", "--out", "{tmp}/bad.pt/x.pt"],
+            "--out .*bad.pt is a file, not a folder",
+        ),
         (["train", "--data", "{bars}", "--threads", "0", "--out", "{tmp}/m.pt"], "at least 1"),
     ],
 )
