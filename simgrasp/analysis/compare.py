@@ -1,10 +1,14 @@
 """Comparing policies that ran the identical trial list: rates, intervals, paired tests.
 
-Every policy's rows are paired by ``(object, trial)`` (same object, pose and seed). Success
-rates get Wilson 95 % intervals; each pair of policies gets an exact McNemar test on the
-discordant pairs, and a one-line verdict. A last line says how small a difference the trial
-count can detect (:func:`~simgrasp.analysis.stats.minimum_detectable_difference` at the pooled
-success rate), so that "no significant difference" is read as "none this large".
+Every policy's rows are paired by ``(object, trial)`` (same object, pose, seed and
+calibration draw; a pair whose seed, protocol or draw differ is refused). Success rates get
+Wilson 95 % intervals, per category and per object; each pair of policies gets an exact
+McNemar test on the discordant pairs pooled over every draw, the discordant counts of each
+draw and whether the draws agree on the sign of the difference, and a one-line verdict.
+The trials where the policies disagree are listed (object, trial, each outcome and its
+failure reason). A last line says how small a difference the trial count can detect
+(:func:`~simgrasp.analysis.stats.minimum_detectable_difference` at the pooled success rate),
+so that "no significant difference" is read as "none this large".
 """
 
 from __future__ import annotations
@@ -53,6 +57,14 @@ def compare_runs(runs: Mapping[str, Sequence[TrialRecord]], scope: str) -> dict:
     for name in names[1:]:
         if set(keyed[name]) != keys:
             raise ValueError(f"{name} ran other trials than {names[0]}; cannot pair them")
+        for key in keys:
+            first, other = keyed[names[0]][key], keyed[name][key]
+            if _trial_identity(first) != _trial_identity(other):
+                raise ValueError(
+                    f"{name}'s {key[0]} #{key[1]} ran with other inputs than {names[0]}'s "
+                    f"(seed, protocol, calibration draw: {_trial_identity(other)} against "
+                    f"{_trial_identity(first)}); cannot pair them"
+                )
 
     categories = sorted(
         {row.category for rows in runs.values() for row in rows},
@@ -65,11 +77,19 @@ def compare_runs(runs: Mapping[str, Sequence[TrialRecord]], scope: str) -> dict:
             "categories": {c: _rate([r for r in rows if r.category == c]) for c in categories},
         }
 
+    objects = sorted({row.object for row in runs[names[0]]})
+    for name, rows in runs.items():
+        policies[name]["objects"] = {o: _rate([r for r in rows if r.object == o]) for o in objects}
+
+    draws = sorted({_draw(row) for row in runs[names[0]]})
     pairs = []
     for a, b in combinations(names, 2):
         only_a = sum(keyed[a][k].success and not keyed[b][k].success for k in keys)
         only_b = sum(keyed[b][k].success and not keyed[a][k].success for k in keys)
         p = mcnemar_exact(only_a, only_b)
+        per_draw = [_discordant(keyed[a], keyed[b], [k for k in keys if _draw(keyed[a][k]) == d])
+                    for d in draws]  # fmt: skip
+        sign = (only_a > only_b) - (only_a < only_b)
         pairs.append(
             {
                 "a": a,
@@ -77,9 +97,12 @@ def compare_runs(runs: Mapping[str, Sequence[TrialRecord]], scope: str) -> dict:
                 "only_a_succeeded": only_a,
                 "only_b_succeeded": only_b,
                 "p_value": p,
+                "draws": [{"draw": d, "only_a": x, "only_b": y}
+                          for d, (x, y) in zip(draws, per_draw, strict=True)],
+                "draws_agreeing_on_sign": sum(((x > y) - (x < y)) == sign for x, y in per_draw),
                 "verdict": verdict(a, b, only_a, only_b, p, scope),
             }
-        )
+        )  # fmt: skip
     trials = len(keys)
     pooled = _pooled_rate(runs)
     return {
@@ -89,7 +112,51 @@ def compare_runs(runs: Mapping[str, Sequence[TrialRecord]], scope: str) -> dict:
         "pairs": pairs,
         "pooled_success_rate": pooled,
         "minimum_detectable_difference": _detectable(trials, pooled),
+        "disagreements": _disagreements(keyed, sorted(keys)),
     }
+
+
+def _trial_identity(row: TrialRecord) -> tuple:
+    """What two paired rows must share: the trial's seed, protocol and calibration draw."""
+    return row.seed, row.protocol, _draw(row)
+
+
+def _draw(row: TrialRecord) -> int:
+    return row.calibration_draw or 0
+
+
+def _discordant(
+    a: dict[tuple[str, int], TrialRecord], b: dict[tuple[str, int], TrialRecord], keys: list
+) -> tuple[int, int]:
+    """Trials of ``keys`` only ``a`` succeeded on, and only ``b``."""
+    return (
+        sum(a[k].success and not b[k].success for k in keys),
+        sum(b[k].success and not a[k].success for k in keys),
+    )
+
+
+def _disagreements(keyed: dict[str, dict[tuple[str, int], TrialRecord]], keys: list) -> list:
+    """Every trial whose outcome is not the same for all policies: object, trial, draw and
+    each policy's success and failure reason."""
+    found = []
+    for key in keys:
+        rows = {name: outcomes[key] for name, outcomes in keyed.items()}
+        if len({row.success for row in rows.values()}) > 1:
+            found.append(
+                {
+                    "object": key[0],
+                    "trial": key[1],
+                    "draw": _draw(next(iter(rows.values()))),
+                    "outcomes": {
+                        name: {
+                            "success": row.success,
+                            "failure": None if row.failure is None else row.failure.value,
+                        }
+                        for name, row in rows.items()
+                    },
+                }
+            )
+    return found
 
 
 def _pooled_rate(runs: Mapping[str, Sequence[TrialRecord]]) -> float | None:
@@ -137,9 +204,37 @@ def format_comparison(comparison: dict) -> str:
         "| **Total** | " + " | ".join(cell(comparison["policies"][n]) for n in names) + " |"
     )
     lines.append("")
-    lines.extend(pair["verdict"] for pair in comparison["pairs"])
+    for pair in comparison["pairs"]:
+        lines.append(pair["verdict"])
+        if len(pair["draws"]) > 1:
+            counts = ", ".join(f"{d['only_a']}:{d['only_b']}" for d in pair["draws"])
+            lines.append(
+                f"  over {len(pair['draws'])} calibration draws ({pair['a']}-only : "
+                f"{pair['b']}-only per draw: {counts}), {pair['draws_agreeing_on_sign']} agree "
+                "on the sign of the pooled difference"
+            )
     lines.append(_detectable_line(comparison))
+    lines += ["", "Per object:", "", "| Object | " + " | ".join(names) + " |", divider]
+    for name in first["objects"]:
+        cells = [_count(comparison["policies"][n]["objects"][name]) for n in names]
+        lines.append(f"| {name} | " + " | ".join(cells) + " |")
+    lines += ["", f"Trials where the policies disagree ({len(comparison['disagreements'])}):", ""]
+    lines += ["| Object | Trial | Draw | " + " | ".join(names) + " |",
+              "| --- | ---: | ---: | " + " | ".join("---" for _ in names) + " |"]  # fmt: skip
+    for row in comparison["disagreements"]:
+        cells = [_outcome(row["outcomes"][n]) for n in names]
+        lines.append(
+            f"| {row['object']} | {row['trial']} | {row['draw']} | " + " | ".join(cells) + " |"
+        )
     return "\n".join(lines) + "\n"
+
+
+def _count(rate: dict) -> str:
+    return f"{rate['successes']} / {rate['trials']}"
+
+
+def _outcome(outcome: dict) -> str:
+    return "success" if outcome["success"] else str(outcome["failure"])
 
 
 def _detectable_line(comparison: dict) -> str:

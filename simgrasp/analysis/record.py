@@ -7,8 +7,11 @@ every row simgrasp writes). The README's "Output files" section describes the sa
 
 from __future__ import annotations
 
-from dataclasses import dataclass, field, fields
-from typing import Any
+import types
+from dataclasses import MISSING, dataclass, field, fields
+from enum import Enum
+from functools import cache
+from typing import Any, Union, get_args, get_origin, get_type_hints
 
 from simgrasp.errors import UserError
 from simgrasp.grasp.outcome import Failure
@@ -21,12 +24,15 @@ _OPTIONAL = (
     "error",
     "protocol",
     "calibration_error_mm",
+    "calibration_draw",
     "object_friction",
     "table_height_m",
     "perturbation",
     "scene",
     "privileged",
     "grasp_kind",
+    "policy_exit_status",
+    "collision",
 )
 
 
@@ -43,6 +49,8 @@ class TrialRecord:
             written before protocols existed.
         calibration_error_mm: RMS misplacement of workspace points by the run's estimated
             calibration [mm] (None in older rows).
+        calibration_draw: which of the run's calibration draws the trial used (None: a run
+            of one draw).
         object_friction: the sliding friction drawn for the object in this trial.
         table_height_m: the table height the fingertips were kept clear of [m] (estimated
             from depth under ``paper``).
@@ -70,6 +78,11 @@ class TrialRecord:
         privileged: True when the policy read ground truth (the oracle); None otherwise.
         grasp_kind: ``pose`` when the policy returned 6-DoF grasp poses (their image
             rectangle is ``grasp``); None for rectangles.
+        policy_exit_status: for ``policy_crashed``, the exit status of the policy's
+            process (negative: the number of the signal that killed it, -11 for SIGSEGV).
+        collision: for a user's mesh, how its collision parts were made: ``{method,
+            parts, seconds}`` (:class:`~simgrasp.objects.asset.CollisionSource`); None for
+            the library's objects.
     """
 
     object: str
@@ -82,6 +95,7 @@ class TrialRecord:
     calibration_residual_mm: float
     protocol: str | None = None
     calibration_error_mm: float | None = None
+    calibration_draw: int | None = None
     object_friction: float | None = None
     table_height_m: float | None = None
     perturbation: dict[str, list[float]] | None = None
@@ -99,6 +113,8 @@ class TrialRecord:
     scene: dict[str, Any] | None = None
     privileged: bool | None = None
     grasp_kind: str | None = None
+    policy_exit_status: int | None = None
+    collision: dict[str, Any] | None = None
 
     @property
     def key(self) -> tuple[str, int]:
@@ -121,25 +137,127 @@ class TrialRecord:
 
     @classmethod
     def from_json(cls, row: dict[str, Any]) -> TrialRecord:
-        """The record of one JSON row.
+        """The record of one JSON row, checked against this class's own field types.
+
+        The fields without a default are required, and so is the outcome (``success``,
+        ``failure``, ``detection_ok``: a row without it is not counted as anything); the
+        others may be absent (their default) or, where optional, null. Each value must have
+        its field's type (``int`` is not ``bool`` and not ``"2"``; a ``float`` field takes a
+        JSON integer), nested dicts and lists included.
 
         Raises:
-            UserError: a required field is missing, a field is unknown, or ``failure`` is not
-                a :class:`Failure` value.
+            UserError: ``field NAME: ...``, naming the first field that is unknown, missing
+                or of the wrong type (``failure``: a :class:`Failure` value).
         """
-        known = {f.name for f in fields(cls)}
-        if unknown := sorted(set(row) - known):
-            raise UserError(f"trial row has unknown fields {unknown}; known: {sorted(known)}")
+        if not isinstance(row, dict):
+            raise UserError(f"not a JSON object but {_json_type(row)}")
+        hints = _field_types()
+        if unknown := sorted(set(row) - set(hints)):
+            raise UserError(f"field {unknown[0]}: unknown; known fields: {', '.join(hints)}")
+        for name, hint in hints.items():
+            if name not in row:
+                if name not in _required_fields():
+                    continue
+                raise UserError(f"field {name}: missing (every row has it)")
+            problem = type_problem(row[name], hint)
+            if problem is not None:
+                raise UserError(f"field {name}{problem}")
         values = dict(row)
         if values.get("failure") is not None:
-            try:
-                values["failure"] = Failure(values["failure"])
-            except ValueError:
-                valid = ", ".join(f.value for f in Failure)
-                raise UserError(
-                    f"trial row has failure {row['failure']!r}; valid: {valid}"
-                ) from None
-        try:
-            return cls(**values)
-        except TypeError as error:  # a required field is missing
-            raise UserError(f"trial row is incomplete: {error}") from None
+            values["failure"] = Failure(values["failure"])
+        return cls(**values)
+
+
+#: Fields with a default that a row must still hold: its outcome.
+_OUTCOME = ("success", "failure", "detection_ok")
+
+
+@cache
+def _required_fields() -> frozenset[str]:
+    no_default = {
+        f.name
+        for f in fields(TrialRecord)
+        if f.default is MISSING and f.default_factory is MISSING
+    }
+    return frozenset(no_default | set(_OUTCOME))
+
+
+@cache
+def _field_types() -> dict[str, Any]:
+    return get_type_hints(TrialRecord)
+
+
+def _json_type(value: object) -> str:
+    names = {bool: "a boolean", int: "an integer", float: "a number", str: "a string"}
+    names.update({list: "a list", dict: "an object", type(None): "null"})
+    shown = repr(value) if len(repr(value)) <= 40 else repr(value)[:37] + "..."
+    return f"{names.get(type(value), type(value).__name__)} {shown}"
+
+
+def _expected(hint: Any) -> str:
+    """What values of ``hint`` are, in words (``an integer``, ``null or a number``)."""
+    if hint is Any:
+        return "any value"
+    if hint is type(None):
+        return "null"
+    if get_origin(hint) in (Union, types.UnionType):
+        return " or ".join(_expected(a) for a in get_args(hint))
+    if isinstance(hint, type) and issubclass(hint, Enum):
+        return "one of " + ", ".join(str(m.value) for m in hint)
+    names = {bool: "a boolean", int: "an integer", float: "a number", str: "a string"}
+    if hint in names:
+        return names[hint]
+    if get_origin(hint) is dict:
+        return f"an object of {_expected(get_args(hint)[1])}"
+    if get_origin(hint) is list:
+        return f"a list of {_expected(get_args(hint)[0])}"
+    return str(hint)
+
+
+def type_problem(value: object, hint: Any) -> str | None:
+    """Why the JSON ``value`` is not of the type ``hint`` (``": expected an integer, got a
+    string '2'"``; a nested value's key or index first, ``.total: ...``), or None when it
+    is. Handles the types a :class:`TrialRecord` field has: str, int, float, bool, None,
+    enums, unions, ``dict[str, X]``, ``list[X]`` and ``Any``."""
+    origin = get_origin(hint)
+    if hint is Any:
+        return None
+    if origin in (Union, types.UnionType):
+        problems = [type_problem(value, a) for a in get_args(hint)]
+        if any(p is None for p in problems):
+            return None
+        nested = [p for p in problems if p is not None and not p.startswith(": expected")]
+        return nested[0] if nested else f": expected {_expected(hint)}, got {_json_type(value)}"
+    if origin is dict:
+        if not isinstance(value, dict):
+            return f": expected {_expected(hint)}, got {_json_type(value)}"
+        for key, item in value.items():
+            problem = type_problem(item, get_args(hint)[1])
+            if problem is not None:
+                return f".{key}{problem}"
+        return None
+    if origin is list:
+        if not isinstance(value, list):
+            return f": expected {_expected(hint)}, got {_json_type(value)}"
+        for index, item in enumerate(value):
+            problem = type_problem(item, get_args(hint)[0])
+            if problem is not None:
+                return f"[{index}]{problem}"
+        return None
+    return (
+        None
+        if _is_instance(value, hint)
+        else (f": expected {_expected(hint)}, got {_json_type(value)}")
+    )
+
+
+def _is_instance(value: object, hint: Any) -> bool:
+    if hint is type(None):
+        return value is None
+    if isinstance(hint, type) and issubclass(hint, Enum):
+        return any(value == m.value for m in hint) and isinstance(value, str)
+    if hint is float:
+        return isinstance(value, (int, float)) and not isinstance(value, bool)
+    if hint is int:
+        return isinstance(value, int) and not isinstance(value, bool)
+    return isinstance(value, hint)

@@ -21,9 +21,11 @@ from simgrasp.errors import UserError
 
 
 def run_seed(run_dir: Path) -> int | str:
-    """The seed of ``run_dir``: ``inputs.seed`` of its ``run.json``, else the folder's name
-    (folders written before run.json, or by callers that did not know the seed)."""
-    path = Path(run_dir) / RUN_FILE
+    """The seed of ``run_dir``: ``inputs.seed`` of its ``run.json`` (its first draw's, in a run
+    of several calibration draws), else the folder's name (folders written before run.json,
+    or by callers that did not know the seed)."""
+    first_draw = Path(run_dir) / "draw-0"
+    path = (first_draw if first_draw.is_dir() else Path(run_dir)) / RUN_FILE
     try:
         seed = json.loads(path.read_text())["inputs"]["seed"]
     except (OSError, ValueError, KeyError, TypeError):

@@ -1,12 +1,16 @@
-"""Honest statistics for success rates: Wilson intervals, the exact McNemar test, and the
-smallest difference a comparison of a given size can detect."""
+"""Honest statistics for success rates: Wilson intervals, intervals over calibration draws,
+the exact McNemar and one-sided sign tests on paired trials, and the smallest difference a
+comparison or a regression gate of a given size can detect."""
 
 from __future__ import annotations
 
 import math
+from collections.abc import Sequence
 
+import numpy as np
 from scipy.optimize import brentq
-from scipy.stats import binomtest, norm
+from scipy.stats import binom, binomtest, norm
+from scipy.stats import t as student_t
 
 
 def wilson_interval(successes: int, trials: int, confidence: float = 0.95) -> tuple[float, float]:
@@ -88,3 +92,99 @@ def minimum_detectable_difference(
             xtol=1e-10,
         )
     )
+
+
+def draw_mean_interval(rates: Sequence[float], confidence: float = 0.95) -> tuple[float, float]:
+    """Interval ``(low, high)`` of a success rate measured over several calibration draws.
+
+    The trials of one draw share its calibration error, so they are not independent: the
+    draws are the units. ``rates`` are the per-draw success rates (equal trial counts per
+    draw); the interval is Student's t on their mean, ``mean ± t_{K-1} sd / sqrt(K)``, which
+    holds whatever the split of the variance between draws and trials. Clamped to [0, 1].
+
+    Raises:
+        ValueError: fewer than two draws (a single draw says nothing of the variation
+            between draws; use :func:`wilson_interval` and say so).
+    """
+    k = len(rates)
+    if k < 2:
+        raise ValueError(f"an interval over draws needs at least 2 draws, got {k}")
+    mean = sum(rates) / k
+    sd = math.sqrt(sum((r - mean) ** 2 for r in rates) / (k - 1))
+    half = float(student_t.ppf(0.5 + confidence / 2, k - 1)) * sd / math.sqrt(k)
+    return max(0.0, mean - half), min(1.0, mean + half)
+
+
+def sign_test_one_sided(losses: int, gains: int) -> float:
+    """One-sided exact p-value that a candidate is worse than its baseline on paired trials.
+
+    ``losses``: trials the baseline succeeded on and the candidate failed; ``gains``: the
+    reverse. Under the null (no change) each discordant pair is a loss with probability 1/2,
+    so ``p = P(X >= losses)``, ``X ~ Binomial(losses + gains, 1/2)``; 1.0 without discordant
+    pairs.
+    """
+    discordant = losses + gains
+    if discordant == 0:
+        return 1.0
+    return float(binomtest(losses, discordant, 0.5, alternative="greater").pvalue)
+
+
+def paired_difference_interval(
+    gains: int, losses: int, trials: int, confidence: float = 0.95
+) -> tuple[float, float]:
+    """Agresti–Min interval ``(low, high)`` of the paired difference in success rate
+    (candidate minus baseline, a fraction) from the discordant counts of ``trials`` pairs:
+    the Wald interval after adding 1/2 to each of the four cells."""
+    if trials < 1:
+        raise ValueError(f"need at least one paired trial, got {trials}")
+    z = float(norm.ppf(0.5 + confidence / 2))
+    n = trials + 2.0
+    b, c = gains + 0.5, losses + 0.5
+    diff = (b - c) / n
+    half = z * math.sqrt(max((b + c) - (b - c) ** 2 / n, 0.0)) / n
+    return max(-1.0, diff - half), min(1.0, diff + half)
+
+
+def sign_test_power(trials: int, drop: float, flip_rate: float, alpha: float) -> float:
+    """Probability that :func:`sign_test_one_sided` on ``trials`` pairs rejects at ``alpha``
+    when the candidate is ``drop`` worse (a fraction).
+
+    Model: every trial is a loss with probability ``drop + flip_rate`` and a gain with
+    probability ``flip_rate``, independently (``flip_rate``: how often two policies of equal
+    quality disagree in each direction); the rejection region of each discordant count is
+    exact.
+    """
+    if trials < 1 or not (0.0 <= drop and 0.0 <= flip_rate and drop + 2 * flip_rate <= 1.0):
+        raise ValueError(f"need trials >= 1 and rates that fit in [0, 1], got {drop}, {flip_rate}")
+    p_loss, p_gain = drop + flip_rate, flip_rate
+    p_discordant = p_loss + p_gain
+    if p_discordant == 0.0:
+        return 0.0
+    d = np.arange(1, trials + 1)
+    # The smallest loss count c that rejects among d discordant pairs: P(X >= c) <= alpha.
+    critical = binom.isf(alpha, d, 0.5).astype(int) + 1
+    lower = np.maximum(critical - 1, 0)
+    critical = np.where(binom.sf(lower - 1, d, 0.5) <= alpha, lower, critical)
+    rejects = binom.sf(critical - 1, d, p_loss / p_discordant)
+    return float(np.sum(binom.pmf(d, trials, p_discordant) * np.where(critical <= d, rejects, 0)))
+
+
+def minimum_detectable_drop(
+    trials: int, flip_rate: float, alpha: float, power: float = 0.8, step: float = 0.0025
+) -> float | None:
+    """The smallest drop (a fraction, a multiple of ``step``) that
+    :func:`sign_test_one_sided` on ``trials`` pairs detects with probability ``power`` under
+    :func:`sign_test_power`'s model (found by bisection: the power rises with the drop);
+    None if not even a drop to ``1 - 2 flip_rate`` is detected."""
+    steps = int((1.0 - 2 * flip_rate) / step + 1e-9)
+
+    def detected(k: int) -> bool:
+        return sign_test_power(trials, k * step, flip_rate, alpha) >= power
+
+    if steps < 1 or not detected(steps):
+        return None
+    low, high = 0, steps  # detected(high), and not detected(low) (no drop, no power)
+    while high - low > 1:
+        middle = (low + high) // 2
+        low, high = (low, middle) if detected(middle) else (middle, high)
+    return round(high * step, 6)

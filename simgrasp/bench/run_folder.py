@@ -14,7 +14,9 @@ A run folder holds:
 
 :func:`open_run_folder` is the only way in. Into a folder that already holds rows it needs
 ``FolderMode.RESUME`` (the recorded inputs must match) or ``FolderMode.OVERWRITE``; rows are
-never deleted otherwise.
+never deleted otherwise. A resume keeps only rows that every reader keeps
+(:mod:`simgrasp.analysis.run_rows`: the record's types, the trial list, no repeats), cuts
+off a torn last line and completes a last row that lacks its newline.
 """
 
 from __future__ import annotations
@@ -35,14 +37,8 @@ from pathlib import Path
 
 import simgrasp
 from simgrasp.analysis.record import TrialRecord
-from simgrasp.analysis.report import (
-    SUMMARY_FILE,
-    TABLE_FILE,
-    TRIALS_FILE,
-    parse_rows,
-    records_from_rows,
-)
-from simgrasp.analysis.run_reader import RUN_FILE
+from simgrasp.analysis.report import SUMMARY_FILE, TABLE_FILE
+from simgrasp.analysis.run_rows import RUN_FILE, TRIALS_FILE, parse_lines, read_run_rows
 from simgrasp.errors import UserError
 from simgrasp.objects.asset import ObjectAsset
 from simgrasp.output_paths import writable_folder, write_text_atomically
@@ -103,6 +99,9 @@ def run_inputs(
             "mass_kg": a.mass_kg,
             "material": a.material,
             "friction_range": list(a.friction_range),
+            # a user's mesh: which method made its collision parts and how many (not how
+            # long: a rebuilt cache must not make a resumed run's inputs differ)
+            **({} if a.collision is None else {"collision": _collision_inputs(a)}),
         }
         for a in by_name.values()
     ]
@@ -120,6 +119,12 @@ def run_inputs(
             }
         )
     )
+
+
+def _collision_inputs(asset: ObjectAsset) -> dict:
+    """What of a user mesh's collision source changes rows: its method and part count."""
+    assert asset.collision is not None
+    return {k: v for k, v in asset.collision.as_dict().items() if k != "seconds"}
 
 
 def provenance() -> dict:
@@ -236,12 +241,14 @@ def open_run_folder(
     resume_hint: str,
     calibration: dict | None = None,
     command: str | None = None,
+    policy_process: dict | None = None,
 ) -> Iterator[RunFolder]:
     """Lock ``path`` for this process, check or write ``run.json``, and yield the folder.
 
-    ``calibration`` (the run's estimated camera calibration, its residual and error) and
-    ``command`` (the command line that started the run) are recorded in a new ``run.json``
-    beside the inputs; they are not compared on resume.
+    ``calibration`` (the run's estimated camera calibration, its residual and error),
+    ``command`` (the command line that started the run) and ``policy_process`` (where the
+    policy runs, and its time limits: :func:`~simgrasp.policies.isolation.limits_record`)
+    are recorded in a new ``run.json`` beside the inputs; they are not compared on resume.
 
     Raises:
         UserError: the folder cannot be written; another process holds it; it holds rows
@@ -252,7 +259,8 @@ def open_run_folder(
     path = writable_folder(path, "--out")
     path.mkdir(parents=True, exist_ok=True)
     with _exclusive_lock(path):
-        rows = _prepare(path, inputs, mode, resume_hint, calibration, command)
+        recorded = {"calibration": calibration, "command": command}
+        rows = _prepare(path, inputs, mode, resume_hint, {**recorded, "policy": policy_process})
         folder = RunFolder(path, rows, resume_hint)
         try:
             yield folder
@@ -287,8 +295,7 @@ def _prepare(
     inputs: dict,
     mode: FolderMode,
     resume_hint: str,
-    calibration: dict | None,
-    command: str | None,
+    recorded: dict,
 ) -> list[TrialRecord]:
     trials_path, run_path = path / TRIALS_FILE, path / RUN_FILE
     has_rows = trials_path.is_file() and trials_path.stat().st_size > 0
@@ -297,20 +304,21 @@ def _prepare(
             (path / name).unlink(missing_ok=True)
         has_rows = False
     elif has_rows and mode is FolderMode.NEW:
-        count = len(parse_rows(trials_path.read_bytes(), trials_path)[0])
+        count = len(parse_lines(trials_path.read_bytes(), trials_path).rows)
         raise UserError(
             f"{path} already holds {count} trial rows; continue that run with --resume, "
             "replace its rows with --overwrite, or choose another --out"
         )
     if mode is FolderMode.RESUME and (has_rows or run_path.is_file()):
         _check_recorded_inputs(run_path, inputs)
-        return _read_rows_for_resume(trials_path)
+        return _read_rows_for_resume(path)
     record = {
         "format": RUN_FORMAT,
         "inputs": inputs,
-        "calibration": calibration,
+        "calibration": recorded["calibration"],
         "provenance": provenance(),
-        "command": command,
+        "command": recorded["command"],
+        "policy_process": recorded["policy"],
     }
     write_text_atomically(run_path, json.dumps(record, indent=1) + "\n")
     trials_path.touch()
@@ -341,16 +349,24 @@ def _check_recorded_inputs(run_path: Path, inputs: dict) -> None:
         )
 
 
-def _read_rows_for_resume(trials_path: Path) -> list[TrialRecord]:
-    if not trials_path.is_file():
-        return []
-    rows, torn_offset = parse_rows(trials_path.read_bytes(), trials_path)
-    if torn_offset is not None:
+def _read_rows_for_resume(path: Path) -> list[TrialRecord]:
+    """The rows a resume keeps, checked as every reader checks them
+    (:func:`~simgrasp.analysis.run_rows.read_run_rows`), the last line repaired: a torn one
+    cut off (its trial runs again), an unterminated row given its newline (never appended
+    to)."""
+    trials_path = path / TRIALS_FILE
+    rows = read_run_rows(path)
+    if rows.torn_offset is not None:
         with trials_path.open("r+b") as f:
-            f.truncate(torn_offset)
+            f.truncate(rows.torn_offset)
         print(
-            f"simgrasp: warning: {trials_path}: dropped a torn last line (the run stopped "
-            "while writing it); that trial is run again",
+            f"simgrasp: warning: {trials_path}:{rows.torn_line}: dropped a torn last line "
+            "(the run stopped while writing it); that trial is run again",
             file=sys.stderr,
         )
-    return records_from_rows(rows, trials_path)
+    elif rows.unterminated:
+        with trials_path.open("ab") as f:
+            f.write(b"\n")
+            f.flush()
+            os.fsync(f.fileno())
+    return rows.records

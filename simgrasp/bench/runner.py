@@ -15,7 +15,7 @@ import time
 import traceback
 from collections.abc import Callable, Iterator, Sequence
 from contextlib import contextmanager
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from functools import partial
 from pathlib import Path
 from typing import TextIO
@@ -26,12 +26,14 @@ from simgrasp.analysis.record import TrialRecord
 from simgrasp.analysis.report import TRIALS_FILE, summarize, write_report
 from simgrasp.bench.ray_backend import RayBackend, run_on_ray
 from simgrasp.bench.run_folder import FolderMode, RunFolder, open_run_folder, run_inputs
+from simgrasp.bench.run_limits import check_run_size, check_seed, check_trials
 from simgrasp.bench.trial import ObjectSession, TrialConfig, run_trial, trial_header, trial_seed
 from simgrasp.bench.workers import run_in_workers
 from simgrasp.errors import RunInterrupted, UserError
 from simgrasp.grasp.outcome import Failure
 from simgrasp.objects.asset import ObjectAsset
 from simgrasp.policies.base import Policy
+from simgrasp.policies.isolation import IsolatedPolicy, limits_record
 from simgrasp.sim.calibration import Calibration, run_calibration
 
 
@@ -62,7 +64,11 @@ class RunOrigin:
 
 
 def trial_list(objects: Sequence[ObjectAsset], trials: int, run_seed: int) -> list[TrialSpec]:
-    """Every object's trials ``0 .. trials-1``, each with its own derived seed."""
+    """Every object's trials ``0 .. trials-1``, each with its own derived seed; a
+    :class:`UserError` for counts or seeds outside :mod:`.run_limits`."""
+    check_trials(trials, "trials")
+    check_seed(run_seed, "seed")
+    check_run_size(len(objects), trials)
     return [
         TrialSpec(asset, i, trial_seed(run_seed, asset.name, i))
         for asset in objects
@@ -126,14 +132,21 @@ def print_progress(stream: TextIO | None = None) -> ProgressFn:
 CALIBRATION_STREAM = 0xCA1B
 
 
-def protocol_calibration(config: TrialConfig, run_seed: int) -> Calibration:
+def protocol_calibration(
+    config: TrialConfig, run_seed: int, draw: int | None = None
+) -> Calibration:
     """The run's camera calibration: the markers seen through the protocol's depth sensor
-    and a noisy image (noise seeded by ``run_seed``), or rendered exactly under a protocol
-    without ``sensed_calibration``."""
+    and a noisy image (noise seeded by ``run_seed``, and by ``draw`` for one of several
+    draws), or rendered exactly under a protocol without ``sensed_calibration``.
+
+    Draw 0 of a run of several is the run's single draw of one-draw runs: numpy's
+    ``SeedSequence`` ignores trailing zero words, so ``[stream, seed, 0]`` seeds as
+    ``[stream, seed]`` (tested)."""
     if not config.protocol.sensed_calibration:
-        return run_calibration(config.world)
-    rng = np.random.default_rng([CALIBRATION_STREAM, int(run_seed)])
-    return run_calibration(config.world, config.depth_sensor, rng)
+        return replace(run_calibration(config.world), draw=draw)
+    stream = [CALIBRATION_STREAM, int(run_seed)] + ([] if draw is None else [int(draw)])
+    rng = np.random.default_rng(stream)
+    return replace(run_calibration(config.world, config.depth_sensor, rng), draw=draw)
 
 
 def run_benchmark(
@@ -187,8 +200,11 @@ def run_benchmark(
                 _trial_chunk, policy_name=policy_name, config=config, calibration=calibration,
                 save_media=False,
             )  # fmt: skip
+            # An isolated policy travels as itself (its spec and time limits): each actor
+            # starts its own child process with the run's --policy-timeout.
+            ray_spec = None if isinstance(policy, IsolatedPolicy) else policy_spec
             chunks: Iterator[list[TrialRecord]] = run_on_ray(
-                _object_chunks(pending), run_chunk, policy, policy_spec, backend, workers,
+                _object_chunks(pending), run_chunk, policy, ray_spec, backend, workers,
                 folder.path / "errors.log",
             )  # fmt: skip
         elif (workers or 1) > 1:
@@ -209,7 +225,7 @@ def run_benchmark(
     def done(folder: RunFolder) -> str:
         return f"{len(folder.rows)} of {len(specs)} trials"
 
-    return run_into_folder(Path(run_dir), inputs, mode, calibration, origin, batches, done)
+    return run_into_folder(Path(run_dir), inputs, mode, calibration, origin, batches, done, policy)
 
 
 #: Most trials of one object in one worker task (what a dead worker can take with it).
@@ -249,14 +265,18 @@ def run_into_folder(
     origin: RunOrigin,
     batches: Callable[[RunFolder], Iterator[list[TrialRecord]]],
     done: Callable[[RunFolder], str],
+    policy: Policy | None = None,
 ) -> dict:
     """The run loop every kind of run shares: open the run folder (locked; ``run.json``
     written or checked), append each batch of rows that ``batches(folder)`` yields (a
     trial's row, or a clutter scene's rows: written together), write the report, and end
     early on SIGINT/SIGTERM after the batch in progress, raising
-    :class:`~simgrasp.errors.RunInterrupted` with ``done(folder)`` ("12 of 48 trials")."""
+    :class:`~simgrasp.errors.RunInterrupted` with ``done(folder)`` ("12 of 48 trials").
+    Where ``policy`` runs (in a child process, with its time limits) goes into run.json."""
     hint = origin.resume_hint or f"the same command with --resume --out {run_dir}"
-    opened = open_run_folder(run_dir, inputs, mode, hint, calibration.as_dict(), origin.command)
+    opened = open_run_folder(
+        run_dir, inputs, mode, hint, calibration.as_dict(), origin.command, limits_record(policy)
+    )
     with opened as folder:
         with _signals_end_the_run() as stop_signal:
             try:
@@ -363,8 +383,8 @@ def _write_report(folder: RunFolder) -> dict:
     except OSError as error:
         raise UserError(
             f"cannot write the report in {folder.path} ({error.strerror or error}); the "
-            f"{len(folder.rows)} trials done are kept in {TRIALS_FILE}; make room, then run: "
-            f"simgrasp report {folder.path}"
+            f"{len(folder.rows)} trials done are kept in {TRIALS_FILE}; make room, then "
+            f"continue with: {folder.resume_hint}"
         ) from None
 
 

@@ -70,6 +70,7 @@ from simgrasp.objects.resting_poses import (
 )
 from simgrasp.phase_timer import PhaseTimer
 from simgrasp.policies.base import Policy, PrivilegedView, View, is_privileged
+from simgrasp.policies.isolation import PolicyFault
 from simgrasp.sim.calibration import Calibration
 from simgrasp.sim.clutter import ClutterConfig
 from simgrasp.sim.depth_sensor import sense
@@ -223,6 +224,8 @@ def trial_header(
         "depth_sensor": config.depth_sensor,
         "calibration_residual_mm": round(1000 * calibration.residual_m, 4),
         "calibration_error_mm": round(1000 * calibration.error_m, 4),
+        "calibration_draw": calibration.draw,
+        "collision": None if asset.collision is None else asset.collision.as_dict(),
     }
 
 
@@ -338,6 +341,8 @@ def grasp_attempt(
         )  # fmt: skip
     try:
         output = attempt.policy(view, streams.policy)
+    except PolicyFault as fault:  # an isolated policy: raised, timed out or crashed
+        return finish(fault.failure, error=fault.detail, policy_exit_status=fault.exit_status)
     except Exception as error:  # noqa: BLE001 - the policy's fault, recorded in its row
         return finish(Failure.POLICY_ERROR, error=f"{type(error).__name__}: {error}")
     timer.lap("policy")

@@ -4,7 +4,9 @@ from __future__ import annotations
 
 import argparse
 import json
+from collections.abc import Callable
 from pathlib import Path
+from typing import Any
 
 from simgrasp.errors import UserError
 
@@ -18,6 +20,36 @@ def positive_int(text: str) -> int:
     if value < 1:
         raise argparse.ArgumentTypeError(f"must be at least 1, got {value}")
     return value
+
+
+def _checked(parse: type, check: str) -> Callable[[str], Any]:
+    """An argparse type: ``parse(text)`` checked by ``simgrasp.bench.run_limits.<check>``
+    (imported when an argument is parsed: ``--help`` loads no simulator), its UserError
+    turned into argparse's usage error with the same text."""
+
+    def convert(text: str) -> Any:
+        from simgrasp.bench import run_limits
+
+        try:
+            value = parse(text)
+        except ValueError:
+            raise argparse.ArgumentTypeError(f"expected a number, got {text!r}") from None
+        try:
+            return getattr(run_limits, check)(value, "it")
+        except UserError as error:  # "it must be ...": argparse names the option first
+            raise argparse.ArgumentTypeError(str(error).removeprefix("it ")) from None
+
+    return convert
+
+
+#: ``--trials``: 1 .. ``simgrasp.bench.run_limits.MAX_TRIALS``.
+trial_count = _checked(int, "check_trials")
+#: ``--seed``: 0 .. ``simgrasp.bench.run_limits.MAX_SEED``.
+run_seed = _checked(int, "check_seed")
+#: ``--workers``: 1 .. ``simgrasp.bench.run_limits.MAX_WORKERS``.
+worker_count = _checked(int, "check_workers")
+#: ``--policy-timeout``: seconds above 0.
+seconds = _checked(float, "check_seconds")
 
 
 def positive_float(text: str) -> float:
@@ -41,7 +73,7 @@ def seed_list(text: str) -> list[int]:
         ) from None
     if len(set(seeds)) != len(seeds):
         raise argparse.ArgumentTypeError(f"seeds must differ, got {text}")
-    return seeds
+    return [run_seed(str(seed)) for seed in seeds]
 
 
 def listed_image_ids(spec: str, option: str = "--images") -> list[int]:
@@ -62,3 +94,24 @@ def listed_image_ids(spec: str, option: str = "--images") -> list[int]:
         return [int(i) for i in chosen]
     except (TypeError, ValueError):
         raise UserError(f"{option}: {spec} is not a list of image ids") from None
+
+
+def _fraction_in(text: str, zero_allowed: bool) -> float:
+    interval = "[0, 1)" if zero_allowed else "(0, 1)"
+    try:
+        value = float(text)
+    except ValueError:
+        raise argparse.ArgumentTypeError(f"expected a number in {interval}, got {text!r}") from None
+    if not (0.0 <= value < 1.0 and (zero_allowed or value > 0.0)):
+        raise argparse.ArgumentTypeError(f"must be in {interval}, got {value}")
+    return value
+
+
+def fraction(text: str) -> float:
+    """A number in (0, 1): a rate, a significance level."""
+    return _fraction_in(text, zero_allowed=False)
+
+
+def fraction_or_zero(text: str) -> float:
+    """A number in [0, 1): a share that may be none."""
+    return _fraction_in(text, zero_allowed=True)

@@ -6,23 +6,13 @@ import argparse
 import dataclasses
 from pathlib import Path
 
-from simgrasp.cli.arguments import listed_image_ids, positive_int
+from simgrasp.cli.arguments import fraction_or_zero, listed_image_ids, positive_int
 from simgrasp.cli.commands import command_help
 from simgrasp.output_paths import writable_folder
 
 #: ``simgrasp.datagen.dense_labels.EXECUTIONS``, named here so that parsing imports no
 #: simulator (a test keeps the two equal).
 RELABEL_EXECUTIONS = ("top-down", "lifted")
-
-
-def _fraction(text: str) -> float:
-    try:
-        value = float(text)
-    except ValueError:
-        raise argparse.ArgumentTypeError(f"expected a number in [0, 1), got {text!r}") from None
-    if not 0.0 <= value < 1.0:
-        raise argparse.ArgumentTypeError(f"must be in [0, 1), got {value}")
-    return value
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:
@@ -65,14 +55,14 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     )
     parser.add_argument(
         "--object-test-fraction",
-        type=_fraction,
+        type=fraction_or_zero,
         default=split_defaults.object_test_fraction,
         help="share of each family's objects held out for the object-wise test split "
         f"(default {split_defaults.object_test_fraction})",
     )
     parser.add_argument(
         "--image-test-fraction",
-        type=_fraction,
+        type=fraction_or_zero,
         default=split_defaults.image_test_fraction,
         help="share of the other images held out for the image-wise test split "
         f"(default {split_defaults.image_test_fraction})",

@@ -3,7 +3,9 @@
 Each command lives in its own module under :mod:`simgrasp.cli` and exposes
 ``register(subparsers)``, which adds a sub-parser and sets ``func`` to a callable
 taking the parsed arguments and returning an exit code. A :class:`UserError`
-raised anywhere becomes a one-line message on stderr and exit code 2.
+raised anywhere becomes a one-line message on stderr and exit code 2; any other exception (a
+bug) its traceback and exit code 2 as well, so that exit code 1 is only ever a command's own
+verdict (``regress``: a regression).
 """
 
 from __future__ import annotations
@@ -13,12 +15,16 @@ import importlib
 import os
 import signal
 import sys
+import traceback
 from collections.abc import Sequence
 from typing import NoReturn
 
 import simgrasp  # noqa: F401 - sets the MUJOCO_GL default before MuJoCo is imported
 from simgrasp.cli.commands import COMMANDS
 from simgrasp.errors import RunInterrupted, UserError, opengl_backend_error
+
+#: The exit code of an unexpected exception: like a user error, never a verdict's 1.
+INTERNAL_ERROR = 2
 
 
 class _Parser(argparse.ArgumentParser):
@@ -84,6 +90,10 @@ def main(argv: Sequence[str] | None = None) -> int:
     except KeyboardInterrupt:
         print(f"simgrasp {args.command}: interrupted", file=sys.stderr)
         return 130
+    except Exception:  # noqa: BLE001 - a bug, not a user's mistake: its traceback, and code 2
+        traceback.print_exc()
+        print(f"simgrasp {args.command}: internal error (the traceback above)", file=sys.stderr)
+        return INTERNAL_ERROR
 
 
 if __name__ == "__main__":

@@ -3,16 +3,33 @@
 from __future__ import annotations
 
 import argparse
+import json
 import shlex
 import sys
 import time
 from pathlib import Path
 
-from simgrasp.cli.arguments import positive_float, positive_int, seed_list
+from simgrasp.analysis.regression import ALPHA as REGRESSION_ALPHA
+from simgrasp.analysis.regression import FLIP_RATE as REGRESSION_FLIP_RATE
+from simgrasp.cli.arguments import (
+    fraction,
+    positive_float,
+    positive_int,
+    run_seed,
+    seconds,
+    seed_list,
+    trial_count,
+    worker_count,
+)
 from simgrasp.cli.commands import command_help
 from simgrasp.errors import UserError
 from simgrasp.output_paths import writable_file, writable_folder, write_text_atomically
-from simgrasp.policies.registry import DEFAULT_CHECKPOINT, policy_label, policy_source
+from simgrasp.policies.registry import (
+    DEFAULT_CHECKPOINT,
+    make_labelled_policies,
+    policy_label,
+    policy_source,
+)
 
 #: ``--policy`` when none is given: the shipped detector checkpoint (``policies/default.pt``).
 DEFAULT_POLICY = str(DEFAULT_CHECKPOINT)
@@ -63,13 +80,61 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     regress = subparsers.add_parser(
         "regress",
         help=command_help("regress"),
-        description="Runs the baseline's trial list (default: every object x 2 trials, seed 0) "
-        "and fails (exit 1) if the success count drops below the baseline's binomial "
-        "tolerance. --update records a new baseline instead.",
+        description="Runs the baseline's trial list with --policy, pairs every trial with the "
+        "baseline's outcome and fails (exit 1) when a one-sided exact sign test on the trials "
+        "that changed says the policy got worse; exit 0 when it did not, 2 for anything else. "
+        "--update runs a trial list (the options below) and writes it, with every outcome, as "
+        "the baseline at --baseline. --plan prints the trials per object a --drop needs.",
     )
     regress.add_argument("--policy", default=DEFAULT_POLICY, help="a policy spec (as run's)")
-    regress.add_argument("--update", action="store_true", help="write the baseline from this run")
+    regress.add_argument(
+        "--baseline",
+        type=Path,
+        help="the baseline file (default: the shipped results/baselines/<label>.json; "
+        "--update needs it given)",
+    )
+    regress.add_argument(
+        "--update", action="store_true", help="run the trial list and write it as the baseline"
+    )
+    regress.add_argument("--json", type=Path, help="write the verdict as JSON here")
+    regress.add_argument("--junit", type=Path, help="write the verdict as JUnit XML here")
+    regress.add_argument(
+        "--alpha",
+        type=fraction,
+        default=REGRESSION_ALPHA,
+        help=f"one-sided significance level of the gate ({REGRESSION_ALPHA:g})",
+    )
+    regress.add_argument(
+        "--flip-rate",
+        type=fraction,
+        default=REGRESSION_FLIP_RATE,
+        help="how often two policies of equal quality disagree on a trial, each way, for the "
+        f"detectable drop ({REGRESSION_FLIP_RATE:g})",
+    )
+    regress.add_argument(
+        "--plan",
+        action="store_true",
+        help="print the trials per object that detect --drop with 80%% power, run nothing",
+    )
+    regress.add_argument(
+        "--drop", type=fraction, default=0.05, help="with --plan: the drop to detect (0.05)"
+    )
+    regress.add_argument(
+        "--objects", help="with --update or --plan: the objects (as run's; default all)"
+    )
+    regress.add_argument(
+        "--trials", type=trial_count, help="with --update: trials per object (default 2)"
+    )
+    regress.add_argument("--seed", type=run_seed, help="with --update: run seed (default 0)")
+    _add_policy_timeout(regress)
+    regress.add_argument("--protocol", help="with --update: paper (default) or ideal")
+    regress.add_argument(
+        "--calibrations",
+        type=positive_int,
+        help="with --update: calibration draws (default 1)",
+    )
     regress.add_argument("--out", type=Path, help="run folder (default results/<run-id>)")
+    regress.add_argument("--quiet", action="store_true", help="no per-trial progress lines")
     _add_workers(regress)
     _add_folder_arguments(regress)
     regress.set_defaults(func=regress_command)
@@ -84,8 +149,8 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     endurance.add_argument(
         "--policies", nargs="+", default=["oracle", "pca", DEFAULT_POLICY], metavar="POLICY"
     )
-    endurance.add_argument("--trials", type=positive_int, default=14, help="per object (14)")
-    endurance.add_argument("--seed", type=int, default=0)
+    endurance.add_argument("--trials", type=trial_count, default=14, help="per object (14)")
+    endurance.add_argument("--seed", type=run_seed, default=0)
     endurance.add_argument("--out", type=Path, required=True, help="output folder")
     endurance.set_defaults(func=endurance_command)
 
@@ -101,7 +166,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     calibrate.add_argument(
         "--protocol", default="paper", help="paper (markers seen by the sensor) or ideal"
     )
-    calibrate.add_argument("--seed", type=int, default=0, help="the sensor noise's seed (0)")
+    calibrate.add_argument("--seed", type=run_seed, default=0, help="the sensor noise's seed (0)")
     calibrate.set_defaults(func=calibrate_command)
 
     report = subparsers.add_parser("report", help=command_help("report"))
@@ -142,12 +207,21 @@ def _add_trial_arguments(parser: argparse.ArgumentParser, default_trials: int) -
     _add_decompose_timeout(parser)
     parser.add_argument(
         "--trials",
-        type=positive_int,
+        type=trial_count,
         default=default_trials,
         help=f"trials per object ({default_trials}); under --protocol clutter, the number "
         "of scenes",
     )
-    parser.add_argument("--seed", type=int, default=0, help="run seed (0)")
+    parser.add_argument("--seed", type=run_seed, default=0, help="run seed (0)")
+    _add_policy_timeout(parser)
+    parser.add_argument(
+        "--calibrations",
+        type=positive_int,
+        metavar="K",
+        help="camera calibration draws the trials are spread over (trial t of every object in "
+        "draw t mod K, each draw's run folder RUN/draw-k/); default 5 under protocols that "
+        "sense their calibration when --trials is 10 or more, else 1",
+    )
     parser.add_argument(
         "--protocol",
         choices=list(PROTOCOLS),
@@ -183,10 +257,32 @@ def _add_trial_arguments(parser: argparse.ArgumentParser, default_trials: int) -
     _add_folder_arguments(parser)
 
 
+def _add_policy_timeout(parser: argparse.ArgumentParser) -> None:
+    """``--policy-timeout`` (issue 29): the time limit of one call of an outside policy."""
+    from simgrasp.policies.isolation import DEFAULT_CALL_TIMEOUT_S
+
+    parser.add_argument(
+        "--policy-timeout",
+        type=seconds,
+        default=DEFAULT_CALL_TIMEOUT_S,
+        metavar="S",
+        help="an outside policy (package.module:factory, another package's entry point) runs "
+        "in a child process; a call longer than S seconds is killed and its trial recorded "
+        f"as policy_timeout ({DEFAULT_CALL_TIMEOUT_S:g}; recorded in run.json)",
+    )
+
+
+def _policy_limits(args: argparse.Namespace):
+    """The :class:`~simgrasp.policies.isolation.PolicyLimits` of ``--policy-timeout``."""
+    from simgrasp.policies.isolation import PolicyLimits
+
+    return PolicyLimits(call_timeout_s=args.policy_timeout)
+
+
 def _add_workers(parser: argparse.ArgumentParser) -> None:
     parser.add_argument(
         "--workers",
-        type=positive_int,
+        type=worker_count,
         help="worker processes running trials (default 1; with --backend ray, one per CPU of "
         "the cluster): each builds the policy from its spec; the rows are the same as with one",
     )
@@ -231,8 +327,9 @@ def _add_decompose_timeout(parser: argparse.ArgumentParser) -> None:
         type=positive_float,
         default=DEFAULT_TIMEOUT_S,
         metavar="S",
-        help="skip a mesh of --objects-dir whose convex decomposition runs longer than S "
-        f"seconds ({DEFAULT_TIMEOUT_S:g})",
+        help="the CPU time [s] a mesh of --objects-dir may spend in preparation (stable "
+        "poses, repair, the convex decomposition chain, over all its child processes); past "
+        f"it the mesh is skipped with its reason ({DEFAULT_TIMEOUT_S:g})",
     )
 
 
@@ -329,37 +426,40 @@ def _select_objects(args: argparse.Namespace) -> list:
 def run_command(args: argparse.Namespace) -> int:
     import json
 
+    from simgrasp.analysis.draws import format_draws
     from simgrasp.analysis.report import format_report
     from simgrasp.analysis.seeds import format_seed_table, summarize_seeds
     from simgrasp.bench.runs import run_policy
-    from simgrasp.policies import make_policy
 
     execution = _execution(args)
-    policy_name = policy_label(args.policy)
+    config = _trial_config(args)
+    calibrations = _calibrations(args, config)
+    [(policy_name, _, policy)], _ = make_labelled_policies([args.policy], _policy_limits(args))
     seeds = args.seeds or [args.seed]
     kind_seed = args.seed if args.seeds is None else "s".join(map(str, args.seeds))
     out = writable_folder(args.out or _default_run_dir(policy_name, kind_seed), "--out")
     objects = _select_objects(args)
-    policy = make_policy(args.policy)
-    config = _trial_config(args)
     if config.protocol.clutter and args.seeds is not None:
         raise UserError("--seeds summarises single-object runs; run clutter seeds one by one")
     summaries = []
     for seed in seeds:
         run_dir = out if args.seeds is None else out / f"seed-{seed}"
+        draws = f", {calibrations} calibration draws" if calibrations > 1 else ""
         print(
             f"simgrasp run: {len(objects)} objects x {args.trials} "
             f"{'scenes' if config.protocol.clutter else 'trials'}, policy "
-            f"{policy_name}, seed {seed}, protocol {config.protocol.name} (depth "
+            f"{policy_name}, seed {seed}{draws}, protocol {config.protocol.name} (depth "
             f"{config.depth_sensor}) -> {run_dir}",
             file=sys.stderr,
         )
         summary = run_policy(
             objects, args.trials, config, policy_name, policy, run_dir, execution,
-            _origin(args, args.policy, seed, run_dir), args.policy,
+            _origin(args, args.policy, seed, run_dir), args.policy, calibrations=calibrations,
         )  # fmt: skip
         summaries.append(summary)
         print(format_report(summary), end="")
+        if "calibration_draws" in summary:
+            print("\n" + format_draws(summary["calibration_draws"]), end="")
         print(f"results: {run_dir}")
     if args.seeds is not None:
         spread = summarize_seeds(summaries, seeds)
@@ -370,51 +470,109 @@ def run_command(args: argparse.Namespace) -> int:
 
 
 def compare_command(args: argparse.Namespace) -> int:
-    from simgrasp.analysis.compare import format_comparison
     from simgrasp.bench.runs import run_comparison
-    from simgrasp.policies import make_policy
 
     execution = _execution(args)
+    config = _trial_config(args)
+    calibrations = _calibrations(args, config)
     out = writable_folder(args.out or _default_run_dir("compare", args.seed), "--out")
     objects = _select_objects(args)
-    policies = [(policy_label(s), s, make_policy(s)) for s in args.policies]  # fail early
-    comparison = run_comparison(
+    policies, notes = make_labelled_policies(args.policies, _policy_limits(args))  # fail early
+    for note in notes:
+        print(f"simgrasp compare: {note}", file=sys.stderr)
+    run_comparison(
         policies,
         objects,
         args.trials,
-        _trial_config(args),
+        config,
         out,
         scope=args.objects_dir.name if args.objects_dir else f"{args.objects} objects",
         execution=execution,
         origin=lambda spec: _origin(args, spec, args.seed, out),
         announce=lambda line: print(f"simgrasp compare: {line}", file=sys.stderr),
+        calibrations=calibrations,
     )
-    print(format_comparison(comparison), end="")
+    print((out / "compare.md").read_text(), end="")
     print(f"results: {out}")
     return 0
 
 
+def _calibrations(args: argparse.Namespace, config) -> int:
+    """``--calibrations``, or the run's default draws (:func:`default_calibrations`)."""
+    from simgrasp.bench.runs import default_calibrations
+
+    return args.calibrations or default_calibrations(args.trials, config)
+
+
 def regress_command(args: argparse.Namespace) -> int:
-    from simgrasp.analysis.regression import RegressionSpec, baseline_path, read_baseline
+    from simgrasp.analysis.regression import (
+        RegressionSpec,
+        Verdict,
+        baseline_path,
+        plan_trials,
+        write_junit,
+    )
     from simgrasp.bench.runs import run_regression
+    from simgrasp.objects import load_library
     from simgrasp.policies import make_policy
 
-    policy = make_policy(args.policy)  # an unknown policy is named as such, first
-    execution = _execution(args, progress=False)
-    label = policy_label(args.policy)
-    path = baseline_path(label)
-    spec = RegressionSpec(policy=label) if args.update else read_baseline(path)[0]
-    run_dir = writable_folder(args.out or _default_run_dir(f"regress-{label}", spec.seed), "--out")
-    verdict = run_regression(
-        label, args.policy, policy, path, run_dir, args.update, execution,
-        origin=lambda seed: _origin(args, args.policy, seed, run_dir),
-    )  # fmt: skip
-    if verdict is None:
-        _, successes, trials = read_baseline(path)
-        print(f"baseline {path}: {successes} / {trials} successes")
+    list_options = ("objects", "trials", "seed", "protocol", "calibrations")
+    if args.plan:
+        objects = len(load_library().select(args.objects or "all"))
+        needed = plan_trials(args.drop, objects, args.alpha, args.flip_rate)
+        what = f"a drop of {100 * args.drop:g} points on {objects} objects"
+        if needed is None:
+            print(f"{what}: not detectable with up to 1024 trials per object")
+        else:
+            print(
+                f"{what} needs {needed} trials per object ({needed * objects} trials) for "
+                f"80% power at alpha {args.alpha:g}, if equal policies disagree on "
+                f"{100 * args.flip_rate:g}% of trials each way: --update --trials {needed}"
+            )
         return 0
-    print(verdict.line())
-    return 0 if verdict.passed else 1
+    given = [f"--{o}" for o in list_options if getattr(args, o) is not None]
+    if given and not args.update:
+        raise UserError(
+            f"{', '.join(given)} define a new trial list: use them with --update (a baseline "
+            "fixes the list it is judged on)"
+        )
+    policy = make_policy(args.policy, _policy_limits(args))  # an unknown one is named first
+    label = policy_label(args.policy)
+    if args.update and args.baseline is None:
+        raise UserError(
+            f"--update writes a baseline: give --baseline PATH (the shipped one of this policy "
+            f"is {baseline_path(label)})"
+        )
+    for option in ("json", "junit"):
+        if getattr(args, option) is not None:
+            writable_file(getattr(args, option), f"--{option}")
+    path = args.baseline or baseline_path(label)
+    update = None
+    if args.update:
+        defaults = RegressionSpec()
+        update = RegressionSpec(
+            **{
+                o: getattr(args, o) if getattr(args, o) is not None else getattr(defaults, o)
+                for o in list_options
+            }  # fmt: skip
+        )
+    seed = update.seed if update is not None else 0
+    run_dir = writable_folder(args.out or _default_run_dir(f"regress-{label}", seed), "--out")
+    result = run_regression(
+        label, args.policy, policy, path, run_dir, update, _execution(args),
+        origin=lambda seed: _origin(args, args.policy, seed, run_dir),
+        alpha=args.alpha, flip_rate=args.flip_rate,
+    )  # fmt: skip
+    if not isinstance(result, Verdict):
+        print(f"baseline {path}: {result.successes} / {len(result.outcomes)} successes")
+        return 0
+    print(result.line())
+    if args.json is not None:
+        record = {"policy": label, "spec": args.policy, "baseline": str(path), **result.to_dict()}
+        write_text_atomically(args.json, json.dumps(record, indent=2) + "\n")
+    if args.junit is not None:
+        write_junit(args.junit, result, f"{label} against {path.name}")
+    return 0 if result.passed else 1
 
 
 def endurance_command(args: argparse.Namespace) -> int:
@@ -483,6 +641,7 @@ def calibrate_command(args: argparse.Namespace) -> int:
 def report_command(args: argparse.Namespace) -> int:
     import json
 
+    from simgrasp.analysis.draws import draw_folders, read_run, write_pooled_report
     from simgrasp.analysis.report import format_report, read_trials, write_report
     from simgrasp.analysis.seeds import (
         check_same_runs,
@@ -495,11 +654,14 @@ def report_command(args: argparse.Namespace) -> int:
     if args.seeds_json is not None:
         writable_file(args.seeds_json, "--seeds-json")
     seeds = run_seeds(args.run_dirs)
-    runs = {run_dir: read_trials(run_dir) for run_dir in args.run_dirs}
+    runs = {run_dir: read_run(run_dir) for run_dir in args.run_dirs}
     check_same_runs({str(run_dir): rows for run_dir, rows in runs.items()})
     summaries = []
     for run_dir, rows in runs.items():
-        summary = write_report(run_dir, rows)
+        draws = draw_folders(run_dir)
+        for draw in draws:
+            write_report(draw, read_trials(draw))
+        summary = write_pooled_report(run_dir) if draws else write_report(run_dir, rows)
         summaries.append(summary)
         print(format_report(summary), end="")
         if args.plot:
@@ -520,8 +682,8 @@ def add_bench_trials_arguments(parser: argparse.ArgumentParser) -> None:
 
     parser.add_argument("--policy", default=DEFAULT_POLICY, help="a policy spec (as run's)")
     parser.add_argument("--objects", default="all", help="objects, as run's --objects (all)")
-    parser.add_argument("--trials", type=positive_int, default=1, help="trials per object (1)")
-    parser.add_argument("--seed", type=int, default=0, help="run seed (0)")
+    parser.add_argument("--trials", type=trial_count, default=1, help="trials per object (1)")
+    parser.add_argument("--seed", type=run_seed, default=0, help="run seed (0)")
     parser.add_argument(
         "--protocol",
         choices=[name for name, p in PROTOCOLS.items() if not p.clutter],

@@ -10,23 +10,36 @@ A spec has one of these forms, tried in this order:
   factory); the factory is called with ``ARG`` (e.g. a weights path) or None;
 - ``package.module:factory[:ARG]``: any importable factory, called the same way.
 
+Any spec may be written ``LABEL=SPEC`` (``LABEL``: letters, digits and ``_.+-``): the label
+names the policy in rows, folders and tables. Without one, the policy's own ``name`` is
+used; where two policies of one command would share a name, :func:`unique_labels` derives
+distinct ones from their paths (``runs/a/model.pt`` and ``runs/b/model.pt`` become ``a-model``
+and ``b-model``).
+
 A factory takes one optional string argument and returns a
 :class:`~simgrasp.policies.base.Policy`; a plain function ``fn(view, rng)`` it returns is
 wrapped as a :class:`~simgrasp.policies.base.NamedPolicy`. Anything else is a one-line
 :class:`~simgrasp.errors.UserError` listing the valid names and forms.
+
+:func:`make_policy` builds simgrasp's own policies (:func:`is_own_policy`) in this process
+and runs any other in a child process (:class:`~simgrasp.policies.isolation.IsolatedPolicy`):
+outside code cannot end, hang or cheat a run. :func:`build_policy` builds any in this
+process (what that child runs).
 """
 
 from __future__ import annotations
 
 import importlib
 import importlib.util
+import re
 from collections.abc import Callable
-from dataclasses import dataclass
+from dataclasses import dataclass, replace
 from importlib import metadata
 from pathlib import Path
 
 from simgrasp.errors import UserError
 from simgrasp.policies.base import NamedPolicy, Policy
+from simgrasp.policies.isolation import IsolatedPolicy, PolicyLimits
 from simgrasp.registry import Registry
 from simgrasp.resources import shipped_dir
 
@@ -44,7 +57,9 @@ CheckpointLoader = Callable[[Path], Policy]
 _FACTORIES: Registry[PolicyFactory] = Registry("policy", "policies")
 _CHECKPOINT_FORMATS: Registry[CheckpointLoader] = Registry("checkpoint model type")
 
-FORMS = "NAME[:ARG], a checkpoint file, or package.module:factory[:ARG]"
+FORMS = "NAME[:ARG], a checkpoint file, or package.module:factory[:ARG], each optionally LABEL=..."
+#: ``LABEL=SPEC``: a label, then the spec.
+LABELLED = re.compile(r"^([A-Za-z0-9][A-Za-z0-9_.+-]*)=(.+)$")
 
 
 def register_policy(name: str) -> Callable[[PolicyFactory], PolicyFactory]:
@@ -77,18 +92,22 @@ class PolicySpec:
         kind: ``checkpoint``, ``registered``, ``entry_point`` or ``module``.
         target: the checkpoint path, the name, or ``package.module:factory``.
         arg: the factory's argument (None without one).
+        given_label: the ``LABEL`` of ``LABEL=SPEC`` (None without one).
     """
 
     text: str
     kind: str
     target: str
     arg: str | None = None
+    given_label: str | None = None
 
     @property
     def label(self) -> str:
-        """A short name for rows and folders: the name or factory, a checkpoint's file stem;
-        with an argument, its file stem appended (``gg-cnn-small`` for
-        ``ggcnn:weights/small.pt``)."""
+        """A short name for rows and folders: the given label, else the name or factory, a
+        checkpoint's file stem; with an argument, its file stem appended (``ggcnn-small``
+        for ``ggcnn:weights/small.pt``)."""
+        if self.given_label is not None:
+            return self.given_label
         if self.kind == "checkpoint":
             return Path(self.target).stem
         base = self.target.rsplit(":", 1)[-1] if self.kind == "module" else self.target
@@ -106,7 +125,16 @@ class PolicySpec:
 
 
 def parse_policy_spec(text: str) -> PolicySpec:
-    """The :class:`PolicySpec` of ``text``; a :class:`UserError` for one of no valid form."""
+    """The :class:`PolicySpec` of ``text`` (``LABEL=SPEC`` or a bare spec); a
+    :class:`UserError` for one of no valid form."""
+    labelled = LABELLED.match(text)
+    if labelled is not None and not Path(text).expanduser().exists():
+        label, spec = labelled.groups()
+        return replace(_parse_bare_spec(spec), text=text, given_label=label)
+    return _parse_bare_spec(text)
+
+
+def _parse_bare_spec(text: str) -> PolicySpec:
     valid = f"valid: {', '.join(policy_names())}; or {FORMS}"
     if not text.strip():
         raise UserError(f"--policy is empty; {valid}")
@@ -126,9 +154,20 @@ def parse_policy_spec(text: str) -> PolicySpec:
     if rest and _importable(head):
         factory, _, factory_arg = rest.partition(":")
         return PolicySpec(text, "module", f"{head}:{factory}", factory_arg or None)
+    if rest and _looks_like_module(head):
+        raise UserError(
+            f"policy {text!r}: cannot import module {head!r} (is its package installed, or "
+            f"its folder on PYTHONPATH?); {valid}"
+        )
     if path.suffix in {".pt", ".pth", ".ckpt"}:
         raise UserError(f"checkpoint {str(path)!r} does not exist; {valid}")
     raise UserError(f"unknown policy {text!r}; {valid}")
+
+
+def _looks_like_module(name: str) -> bool:
+    """A dotted Python name (``pkg.mod``, ``my_policies``): what a ``module:factory`` spec
+    starts with."""
+    return all(part.isidentifier() for part in name.split("."))
 
 
 def _importable(module: str) -> bool:
@@ -136,6 +175,60 @@ def _importable(module: str) -> bool:
         return importlib.util.find_spec(module) is not None
     except (ImportError, ValueError):
         return False
+
+
+def _qualified(spec: PolicySpec, depth: int) -> str:
+    """``spec``'s label with ``depth`` more parts of where it comes from: a checkpoint's
+    parent folders, a factory's module path (``runs/a/model.pt``, depth 1: ``a-model``)."""
+    if spec.kind == "checkpoint":
+        path = Path(spec.target).expanduser().resolve()
+        parts = [p.name for p in path.parents if p.name][:depth][::-1]
+        return "-".join([*parts, spec.label])
+    if spec.kind == "module":
+        module = spec.target.partition(":")[0].split(".")
+        return "-".join([*module[-depth:], spec.label])
+    return spec.label  # a name has no path: the clash is settled by position
+
+
+def unique_labels(texts: list[str], names: list[str | None]) -> tuple[list[str], list[str]]:
+    """Distinct labels for the policies ``texts`` name, whose own ``name`` attributes are
+    ``names`` (None: none); and a note for each label that had to be derived.
+
+    A given ``LABEL=`` is kept as it is (two equal ones are a :class:`UserError`); an
+    unlabelled policy is named by its ``name``, or its spec's label; names that two policies
+    share are qualified by their paths (:func:`_qualified`), and those that still clash (the
+    same spec twice) get their position (``oracle-1``, ``oracle-2``).
+    """
+    specs = [parse_policy_spec(t) for t in texts]
+    given = [s.given_label for s in specs if s.given_label is not None]
+    if len(set(given)) != len(given):
+        raise UserError(f"two policies have the same label: {', '.join(given)}")
+    labels = [s.given_label or n or s.label for s, n in zip(specs, names, strict=True)]
+    notes = []
+    for depth in range(1, 8):
+        clashing = [i for i, label in enumerate(labels) if labels.count(label) > 1]
+        if not clashing:
+            break
+        for i in clashing:
+            if specs[i].given_label is None:
+                labels[i] = _qualified(specs[i], depth)
+    clashes = {i for i, label in enumerate(labels) if labels.count(label) > 1}
+    labels = [f"{label}-{i + 1}" if i in clashes else label for i, label in enumerate(labels)]
+    for i, spec in enumerate(specs):
+        if spec.given_label is None and labels[i] != (names[i] or spec.label):
+            notes.append(f"{spec.text} is labelled {labels[i]} (write LABEL={spec.text} to choose)")
+    return labels, notes
+
+
+def make_labelled_policies(
+    texts: list[str], limits: PolicyLimits = PolicyLimits()
+) -> tuple[list[tuple[str, str, Policy]], list[str]]:
+    """``(label, spec, policy)`` of each spec in ``texts`` with distinct labels
+    (:func:`unique_labels`), and the notes on labels that had to be derived; an outside
+    policy runs in a child process with ``limits`` (:func:`make_policy`)."""
+    policies = [make_policy(text, limits) for text in texts]
+    labels, notes = unique_labels(texts, [getattr(p, "name", None) for p in policies])
+    return list(zip(labels, texts, policies, strict=True)), notes
 
 
 def policy_label(text: str) -> str:
@@ -148,8 +241,42 @@ def policy_source(text: str) -> Path | None:
     return parse_policy_spec(text).source
 
 
-def make_policy(text: str) -> Policy:
-    """The policy ``text`` names (module docstring)."""
+#: Where simgrasp's own policies and checkpoint loaders live (entry points included).
+OWN_PACKAGE = "simgrasp."
+
+
+def is_own_policy(text: str) -> bool:
+    """Whether the policy ``text`` names is simgrasp's own (a registered name such as
+    ``oracle`` or ``pca``, an entry point or checkpoint model type of simgrasp's package),
+    which runs in the run's process; any other (``package.module:factory``, another
+    package's entry point or checkpoint model type) is outside code, run in a child process
+    (:mod:`.isolation`)."""
+    spec = parse_policy_spec(text)
+    if spec.kind == "registered":
+        return True
+    if spec.kind == "entry_point":
+        return _entry_points()[spec.target].value.startswith(OWN_PACKAGE)
+    if spec.kind == "checkpoint":
+        model_type = checkpoint_model_type(Path(spec.target))
+        if model_type in _CHECKPOINT_FORMATS:
+            return True
+        installed = metadata.entry_points(group=CHECKPOINT_ENTRY_POINT_GROUP)
+        return any(ep.name == model_type and ep.value.startswith(OWN_PACKAGE) for ep in installed)
+    return False
+
+
+def make_policy(text: str, limits: PolicyLimits = PolicyLimits()) -> Policy:
+    """The policy ``text`` names (module docstring): simgrasp's own in this process, any
+    other as an :class:`~simgrasp.policies.isolation.IsolatedPolicy` in a child process
+    with ``limits`` (built at once: a factory that fails is a one-line UserError)."""
+    if is_own_policy(text):
+        return build_policy(text)
+    return IsolatedPolicy(text, build_policy, limits)
+
+
+def build_policy(text: str) -> Policy:
+    """The policy ``text`` names, built in this process whatever it is (what the child
+    process of an isolated policy runs; :func:`make_policy` decides where)."""
     spec = parse_policy_spec(text)
     if spec.kind == "checkpoint":
         return load_checkpoint_policy(Path(spec.target))

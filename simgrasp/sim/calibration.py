@@ -68,6 +68,7 @@ class Calibration:
         error_m: RMS misplacement of workspace points by ``T_robot_camera`` against the true
             camera pose [m] (NaN when the true pose is not known).
         sensor: the depth sensor the markers were seen with, or None (rendered exactly).
+        draw: which of a run's calibration draws this is (None: the run's only one).
     """
 
     T_robot_camera: np.ndarray
@@ -75,6 +76,7 @@ class Calibration:
     point_residuals_m: np.ndarray
     error_m: float = float("nan")
     sensor: str | None = None
+    draw: int | None = None
 
     def to_robot(self, points_camera: np.ndarray) -> np.ndarray:
         """Robot-frame points ``(N, 3)`` of camera-frame points ``(N, 3)``."""

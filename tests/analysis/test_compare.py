@@ -14,17 +14,20 @@ from simgrasp.analysis.stats import minimum_detectable_difference
 from simgrasp.cli.main import main
 
 
-def _rows(outcomes: list[bool], category: str = "tools") -> list[TrialRecord]:
+def _rows(
+    outcomes: list[bool], category: str = "tools", draws: int = 1, seed_offset: int = 0
+) -> list[TrialRecord]:
     return [
         TrialRecord(
-            object="wrench",
+            object="wrench" if i % 2 else "hammer",
             category=category,
             split="unseen",
             trial=i,
-            seed=i,
+            seed=i + seed_offset,
             policy="p",
             depth_sensor="ideal",
             calibration_residual_mm=0.1,
+            calibration_draw=i % draws if draws > 1 else None,
             success=ok,
         )
         for i, ok in enumerate(outcomes)
@@ -53,8 +56,8 @@ def test_comparison_states_the_difference_it_can_detect():
     assert comparison["pooled_success_rate"] == pytest.approx(0.375)
     expected = minimum_detectable_difference(20, 0.375, alpha=0.05, power=0.8)
     assert comparison["minimum_detectable_difference"] == pytest.approx(expected, abs=1e-4)
-    last = format_comparison(comparison).splitlines()[-1]
-    assert last == (
+    lines = format_comparison(comparison).splitlines()
+    assert lines[lines.index("Per object:") - 2] == (
         f"with 20 trials per policy, a difference smaller than {100 * expected:.0f} points "
         "(at the pooled rate 38%) is unlikely to be detected (80% power, alpha 0.05)"
     )
@@ -100,3 +103,36 @@ def test_compare_command_runs_identical_trials(tmp_path, capsys):
     ]
     assert seeds[0] == seeds[1]
     assert "oracle" in capsys.readouterr().out
+    assert (out / "compare.png").stat().st_size > 0
+
+
+def test_per_object_rates_and_the_trials_that_disagree():
+    a = [True, True, False, True]  # hammer: trials 0, 2; wrench: 1, 3
+    b = [True, False, False, False]
+    comparison = compare_runs({"A": _rows(a), "B": _rows(b)}, "x")
+    assert comparison["policies"]["B"]["objects"]["wrench"]["successes"] == 0
+    assert comparison["policies"]["A"]["objects"]["hammer"]["trials"] == 2
+    disagreeing = [(d["object"], d["trial"]) for d in comparison["disagreements"]]
+    assert disagreeing == [("wrench", 1), ("wrench", 3)]
+    assert comparison["disagreements"][0]["outcomes"]["B"] == {"success": False, "failure": None}
+    text = format_comparison(comparison)
+    assert "| wrench | 2 / 2 | 0 / 2 |" in text
+    assert "| wrench | 1 | 0 | success | None |" in text
+
+
+def test_pairs_are_counted_per_calibration_draw_and_their_signs_compared():
+    # Draw 0 (even trials): only A succeeds on 3, only B on 0; draw 1 (odd): 0 and 2.
+    a = [True, False, True, False, True, True, False, False]
+    b = [False, True, False, True, False, True, False, False]
+    pair = compare_runs({"A": _rows(a, draws=2), "B": _rows(b, draws=2)}, "x")["pairs"][0]
+    assert pair["draws"] == [
+        {"draw": 0, "only_a": 3, "only_b": 0},
+        {"draw": 1, "only_a": 0, "only_b": 2},
+    ]
+    assert (pair["only_a_succeeded"], pair["only_b_succeeded"]) == (3, 2)
+    assert pair["draws_agreeing_on_sign"] == 1
+
+
+def test_rows_of_other_seeds_are_not_paired():
+    with pytest.raises(ValueError, match="ran with other inputs"):
+        compare_runs({"A": _rows([True, False]), "B": _rows([True, False], seed_offset=5)}, "x")

@@ -17,8 +17,17 @@ from simgrasp.grasp.outcome import Failure
 
 RESULTS = Path(__file__).resolve().parents[2] / "results"
 RUNS = ["oracle-all-10", "pca-all-10", "default-all-10"]
+#: One committed row of each kind (tests/analysis/test_record_rows.py): no results/ needed.
+FIXTURE_ROWS = Path(__file__).resolve().parent / "fixtures" / "trial_rows.jsonl"
+#: The checks of the committed runs themselves run where the checkout has them.
+committed = pytest.mark.skipif(
+    not all((RESULTS / run / "trials.jsonl").is_file() for run in RUNS),
+    reason="a check of the committed results/, absent from this checkout "
+    "(the row schema is tested on tests/analysis/fixtures/trial_rows.jsonl)",
+)
 
 
+@committed
 @pytest.mark.parametrize("run", RUNS)
 def test_every_committed_row_round_trips_exactly(run):
     rows = [json.loads(line) for line in (RESULTS / run / "trials.jsonl").open()]
@@ -30,16 +39,52 @@ def test_every_committed_row_round_trips_exactly(run):
 
 
 def test_bad_rows_are_refused_with_what_is_wrong():
-    row = json.loads((RESULTS / RUNS[0] / "trials.jsonl").open().readline())
-    with pytest.raises(UserError, match=r"unknown fields \['colour'\]"):
+    row = json.loads(FIXTURE_ROWS.open().readline())
+    with pytest.raises(UserError, match=r"^field colour: unknown; known fields: object, "):
         TrialRecord.from_json(row | {"colour": "red"})
-    with pytest.raises(UserError, match="failure 'exploded'; valid: no_candidate, no_depth"):
+    with pytest.raises(
+        UserError, match="^field failure: expected one of no_candidate, no_depth, .*"
+        "policy_timeout, policy_crashed, .* or null, got a string 'exploded'$"
+    ):
         TrialRecord.from_json(row | {"failure": "exploded"})
     incomplete = {k: v for k, v in row.items() if k != "seed"}
-    with pytest.raises(UserError, match="incomplete.*seed"):
+    with pytest.raises(UserError, match=r"^field seed: missing \(every row has it\)$"):
         TrialRecord.from_json(incomplete)
 
 
+@pytest.mark.parametrize(
+    ("field", "value", "message"),
+    [
+        ("trial", "2", "field trial: expected an integer, got a string '2'"),
+        ("trial", True, "field trial: expected an integer, got a boolean True"),
+        ("success", "yes", "field success: expected a boolean, got a string 'yes'"),
+        ("success", 1, "field success: expected a boolean, got an integer 1"),
+        ("score", "0.9", "field score: expected a number or null, got a string '0.9'"),
+        ("timings", {"total": "fast"}, "field timings.total: expected a number, got a string"),
+        ("grasp", [1, 2], "field grasp: expected an object of a number or null, got a list"),
+        (
+            "object_pose",
+            {"position_m": [0.1, "x"]},
+            "field object_pose.position_m[1]: expected a number, got a string 'x'",
+        ),
+    ],
+)
+def test_a_value_of_the_wrong_type_is_refused_naming_its_field(field, value, message):
+    # The types come from TrialRecord's own annotations (an int field takes no bool, no
+    # string; a float field takes a JSON integer): the one schema every reader uses.
+    row = json.loads(FIXTURE_ROWS.open().readline())
+    with pytest.raises(UserError, match="^" + re.escape(message)):
+        TrialRecord.from_json(row | {field: value})
+    assert TrialRecord.from_json(row | {"score": 1}).score == 1  # an integral JSON number
+
+
+def test_a_missing_success_is_refused_not_counted_as_a_failure():
+    row = json.loads(FIXTURE_ROWS.open().readline())
+    with pytest.raises(UserError, match=r"^field success: missing"):
+        TrialRecord.from_json({k: v for k, v in row.items() if k != "success"})
+
+
+@committed
 @pytest.mark.parametrize("run", RUNS)
 def test_read_run_rates_equal_the_written_summary(run):
     results = read_run(RESULTS / run)

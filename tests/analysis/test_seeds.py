@@ -89,8 +89,13 @@ def test_seed_table_rows_in_whole_percent():
 def _write_run(folder: Path, rows: list[TrialRecord], seed: int | None) -> Path:
     folder.mkdir(parents=True)
     (folder / "trials.jsonl").write_text("".join(json.dumps(r.to_json()) + "\n" for r in rows))
-    if seed is not None:
-        (folder / "run.json").write_text(json.dumps({"format": 1, "inputs": {"seed": seed}}))
+    if seed is not None:  # the inputs a real run.json holds that rows are checked against
+        inputs = {
+            "seed": seed,
+            "trials": [[r.object, r.trial, r.seed] for r in rows],
+            "policy": {"name": rows[0].policy},
+        }
+        (folder / "run.json").write_text(json.dumps({"format": 1, "inputs": inputs}))
     return folder
 
 

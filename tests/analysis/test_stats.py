@@ -55,3 +55,54 @@ def test_minimum_detectable_difference_shrinks_with_trials_and_refuses_too_few()
     )
     with pytest.raises(ValueError, match="cannot detect any difference"):
         minimum_detectable_difference(3, 0.9)
+
+
+def test_the_interval_over_draws_is_students_t_on_their_rates():
+    from scipy.stats import t as student_t
+
+    from simgrasp.analysis.stats import draw_mean_interval
+
+    rates = [0.90, 0.74, 0.86, 0.83, 0.88]
+    mean, sd = np.mean(rates), np.std(rates, ddof=1)
+    half = student_t.ppf(0.975, 4) * sd / math.sqrt(5)
+    assert draw_mean_interval(rates) == pytest.approx((mean - half, mean + half))
+    assert draw_mean_interval([1.0, 1.0, 0.98])[1] == 1.0  # clamped
+    with pytest.raises(ValueError, match="at least 2 draws"):
+        draw_mean_interval([0.9])
+
+
+def test_the_one_sided_sign_test_is_a_binomial_tail():
+    from simgrasp.analysis.stats import sign_test_one_sided
+
+    assert sign_test_one_sided(5, 0) == pytest.approx(1 / 32)
+    assert sign_test_one_sided(0, 5) == pytest.approx(1.0)
+    tail = sum(math.comb(22, k) for k in range(17, 23)) / 2**22
+    assert sign_test_one_sided(17, 5) == pytest.approx(tail)
+    assert sign_test_one_sided(0, 0) == 1.0
+
+
+def test_the_sign_test_power_matches_a_sum_over_every_outcome():
+    from simgrasp.analysis.stats import sign_test_one_sided, sign_test_power
+
+    trials, drop, flip, alpha = 30, 0.1, 0.05, 0.05
+    p_loss, p_gain = drop + flip, flip
+    power = 0.0
+    for losses in range(trials + 1):
+        for gains in range(trials + 1 - losses):
+            ways = math.comb(trials, losses) * math.comb(trials - losses, gains)
+            p = ways * p_loss**losses * p_gain**gains * (1 - p_loss - p_gain) ** (
+                trials - losses - gains
+            )
+            if sign_test_one_sided(losses, gains) <= alpha:
+                power += p
+    assert sign_test_power(trials, drop, flip, alpha) == pytest.approx(power, abs=1e-12)
+
+
+def test_the_detectable_drop_is_the_first_with_the_power():
+    from simgrasp.analysis.stats import minimum_detectable_drop, sign_test_power
+
+    drop = minimum_detectable_drop(240, 0.02, 0.05, step=0.005)
+    assert drop is not None
+    assert sign_test_power(240, drop, 0.02, 0.05) >= 0.8
+    assert sign_test_power(240, drop - 0.005, 0.02, 0.05) < 0.8
+    assert minimum_detectable_drop(3, 0.3, 0.05) is None

@@ -95,12 +95,13 @@ def test_a_6dof_policy_from_another_package_grasps_a_box_by_module_and_by_entry_
     box, tmp_path, example_installed
 ):
     bench = simgrasp.Benchmark(objects=[box], trials=2, seed=0)
-    for spec, label in (("topdown_policy:make_policy", "make_policy"), ("topdown", "topdown")):
-        result = bench.run(spec, tmp_path / label)
+    # Both name the same policy object, whose own name ("topdown") labels its rows.
+    for spec, folder in (("topdown_policy:make_policy", "by_module"), ("topdown", "by_entry")):
+        result = bench.run(spec, tmp_path / folder)
         assert all(r.grasp_kind == "pose" for r in result.rows)
         assert result.successes == 2, [r.failure for r in result.rows]
         assert all(r.grasp is not None and r.detection_ok is not None for r in result.rows)
-        assert result.rows[0].policy == label
+        assert result.rows[0].policy == "topdown"
 
 
 def _peeks_at_ground_truth(view, rng):
