@@ -31,9 +31,11 @@ JACCARD_TOLERANCE = 1e-9
 #: How far above 1 rounding may put the Jaccard index of identical rectangles.
 ROUNDING = 1e-12
 
-coordinate_px = st.floats(-200.0, 200.0, allow_nan=False)
-side_px = st.one_of(st.just(0.0), st.floats(0.5, 120.0, allow_nan=False))
-angle_deg = st.floats(-360.0, 360.0, allow_nan=False)
+# No subnormal floats: a detector built earlier in the session flushes them to zero
+# process-wide (torch.set_flush_denormal), and hypothesis refuses to draw them then.
+coordinate_px = st.floats(-200.0, 200.0, allow_nan=False, allow_subnormal=False)
+side_px = st.one_of(st.just(0.0), st.floats(0.5, 120.0, allow_nan=False, allow_subnormal=False))
+angle_deg = st.floats(-360.0, 360.0, allow_nan=False, allow_subnormal=False)
 rectangle = st.tuples(coordinate_px, coordinate_px, side_px, side_px, angle_deg).map(np.array)
 
 
@@ -55,9 +57,9 @@ pairs = st.one_of(
     st.builds(
         lambda a, shift, turn, scale: (a, _near(a, shift, turn, scale)),
         rectangle,
-        st.floats(-30.0, 30.0),
-        st.floats(-90.0, 90.0),
-        st.floats(0.5, 1.5),
+        st.floats(-30.0, 30.0, allow_subnormal=False),
+        st.floats(-90.0, 90.0, allow_subnormal=False),
+        st.floats(0.5, 1.5, allow_subnormal=False),
     ),
 )
 
@@ -141,7 +143,13 @@ def test_random_pairs_of_the_matrix_and_the_paired_form_agree_with_shapely():
 
 @settings(max_examples=300, **DETERMINISTIC)
 @given(
-    st.tuples(coordinate_px, coordinate_px, st.floats(0.5, 120.0), st.floats(0.5, 120.0), angle_deg)
+    st.tuples(
+        coordinate_px,
+        coordinate_px,
+        st.floats(0.5, 120.0, allow_subnormal=False),
+        st.floats(0.5, 120.0, allow_subnormal=False),
+        angle_deg,
+    )
 )
 def test_corners_round_trip_with_theta_wrapped(r):
     r = np.array(r)
@@ -158,7 +166,7 @@ def test_wrap_of_a_hair_below_minus_90_is_minus_90_not_90():
 
 
 @settings(max_examples=300, **DETERMINISTIC)
-@given(st.floats(-1e6, 1e6, allow_nan=False))
+@given(st.floats(-1e6, 1e6, allow_nan=False, allow_subnormal=False))
 @example(-90.0 - 1e-14)
 @example(90.0)
 def test_wrap_angle_is_in_range_and_keeps_the_line(theta_deg):

@@ -214,4 +214,6 @@ def test_the_fallback_used_is_in_the_row_and_in_run_json(tmp_path):
     assert row.collision == {"method": "coacd", "parts": asset.collision.parts,
                              "seconds": asset.collision.seconds}  # fmt: skip
     (recorded,) = json.loads((run_dir / "run.json").read_text())["inputs"]["objects"]
-    assert recorded["collision"] == row.collision
+    # run.json's inputs keep what changes rows, not how long the decomposition took (a rebuilt
+    # cache must not make a resumed run's inputs differ)
+    assert recorded["collision"] == {"method": "coacd", "parts": asset.collision.parts}

@@ -70,10 +70,16 @@ def test_encode_takes_the_angle_offset_modulo_180_both_ways():
     np.testing.assert_allclose(coder.encode(gt, anchor)[:, 4], [23.5 / 22.5, -23.5 / 22.5])
 
 
-side_px = st.floats(1.0, 300.0)
-any_angle_deg = st.floats(-720.0, 720.0)
+# No subnormal floats: a detector built earlier in the session flushes them to zero
+# process-wide (torch.set_flush_denormal), and hypothesis refuses to draw them then.
+side_px = st.floats(1.0, 300.0, allow_subnormal=False)
+any_angle_deg = st.floats(-720.0, 720.0, allow_subnormal=False)
 rect = st.tuples(
-    st.floats(-500.0, 500.0), st.floats(-500.0, 500.0), side_px, side_px, any_angle_deg
+    st.floats(-500.0, 500.0, allow_subnormal=False),
+    st.floats(-500.0, 500.0, allow_subnormal=False),
+    side_px,
+    side_px,
+    any_angle_deg,
 )
 k_value = st.sampled_from([1, 2, 4, 6, 8])
 standardisation = st.sampled_from([PAPER_OFFSET_STD, ONES])
@@ -100,7 +106,10 @@ def test_decode_of_encode_is_the_rectangle_with_theta_in_range(r, a, k, std):
 
 @settings(max_examples=300, **DETERMINISTIC)
 @given(
-    st.tuples(*[st.floats(-3.0, 3.0)] * 4, st.floats(-0.999, 0.999)),
+    st.tuples(
+        *[st.floats(-3.0, 3.0, allow_subnormal=False)] * 4,
+        st.floats(-0.999, 0.999, allow_subnormal=False),
+    ),
     rect,
     k_value,
     standardisation,
@@ -118,7 +127,7 @@ def test_encode_of_decode_is_the_offset_when_the_turn_is_within_90_degrees(t, a,
 
 
 @settings(max_examples=300, **DETERMINISTIC)
-@given(st.floats(-50.0, 50.0), rect, k_value)
+@given(st.floats(-50.0, 50.0, allow_subnormal=False), rect, k_value)
 def test_decode_returns_theta_in_range_for_any_offset(t_theta, a, k):
     coder = OffsetCoder(k=k, std=ONES)
     anchor = np.array([a])
