@@ -84,11 +84,10 @@ def compare_runs(runs: Mapping[str, Sequence[TrialRecord]], scope: str) -> dict:
     draws = sorted({_draw(row) for row in runs[names[0]]})
     pairs = []
     for a, b in combinations(names, 2):
-        only_a = sum(keyed[a][k].success and not keyed[b][k].success for k in keys)
-        only_b = sum(keyed[b][k].success and not keyed[a][k].success for k in keys)
-        p = mcnemar_exact(only_a, only_b)
         per_draw = [_discordant(keyed[a], keyed[b], [k for k in keys if _draw(keyed[a][k]) == d])
                     for d in draws]  # fmt: skip
+        only_a, only_b = sum(x for x, _ in per_draw), sum(y for _, y in per_draw)
+        p = mcnemar_exact(only_a, only_b)
         sign = (only_a > only_b) - (only_a < only_b)
         pairs.append(
             {

@@ -24,6 +24,7 @@ from xml.etree import ElementTree
 
 from simgrasp.analysis.record import TrialRecord
 from simgrasp.analysis.stats import (
+    first_true,
     minimum_detectable_drop,
     paired_difference_interval,
     sign_test_one_sided,
@@ -244,11 +245,7 @@ def plan_trials(
         if high >= 1024:
             return None
         high *= 2
-    low = high // 2  # not enough (or 0)
-    while high - low > 1:
-        middle = (low + high) // 2
-        low, high = (low, middle) if enough(middle) else (middle, high)
-    return high
+    return first_true(enough, high // 2, high)  # high // 2: not enough (or 0)
 
 
 def write_junit(path: Path, verdict: Verdict, name: str) -> None:

@@ -5,7 +5,7 @@ comparison or a regression gate of a given size can detect."""
 from __future__ import annotations
 
 import math
-from collections.abc import Sequence
+from collections.abc import Callable, Sequence
 
 import numpy as np
 from scipy.optimize import brentq
@@ -183,8 +183,13 @@ def minimum_detectable_drop(
 
     if steps < 1 or not detected(steps):
         return None
-    low, high = 0, steps  # detected(high), and not detected(low) (no drop, no power)
+    return round(first_true(detected, 0, steps) * step, 6)
+
+
+def first_true(holds: Callable[[int], bool], low: int, high: int) -> int:
+    """The smallest ``k`` in ``(low, high]`` with ``holds(k)``, by bisection, for a monotone
+    ``holds`` with ``holds(high)`` true and ``holds(low)`` false (or ``low`` below its domain)."""
     while high - low > 1:
         middle = (low + high) // 2
-        low, high = (low, middle) if detected(middle) else (middle, high)
-    return round(high * step, 6)
+        low, high = (low, middle) if holds(middle) else (middle, high)
+    return high
