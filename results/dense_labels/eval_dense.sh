@@ -1,5 +1,7 @@
 #!/usr/bin/env bash
 # Held-out evaluation on the relabelled sim_v4 test images (120 candidates verified each).
+# Its outputs (eval_*, rows_*, table2_*) left the tree after 673a4d1:
+# git show 673a4d1:results/dense_labels/rows_default_object.jsonl (and so on).
 set -euo pipefail
 cd /work/main
 export MUJOCO_GL=egl

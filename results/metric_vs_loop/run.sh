@@ -6,6 +6,9 @@
 # match results/label_physics/ft_v5/rows_shipped_object.jsonl one for one) twice over: the
 # rectangle metric's top-1 (J > 0.25, under 30 deg) and its top-1 executed in the image's
 # scene (`eval --simulate`). table.py then ranks both against the `paper` successes.
+# images.json, the eval_/rows_ files, the checkpoints and `paper` runs and the label_physics
+# rows left the tree after 673a4d1: git show 673a4d1:results/metric_vs_loop/images.json (and
+# so on).
 #
 #   results/metric_vs_loop/run.sh      # about 40 s a checkpoint on 2 cores
 set -euo pipefail

@@ -1,10 +1,10 @@
 #!/usr/bin/env bash
 # Is the shipped detector above pca with five times the trials? 24 objects x 50 trials on a
-# new trial list (seed 1, independent of the seed-0 lists of results/paper and
-# results/comparisons/all21), under `paper`, at 680723c or later (hole lifting, the
+# new trial list (seed 1, independent of the seed-0 lists of results/main and
+# results/hole_lifting/paper), under `paper`, at 680723c or later (hole lifting, the
 # pregrasp re-solve); and the glass* row's RGB model on the same glass trials, so the glass
-# can be counted as the paper counts it (results/comparisons/power_*.md,
-# python scripts/results/comparisons/compare_committed_runs.py).
+# can be counted as the paper counts it. The pair is all50/compare.md; the glass* counts
+# left the tree after 673a4d1 (git show 673a4d1:results/comparisons/power_glass_star.md).
 #
 #   results/power/run.sh              # about 8 minutes with 2 workers on the 2-core Xeon
 set -euo pipefail

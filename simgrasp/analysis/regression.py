@@ -44,8 +44,9 @@ ALPHA = 0.05
 POWER = 0.8
 #: How often two policies of equal quality disagree on a trial, in each direction, for the
 #: detectable drop: two detector checkpoints of equal success on the 240 ``paper`` trials
-#: disagree on 5-7 % each way (committed pairs: results/capacity-mobilenet_v3_large,
-#: results/dense_labels), a code change on the same checkpoint on about 0.4 %.
+#: disagree on 5-7 % each way (pairs committed in results/capacity-mobilenet_v3_large and
+#: results/dense_labels until 673a4d1, in git history since), a code change on the same
+#: checkpoint on about 0.4 %.
 FLIP_RATE = 0.03
 
 

@@ -1,7 +1,7 @@
 """A run folder read back for a notebook: typed records and success rates.
 
 >>> from simgrasp.analysis import read_run
->>> run = read_run("results/oracle-all-10")
+>>> run = read_run("results/main/default/draw-0")
 >>> run.success_rate(split="unseen"), run.success_rates_by("category")
 """
 

@@ -16,7 +16,8 @@ from simgrasp.errors import UserError
 from simgrasp.grasp.outcome import Failure
 
 RESULTS = Path(__file__).resolve().parents[2] / "results"
-RUNS = ["oracle-all-10", "pca-all-10", "default-all-10"]
+#: The main job's runs (results/main), one calibration draw each: 24 objects x 2 trials.
+RUNS = [f"main/{policy}/draw-{draw}" for policy in ("default", "pca") for draw in range(5)]
 #: One committed row of each kind (tests/analysis/test_record_rows.py): no results/ needed.
 FIXTURE_ROWS = Path(__file__).resolve().parent / "fixtures" / "trial_rows.jsonl"
 #: The checks of the committed runs themselves run where the checkout has them.
@@ -31,7 +32,7 @@ committed = pytest.mark.skipif(
 @pytest.mark.parametrize("run", RUNS)
 def test_every_committed_row_round_trips_exactly(run):
     rows = [json.loads(line) for line in (RESULTS / run / "trials.jsonl").open()]
-    assert len(rows) == 240
+    assert len(rows) == 48
     for row in rows:
         record = TrialRecord.from_json(row)
         assert record.to_json() == row

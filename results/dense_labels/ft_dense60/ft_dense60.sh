@@ -1,6 +1,8 @@
 #!/usr/bin/env bash
 # The shipped fine-tune's recipe from the same initial checkpoint on the same training images,
-# with their labels verified on 60 candidates per image instead of 20.
+# with their labels verified on 60 candidates per image instead of 20. Its log, checkpoint
+# and `paper` rows left the tree after 673a4d1:
+# git show 673a4d1:results/dense_labels/ft_dense60/ft_dense60.txt (and so on).
 set -euo pipefail
 cd /work/main
 export MUJOCO_GL=egl

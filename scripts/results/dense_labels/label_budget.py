@@ -16,7 +16,9 @@ Usage, from the repository root:
 
 (``IMAGES.jsonl``: the relabelling's per-image records, ``OUT/images.jsonl``)
 
-prints a Markdown table, one line per rows file.
+prints a Markdown table, one line per rows file. The inputs of ``label_budget.md``
+(``results/dense_labels/images.jsonl``, ``rows_*.jsonl``) left the tree after 673a4d1:
+``git show 673a4d1:results/dense_labels/images.jsonl`` (and so on).
 """
 
 from __future__ import annotations

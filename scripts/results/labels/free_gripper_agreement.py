@@ -22,6 +22,10 @@ the meshes regenerated first, their sha256 checked against each run's ``run.json
     python -m simgrasp.objects.generators.heldout --out /tmp/heldout --seed 0 --per-kind 8
     python scripts/results/labels/free_gripper_agreement.py --runs results/heldout \
         --objects-dir /tmp/heldout --out results/labels/free_gripper_agreement_heldout.md
+
+results/paper and results/heldout left the tree after 673a4d1: ``git show
+673a4d1:results/paper/oracle/trials.jsonl`` (``git archive 673a4d1 results/paper | tar -x -C DIR``
+and ``--runs DIR/results/paper`` to run it).
 """
 
 from __future__ import annotations

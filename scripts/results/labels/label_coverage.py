@@ -5,7 +5,8 @@ rectangle matches one of the view's ground-truth rectangles under the paper's me
 (Jaccard > 0.25 and angle < 30°; the row's ``detection_ok``), overall and per object. A
 working grasp that matches no label is one the labels miss: the metric then counts a good
 detection as wrong. Run from the repository root: ``python scripts/results/labels/label_coverage.py``;
-it prints Markdown (committed as ``label_coverage.md``).
+it prints Markdown (committed as ``label_coverage.md``). The runs it reads left the tree after
+673a4d1: ``git show 673a4d1:results/paper/oracle/trials.jsonl`` (and so on).
 """
 
 from __future__ import annotations

@@ -7,8 +7,10 @@ rectangle is judged against it with the paper's metric (Jaccard > 0.25, angle < 
 no changes it reproduces each row's ``detection_ok`` and ``n_ground_truth`` (checked; a
 mismatch is printed). Usage, from the repository root:
 
-    python scripts/results/labels/relabel_coverage.py results/paper/pca [max_width_m=0.1 ...]
-    python scripts/results/labels/relabel_coverage.py results/heldout/pca library=/tmp/heldout
+    python scripts/results/labels/relabel_coverage.py results/hole_lifting/paper/pca \
+        [max_width_m=0.1 ...]
+    python scripts/results/labels/relabel_coverage.py results/hole_lifting/heldout/pca \
+        library=/tmp/heldout
 
 (``library=DIR``: the run's objects come from that library folder, e.g. the held-out meshes
 made by ``python -m simgrasp.objects.generators.heldout --out DIR --seed 0 --per-kind 8``.)

@@ -4,7 +4,9 @@ For each checkpoint: its rectangle-metric top-1 and its executed top-1 on the 30
 ``images.json`` (``eval_<name>.json``, written by ``run.sh``), and its successes in its
 committed `paper` run (240 trials, the same trial list for all). Spearman's rank correlation
 (average ranks for ties) of each metric with the `paper` successes says which metric orders
-the checkpoints as the loop does.
+the checkpoints as the loop does. Its inputs (the eval JSON, the checkpoints and `paper` runs
+named below) left the tree after 673a4d1:
+``git show 673a4d1:results/metric_vs_loop/eval_shipped.json`` (and so on).
 
 Usage (from the repository root):
 

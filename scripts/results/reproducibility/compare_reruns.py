@@ -1,6 +1,8 @@
 """Compare the committed 240-trial runs with their re-runs on another CPU, trial by trial.
 
 python scripts/results/reproducibility/compare_reruns.py > results/reproducibility/compare_reruns.txt
+
+The runs it reads left the tree after 673a4d1: ``git show 673a4d1:results/pca-all-10/trials.jsonl``.
 """
 
 from pathlib import Path
