@@ -121,7 +121,7 @@ def test_a_refused_run_leaves_no_folder_behind(capsys, tmp_path, monkeypatch):
     out = tmp_path / "never" / "made"
     assert main(["run", "--objects", "bananna", "--trials", "1", "--out", str(out)]) == 2
     capsys.readouterr()
-    assert list(tmp_path.iterdir()) == []  # neither results/<run-id> nor the --out folder
+    assert list(tmp_path.iterdir()) == []  # neither runs/<run-id> nor the --out folder
 
 
 def test_top_level_help_imports_no_command_module_nor_mujoco_or_torch():
@@ -137,3 +137,14 @@ def test_top_level_help_imports_no_command_module_nor_mujoco_or_torch():
     assert result.returncode == 0, result.stderr
     for name in ("run", "compare", "regress", "train", "dataset"):
         assert name in result.stdout
+
+
+@pytest.mark.sim
+def test_a_run_without_out_goes_to_runs_and_leaves_no_lock(capsys, tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    assert main(["run", "--objects", "banana", "--trials", "1", "--policy", "pca", "--quiet"]) == 0
+    (run_dir,) = (tmp_path / "runs").iterdir()
+    assert [p.name for p in tmp_path.iterdir()] == ["runs"]  # nothing under results/
+    assert (run_dir / "trials.jsonl").read_text().count("\n") == 1
+    assert not (run_dir / ".lock").exists()
+    assert f"results: {run_dir.relative_to(tmp_path)}" in capsys.readouterr().out

@@ -15,7 +15,9 @@ from __future__ import annotations
 
 from collections.abc import Mapping, Sequence
 from itertools import combinations
+from pathlib import Path
 
+from simgrasp.analysis.draws import draw_folder
 from simgrasp.analysis.record import TrialRecord
 from simgrasp.analysis.report import CATEGORY_ORDER
 from simgrasp.analysis.stats import (
@@ -136,7 +138,7 @@ def _discordant(
 
 def _disagreements(keyed: dict[str, dict[tuple[str, int], TrialRecord]], keys: list) -> list:
     """Every trial whose outcome is not the same for all policies: object, trial, draw and
-    each policy's success and failure reason."""
+    each policy's success and failure reason (and media, :func:`_trial_outcome`)."""
     found = []
     for key in keys:
         rows = {name: outcomes[key] for name, outcomes in keyed.items()}
@@ -146,16 +148,23 @@ def _disagreements(keyed: dict[str, dict[tuple[str, int], TrialRecord]], keys: l
                     "object": key[0],
                     "trial": key[1],
                     "draw": _draw(next(iter(rows.values()))),
-                    "outcomes": {
-                        name: {
-                            "success": row.success,
-                            "failure": None if row.failure is None else row.failure.value,
-                        }
-                        for name, row in rows.items()
-                    },
+                    "outcomes": {name: _trial_outcome(name, row) for name, row in rows.items()},
                 }
             )
     return found
+
+
+def _trial_outcome(label: str, row: TrialRecord) -> dict:
+    """One policy's outcome of a trial; with ``--save-media``, its ``media`` stem relative
+    to the comparison's folder (``<label>[/draw-k]/media/<stem>``: ``.png``, ``.mp4``)."""
+    outcome: dict = {
+        "success": row.success,
+        "failure": None if row.failure is None else row.failure.value,
+    }
+    if row.media is not None:
+        run = Path(label) if row.calibration_draw is None else draw_folder(Path(label), _draw(row))
+        outcome["media"] = str(run / row.media)
+    return outcome
 
 
 def _pooled_rate(runs: Mapping[str, Sequence[TrialRecord]]) -> float | None:
@@ -233,7 +242,9 @@ def _count(rate: dict) -> str:
 
 
 def _outcome(outcome: dict) -> str:
-    return "success" if outcome["success"] else str(outcome["failure"])
+    """``success`` or the failure, linked to the trial's picture when it has one."""
+    text = "success" if outcome["success"] else str(outcome["failure"])
+    return f"[{text}]({outcome['media']}.png)" if "media" in outcome else text
 
 
 def _detectable_line(comparison: dict) -> str:

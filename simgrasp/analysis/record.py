@@ -33,6 +33,7 @@ _OPTIONAL = (
     "grasp_kind",
     "policy_exit_status",
     "collision",
+    "media",
 )
 
 
@@ -83,6 +84,8 @@ class TrialRecord:
         collision: for a user's mesh, how its collision parts were made: ``{method,
             parts, seconds}`` (:class:`~simgrasp.objects.asset.CollisionSource`); None for
             the library's objects.
+        media: with ``--save-media``, the trial's media relative to the run folder, without
+            suffix (``media/<stem>``: ``.png`` its picture, ``.mp4`` its video if it moved).
     """
 
     object: str
@@ -115,6 +118,7 @@ class TrialRecord:
     grasp_kind: str | None = None
     policy_exit_status: int | None = None
     collision: dict[str, Any] | None = None
+    media: str | None = None
 
     @property
     def key(self) -> tuple[str, int]:
@@ -175,9 +179,7 @@ _OUTCOME = ("success", "failure", "detection_ok")
 @cache
 def _required_fields() -> frozenset[str]:
     no_default = {
-        f.name
-        for f in fields(TrialRecord)
-        if f.default is MISSING and f.default_factory is MISSING
+        f.name for f in fields(TrialRecord) if f.default is MISSING and f.default_factory is MISSING
     }
     return frozenset(no_default | set(_OUTCOME))
 

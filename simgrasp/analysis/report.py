@@ -18,6 +18,7 @@ from collections import Counter, defaultdict
 from collections.abc import Iterable, Sequence
 from pathlib import Path
 
+from simgrasp.analysis.media_index import write_media_index
 from simgrasp.analysis.record import TrialRecord
 from simgrasp.analysis.run_rows import TRIALS_FILE, read_run_rows
 from simgrasp.analysis.stats import wilson_interval
@@ -386,9 +387,12 @@ def summarize_rows(rows: Sequence[TrialRecord]) -> dict:
 
 
 def write_report(run_dir: Path, rows: Iterable[TrialRecord]) -> dict:
-    """Write ``summary.json`` and ``table.md`` for ``rows`` into ``run_dir``; return the summary."""
-    summary = summarize_rows(list(rows))
+    """Write ``summary.json`` and ``table.md`` for ``rows`` into ``run_dir``, and its media
+    page ``index.html`` when the trials saved media; return the summary."""
+    rows = list(rows)
+    summary = summarize_rows(rows)
     run_dir = Path(run_dir)
     write_text_atomically(run_dir / SUMMARY_FILE, json.dumps(summary, indent=2) + "\n")
     write_text_atomically(run_dir / TABLE_FILE, format_report(summary))
+    write_media_index(run_dir, rows, f"simgrasp run {run_dir.name}")
     return summary

@@ -347,5 +347,5 @@ def run_clutter_benchmark(
         return f"{len(finished)} of {len(specs)} scenes"
 
     return run_into_folder(
-        Path(run_dir), inputs, mode, calibration, origin, batches, done, policy
+        Path(run_dir), inputs, mode, calibration, origin, batches, done, policy, policy_spec
     )

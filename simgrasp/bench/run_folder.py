@@ -10,7 +10,7 @@ A run folder holds:
 - ``trials.jsonl``, one row per finished trial, each appended in one write, flushed and
   fsynced, so a crash or ``kill -9`` leaves at most a torn last line, which a resume drops.
 - ``.lock``, held with ``flock`` by the one process writing the folder; the kernel releases
-  it when that process ends, however it ends.
+  it when that process ends, however it ends, and a run that ends normally removes it.
 
 :func:`open_run_folder` is the only way in. Into a folder that already holds rows it needs
 ``FolderMode.RESUME`` (the recorded inputs must match) or ``FolderMode.OVERWRITE``; rows are
@@ -158,13 +158,28 @@ def input_differences(recorded: dict, requested: dict, prefix: str = "") -> list
         elif key == "objects" and not prefix:
             lines.append(f"objects: {_objects_difference(old or [], new or [])}")
         elif key == "trials" and not prefix:
-            lines.append(
-                f"trials: {len(old or [])} recorded, {len(new or [])} asked for"
-                + ("" if len(old or []) != len(new or []) else " (other trial seeds)")
-            )
+            lines.append(_trials_difference(old or [], new or []))
         else:
             lines.append(f"{name}: {json.dumps(old)} recorded, {json.dumps(new)} asked for")
     return lines
+
+
+def _trials_difference(old: list, new: list) -> str:
+    """The trial lists' difference in the user's units: trials per object where every
+    object has the same count (``--trials``), trials in all otherwise."""
+
+    def per_object(keys: list) -> set[int]:
+        counts: dict[str, int] = {}
+        for key in keys:
+            counts[str(key[0])] = counts.get(str(key[0]), 0) + 1
+        return set(counts.values())
+
+    before, after = per_object(old), per_object(new)
+    if len(before) == len(after) == 1 and before != after:
+        return f"trials per object: {before.pop()} recorded, {after.pop()} asked for"
+    if len(old) == len(new):
+        return f"trials: {len(old)} recorded, as many asked for, with other trial seeds"
+    return f"trials: {len(old)} recorded, {len(new)} asked for"
 
 
 def _objects_difference(old: list[dict], new: list[dict]) -> str:
@@ -242,13 +257,16 @@ def open_run_folder(
     calibration: dict | None = None,
     command: str | None = None,
     policy_process: dict | None = None,
+    policy_spec: str | None = None,
 ) -> Iterator[RunFolder]:
     """Lock ``path`` for this process, check or write ``run.json``, and yield the folder.
 
     ``calibration`` (the run's estimated camera calibration, its residual and error),
-    ``command`` (the command line that started the run) and ``policy_process`` (where the
+    ``command`` (the command line that started the run), ``policy_process`` (where the
     policy runs, and its time limits: :func:`~simgrasp.policies.isolation.limits_record`)
-    are recorded in a new ``run.json`` beside the inputs; they are not compared on resume.
+    and ``policy_spec`` (how the policy was named, ``LABEL=SPEC`` as given; its label and
+    checkpoint sha256 are inputs) are recorded in a new ``run.json`` beside the inputs; they
+    are not compared on resume.
 
     Raises:
         UserError: the folder cannot be written; another process holds it; it holds rows
@@ -259,7 +277,7 @@ def open_run_folder(
     path = writable_folder(path, "--out")
     path.mkdir(parents=True, exist_ok=True)
     with _exclusive_lock(path):
-        recorded = {"calibration": calibration, "command": command}
+        recorded = {"calibration": calibration, "command": command, "policy_spec": policy_spec}
         rows = _prepare(path, inputs, mode, resume_hint, {**recorded, "policy": policy_process})
         folder = RunFolder(path, rows, resume_hint)
         try:
@@ -286,6 +304,7 @@ def _exclusive_lock(path: Path) -> Iterator[None]:
         lock.write(f"process {os.getpid()} ({' '.join(sys.argv[:1] + sys.argv[1:3])} ...)\n")
         lock.flush()
         yield
+        (path / LOCK_FILE).unlink(missing_ok=True)  # still held: a run that ended normally
     finally:
         lock.close()  # closing the descriptor releases the flock
 
@@ -319,6 +338,7 @@ def _prepare(
         "provenance": provenance(),
         "command": recorded["command"],
         "policy_process": recorded["policy"],
+        "policy_spec": recorded["policy_spec"],
     }
     write_text_atomically(run_path, json.dumps(record, indent=1) + "\n")
     trials_path.touch()

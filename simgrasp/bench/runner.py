@@ -109,23 +109,40 @@ class Progress:
 ProgressFn = Callable[[Progress], None]
 
 
-def print_progress(stream: TextIO | None = None) -> ProgressFn:
-    """A progress callback printing one line per finished trial, the running success rate,
-    the rate [trials/min] and the time left (to ``stream``, default: the standard error of
-    the moment)."""
+def print_progress(stream: TextIO | None = None, live: bool | None = None) -> ProgressFn:
+    """A progress callback for ``stream`` (default: the standard error of the moment): on a
+    terminal (``live`` None: when ``stream`` is one) one line rewritten in place, with a bar,
+    the running success rate, the rate [trials/min], the time left and the last trial; else
+    (or ``live=False``, ``--verbose``) one such line per finished trial."""
 
     def report(p: Progress) -> None:
+        out = stream or sys.stderr
         failure = p.row.failure
         outcome = "success" if failure is None else failure.value
-        print(
-            f"[{p.done:>4}/{p.total}] {p.row.object:<18} #{p.row.trial:<3} {outcome:<18} "
+        rates = (
             f"running success {100 * p.successes / p.done:5.1f}%  ({p.elapsed_s:6.1f} s, "
-            f"{p.trials_per_minute:5.1f}/min, ETA {p.eta_s / 60:5.1f} min)",
-            file=stream or sys.stderr,
+            f"{p.trials_per_minute:5.1f}/min, ETA {p.eta_s / 60:5.1f} min)"
+        )
+        if out.isatty() if live is None else live:
+            filled = PROGRESS_BAR * p.done // max(p.total, 1)
+            bar = "#" * filled + "." * (PROGRESS_BAR - filled)
+            last = f"last: {p.row.object} #{p.row.trial} {outcome}"
+            end = "\n" if p.done == p.total else ""
+            print(
+                f"\r[{bar}] {p.done}/{p.total} {rates}  {last}\x1b[K", end=end, file=out, flush=True
+            )
+            return
+        print(
+            f"[{p.done:>4}/{p.total}] {p.row.object:<18} #{p.row.trial:<3} {outcome:<18} {rates}",
+            file=out,
             flush=True,
         )
 
     return report
+
+
+#: Characters of the live progress bar.
+PROGRESS_BAR = 24
 
 
 #: Mixed into the run seed for the calibration's sensor noise (its own stream).
@@ -225,7 +242,9 @@ def run_benchmark(
     def done(folder: RunFolder) -> str:
         return f"{len(folder.rows)} of {len(specs)} trials"
 
-    return run_into_folder(Path(run_dir), inputs, mode, calibration, origin, batches, done, policy)
+    return run_into_folder(
+        Path(run_dir), inputs, mode, calibration, origin, batches, done, policy, policy_spec
+    )
 
 
 #: Most trials of one object in one worker task (what a dead worker can take with it).
@@ -266,17 +285,20 @@ def run_into_folder(
     batches: Callable[[RunFolder], Iterator[list[TrialRecord]]],
     done: Callable[[RunFolder], str],
     policy: Policy | None = None,
+    policy_spec: str | None = None,
 ) -> dict:
     """The run loop every kind of run shares: open the run folder (locked; ``run.json``
     written or checked), append each batch of rows that ``batches(folder)`` yields (a
     trial's row, or a clutter scene's rows: written together), write the report, and end
     early on SIGINT/SIGTERM after the batch in progress, raising
     :class:`~simgrasp.errors.RunInterrupted` with ``done(folder)`` ("12 of 48 trials").
-    Where ``policy`` runs (in a child process, with its time limits) goes into run.json."""
+    Where ``policy`` runs (in a child process, with its time limits) and ``policy_spec`` go
+    into run.json."""
     hint = origin.resume_hint or f"the same command with --resume --out {run_dir}"
     opened = open_run_folder(
-        run_dir, inputs, mode, hint, calibration.as_dict(), origin.command, limits_record(policy)
-    )
+        run_dir, inputs, mode, hint, calibration.as_dict(), origin.command,
+        limits_record(policy), policy_spec,
+    )  # fmt: skip
     with opened as folder:
         with _signals_end_the_run() as stop_signal:
             try:

@@ -77,7 +77,9 @@ class Execution:
         mode: what to do with rows already in the run folder.
         workers: processes (or, with ``backend``, Ray actors; None: one per cluster CPU).
         backend: a Ray backend, or None for this machine's processes.
-        progress: print a line per finished trial (scene) to standard error.
+        progress: show progress on standard error: a live line on a terminal, else a line
+            per finished trial (scene).
+        verbose: a line per finished trial even on a terminal.
         save_media: write each trial's view and a side-camera video under ``media/``.
     """
 
@@ -85,6 +87,7 @@ class Execution:
     workers: int | None = 1
     backend: RayBackend | None = None
     progress: bool = False
+    verbose: bool = False
     save_media: bool = False
 
 
@@ -153,7 +156,9 @@ def _run_trials(
         policy,
         run_dir,
         config,
-        progress=print_progress() if execution.progress else None,
+        progress=print_progress(live=False if execution.verbose else None)
+        if execution.progress
+        else None,
         mode=execution.mode,
         calibration=calibration,
         save_media=execution.save_media,

@@ -18,6 +18,7 @@ judged on is its *target*: the object most seen inside the executed rectangle
 
 from __future__ import annotations
 
+import sys
 import tempfile
 import zlib
 from collections.abc import Callable, Sequence
@@ -29,7 +30,7 @@ import cv2
 import imageio.v2 as imageio
 import numpy as np
 
-from simgrasp.analysis.media import VideoRecorder, draw_grasps
+from simgrasp.analysis.media import VideoRecorder, trial_picture
 from simgrasp.analysis.record import TrialRecord
 from simgrasp.bench.protocol import DEFAULT_PROTOCOL, Protocol, get_protocol
 from simgrasp.camera_model import CameraFrame, CameraIntrinsics
@@ -51,7 +52,7 @@ from simgrasp.grasp.rectangle import (
     rectangle_corners,
     rectangle_metric,
 )
-from simgrasp.grasp.selection import CANDIDATE_SCORE, select_grasp
+from simgrasp.grasp.selection import select_grasp
 from simgrasp.grasp.table_plane import PlaneFitConfig, TablePlane, estimate_table_plane
 from simgrasp.groundtruth.candidate_cache import cached_object_grasp_candidates, default_cache_dir
 from simgrasp.groundtruth.grasp_labels import (
@@ -124,9 +125,10 @@ class ObjectSession(ArmScene):
     """An object's (or a clutter scene's objects') :class:`~simgrasp.control.arm_scene.ArmScene`
     and the ground-truth grasp candidates of each object, reused across its trials.
 
-    With ``media_dir``, each attempt also saves its view with the grasps drawn
-    (``<stem>_grasps.png``) and a side-camera video (``<stem>.mp4``); a trial's stem is
-    ``<object>_<trial>``.
+    With ``media_dir``, each attempt also saves its picture (``<stem>.png``, whatever its
+    outcome) and, when the arm moved, a side-camera video (``<stem>.mp4``); a trial's stem
+    is ``<object>_<trial>``. Ground truth computed for a mesh (once: then cached) is
+    announced on standard error.
     """
 
     def __init__(
@@ -156,6 +158,7 @@ class ObjectSession(ArmScene):
             zlib.crc32(asset.name.encode()),
             object_labels(asset, self._labels),
             default_cache_dir(),
+            announce=lambda line: print(f"simgrasp: {line}", file=sys.stderr, flush=True),
         )
 
     def rest_in(self, index: int, resting: RestingPose | None) -> None:
@@ -317,11 +320,18 @@ def grasp_attempt(
     ``object``, ``category`` and ``split`` are filled in when the scene has several objects."""
     world, config, calibration = session.world, attempt.config, attempt.calibration
 
+    shown = _Shown()
+
     def finish(failure: Failure | None, **outcome: Any) -> TrialRecord:
+        if session.media_dir is not None:
+            row["media"] = f"{session.media_dir.name}/{attempt.media_stem}"
+            _save_picture(session, attempt.media_stem, shown, failure, row.get("score"))
         return TrialRecord(**row, **outcome, failure=failure, timings=_with_total(timer.rounded()))
 
     frame = session.camera.capture(world.data)
+    shown.rgb = frame.rgb
     depth_m = sense(frame, world, config.depth_sensor, streams.sensor)
+    shown.depth_m = depth_m
     gt_rects, gt_scores = view_ground_truth(session, frame, attempt.on_table, config.labels)
     row["n_ground_truth"] = int(len(gt_rects))
     table = believed_table(depth_m, frame.intrinsics, calibration, world, config, streams.table)
@@ -350,6 +360,7 @@ def grasp_attempt(
     if isinstance(candidates, str):
         return finish(Failure.POLICY_ERROR, error=candidates)
     rects, scores = candidates
+    shown.rects, shown.scores = rects, scores
     if len(rects) == 0:
         return finish(Failure.NO_CANDIDATE)
 
@@ -357,12 +368,11 @@ def grasp_attempt(
     if chosen is None:  # none scored above 0.5: the paper executes nothing
         row["score"] = round(float(scores.max()), 6)
         return finish(Failure.NO_CANDIDATE)
+    shown.chosen = chosen
     rect = rects[chosen]
     row["grasp"] = GraspRectangle.from_array(rect).as_dict()
     row["score"] = round(float(scores[chosen]), 6)
     row["detection_ok"] = bool(rectangle_metric(rect, gt_rects)) if len(gt_rects) else None
-    if session.media_dir is not None:
-        _save_grasp_picture(session, attempt.media_stem, frame.rgb, rects, scores, chosen)
 
     if isinstance(output, GraspPoses):
         row["grasp_kind"] = "pose"
@@ -564,18 +574,37 @@ def policy_candidates(
     )
 
 
-def _save_grasp_picture(
+@dataclass
+class _Shown:
+    """What a trial's picture shows, filled in as the attempt gets that far: the view
+    ``rgb (H, W, 3)`` and sensed ``depth_m (H, W)`` [m], the policy's rectangles ``(N, 5)``
+    [px, deg] and scores ``(N,)``, the chosen rectangle's index."""
+
+    rgb: np.ndarray | None = None
+    depth_m: np.ndarray | None = None
+    rects: np.ndarray = field(default_factory=lambda: np.zeros((0, 5)))
+    scores: np.ndarray = field(default_factory=lambda: np.zeros(0))
+    chosen: int | None = None
+
+
+def _save_picture(
     session: ObjectSession,
     stem: str,
-    rgb: np.ndarray,
-    rects: np.ndarray,
-    scores: np.ndarray,
-    chosen: int,
+    shown: _Shown,
+    failure: Failure | None,
+    score: float | None,
 ) -> None:
-    """The view with its candidates (score > 0.5) and the chosen rectangle drawn."""
-    shown = np.union1d(np.flatnonzero(scores > CANDIDATE_SCORE), [chosen])
-    drawn = draw_grasps(rgb, rects[shown], int(np.flatnonzero(shown == chosen)[0]))
-    imageio.imwrite(session.media_path(stem, "_grasps.png"), drawn)
+    """The attempt's picture (:func:`~simgrasp.analysis.media.trial_picture`) as
+    ``<stem>.png``, with its outcome, whatever it is; nothing before the view was rendered."""
+    if shown.rgb is None:
+        return
+    outcome = "success" if failure is None else f"failed: {failure.value}"
+    detail = "" if score is None else f", score {score:.2f}"
+    caption = f"{stem}: {outcome}{detail}"
+    picture = trial_picture(
+        shown.rgb, shown.depth_m, shown.rects, shown.scores, shown.chosen, caption
+    )
+    imageio.imwrite(session.media_path(stem, ".png"), picture)
 
 
 def _with_total(timings: dict[str, float]) -> dict[str, float]:

@@ -40,7 +40,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     run = subparsers.add_parser(
         "run",
         help=command_help("run"),
-        description="Run grasp trials in simulation; writes results/<run-id>/trials.jsonl, "
+        description="Run grasp trials in simulation; writes runs/<run-id>/trials.jsonl, "
         "summary.json and table.md.",
     )
     _add_trial_arguments(run, default_trials=10)
@@ -69,12 +69,17 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         "compare",
         help=command_help("compare"),
         description="Each policy runs the same objects, poses and seeds; prints success rates "
-        "with Wilson 95%% intervals and an exact McNemar test for each pair.",
+        "with Wilson 95% intervals and an exact McNemar test for each pair.",
     )
     compare.add_argument(
         "policies", nargs="+", help="two or more policy specs (as run's --policy takes)"
     )
-    _add_trial_arguments(compare, default_trials=20)
+    _add_trial_arguments(compare, default_trials=10)
+    compare.add_argument(
+        "--save-media",
+        action="store_true",
+        help="save each trial's picture and video; the disagreeing trials link theirs",
+    )
     compare.set_defaults(func=compare_command)
 
     regress = subparsers.add_parser(
@@ -133,8 +138,11 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         type=positive_int,
         help="with --update: calibration draws (default 1)",
     )
-    regress.add_argument("--out", type=Path, help="run folder (default results/<run-id>)")
-    regress.add_argument("--quiet", action="store_true", help="no per-trial progress lines")
+    regress.add_argument("--out", type=Path, help="run folder (default runs/<run-id>)")
+    regress.add_argument("--quiet", action="store_true", help="no progress")
+    regress.add_argument(
+        "--verbose", action="store_true", help="a progress line per trial, even on a terminal"
+    )
     _add_workers(regress)
     _add_folder_arguments(regress)
     regress.set_defaults(func=regress_command)
@@ -191,6 +199,7 @@ def _add_trial_arguments(parser: argparse.ArgumentParser, default_trials: int) -
     """The options that define a trial list and where its results go."""
     from simgrasp.bench.protocol import DEFAULT_PROTOCOL, PROTOCOLS
     from simgrasp.sim.depth_sensor import DEPTH_SENSORS
+    from simgrasp.sim.perturbation import PERTURBATION_KNOBS
 
     source = parser.add_mutually_exclusive_group()
     source.add_argument(
@@ -247,12 +256,15 @@ def _add_trial_arguments(parser: argparse.ArgumentParser, default_trials: int) -
         type=lambda text: [name for name in text.split(",") if name],
         default=[],
         metavar="KNOB,...",
-        help="perturb every trial: 'camera' (the head camera moved up to 5 mm and 1 degree "
-        "after calibration), 'lighting' (light intensities x0.4-1.6, the key light moved up "
-        "to 0.5 m); recorded in every row",
+        help="perturb every trial: "
+        + "; ".join(f"'{name}' ({knob.describe()})" for name, knob in PERTURBATION_KNOBS.items())
+        + "; recorded in every row",
     )
-    parser.add_argument("--out", type=Path, help="output folder (default results/<run-id>)")
-    parser.add_argument("--quiet", action="store_true", help="no per-trial progress lines")
+    parser.add_argument("--out", type=Path, help="output folder (default runs/<run-id>)")
+    parser.add_argument("--quiet", action="store_true", help="no progress")
+    parser.add_argument(
+        "--verbose", action="store_true", help="a progress line per trial, even on a terminal"
+    )
     _add_workers(parser)
     _add_folder_arguments(parser)
 
@@ -315,6 +327,7 @@ def _execution(args: argparse.Namespace, progress: bool = True):
         workers=args.workers if ray else args.workers or 1,
         backend=RayBackend(args.address) if ray else None,
         progress=progress and not getattr(args, "quiet", False),
+        verbose=getattr(args, "verbose", False),
         save_media=getattr(args, "save_media", False),
     )
 
@@ -397,7 +410,9 @@ def _trial_config(args: argparse.Namespace):
 
 
 def _default_run_dir(kind: str, seed: int | str) -> Path:
-    return Path("results") / f"{time.strftime('%Y%m%d-%H%M%S')}-{kind}-s{seed}"
+    """Where a run goes without ``--out``: ``runs/<time>-<kind>-s<seed>`` under the working
+    directory (``results/`` is for committed records)."""
+    return Path("runs") / f"{time.strftime('%Y%m%d-%H%M%S')}-{kind}-s{seed}"
 
 
 def _user_objects(args: argparse.Namespace) -> list:
@@ -510,6 +525,7 @@ def regress_command(args: argparse.Namespace) -> int:
         Verdict,
         baseline_path,
         plan_trials,
+        read_baseline,
         write_junit,
     )
     from simgrasp.bench.runs import run_regression
@@ -556,7 +572,7 @@ def regress_command(args: argparse.Namespace) -> int:
                 for o in list_options
             }  # fmt: skip
         )
-    seed = update.seed if update is not None else 0
+    seed = update.seed if update is not None else read_baseline(path).spec.seed
     run_dir = writable_folder(args.out or _default_run_dir(f"regress-{label}", seed), "--out")
     result = run_regression(
         label, args.policy, policy, path, run_dir, update, _execution(args),

@@ -20,7 +20,9 @@ import hashlib
 import json
 import os
 import tempfile
+import time
 import zipfile
+from collections.abc import Callable
 from pathlib import Path
 from typing import cast
 
@@ -83,10 +85,12 @@ def cached_object_grasp_candidates(
     seed: int,
     config: LabelConfig = LabelConfig(),
     cache_dir: Path | None = None,
+    announce: Callable[[str], None] | None = None,
 ) -> ObjectGraspCandidates:
     """The object-frame candidates of the mesh at ``mesh_path``, sampled with
     ``numpy.random.default_rng(seed)``; read from and written to ``cache_dir`` (None: no
-    cache)."""
+    cache). ``announce`` gets a line before and after a computation (not for a cache hit):
+    it takes seconds, once per mesh."""
     entry = None
     if cache_dir is not None:
         key = candidates_key(mesh_path, seed, config)
@@ -97,10 +101,19 @@ def cached_object_grasp_candidates(
             except (OSError, ValueError, KeyError, TypeError, zipfile.BadZipFile):
                 pass  # damaged: recompute and overwrite below
     # trimesh types load() as Geometry; force="mesh" makes it a Trimesh.
+    where = f"cached in {cache_dir}" if cache_dir is not None else "not cached"
+    if announce is not None:
+        announce(f"ground truth of {Path(mesh_path).name}: computing once ({where})")
+    started = time.perf_counter()
     mesh = cast(trimesh.Trimesh, trimesh.load(str(mesh_path), force="mesh"))
     candidates = object_grasp_candidates(mesh, np.random.default_rng(seed), config)
     if entry is not None:
         _write_atomically(candidates, entry)
+    if announce is not None:
+        announce(
+            f"ground truth of {Path(mesh_path).name}: {len(candidates.centre)} candidates in "
+            f"{time.perf_counter() - started:.1f} s (not counted in the trials' times)"
+        )
     return candidates
 
 

@@ -114,6 +114,23 @@ class PerturbationConfig:
     def active(self) -> bool:
         return self != PerturbationConfig()
 
+    def describe(self) -> str:
+        """What this perturbs, in words with its ranges (for help texts)."""
+        parts = []
+        if self.camera_shift_m or self.camera_tilt_deg:
+            parts.append(
+                f"the head camera moved up to {1000 * self.camera_shift_m:g} mm and turned up "
+                f"to {self.camera_tilt_deg:g} degree after calibration"
+            )
+        if self.light_scale != (1.0, 1.0):
+            low, high = self.light_scale
+            parts.append(f"light intensities x{low:g}-{high:g}")
+        if self.key_light_shift_m:
+            parts.append(f"the key light moved up to {self.key_light_shift_m:g} m")
+        if self.other_resting_pose:
+            parts.append("the object resting in another of its stable poses")
+        return ", ".join(parts) or "nothing"
+
     def draw(self, rng: np.random.Generator) -> Perturbation:
         """One trial's perturbation, drawn with ``rng``."""
         axis = rng.standard_normal(3)

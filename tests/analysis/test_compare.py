@@ -136,3 +136,22 @@ def test_pairs_are_counted_per_calibration_draw_and_their_signs_compared():
 def test_rows_of_other_seeds_are_not_paired():
     with pytest.raises(ValueError, match="ran with other inputs"):
         compare_runs({"A": _rows([True, False]), "B": _rows([True, False], seed_offset=5)}, "x")
+
+
+def test_disagreeing_trials_link_each_policy_s_media_in_its_draw_folder():
+    from dataclasses import replace
+
+    a = [True, False, True, False]
+    b = [False, False, True, False]
+    with_media = {
+        name: [replace(r, media=f"media/{r.object}_{r.trial:03d}") for r in _rows(o, draws=2)]
+        for name, o in (("A", a), ("B", b))
+    }
+    (trial,) = compare_runs(with_media, "x")["disagreements"]
+    assert (trial["object"], trial["trial"], trial["draw"]) == ("hammer", 0, 0)
+    assert trial["outcomes"]["A"]["media"] == "A/draw-0/media/hammer_000"
+    assert trial["outcomes"]["B"] == {
+        "success": False, "failure": None, "media": "B/draw-0/media/hammer_000"
+    }  # fmt: skip
+    text = format_comparison(compare_runs(with_media, "x"))
+    assert "| hammer | 0 | 0 | [success](A/draw-0/media/hammer_000.png) |" in text

@@ -99,7 +99,7 @@ def test_run_json_records_what_changes_the_rows(reference, tmp_path, calibration
     ("change", "field"),
     [
         ("seed", "seed: 0 recorded, 3 asked for"),
-        ("trials", "trials: 3 recorded, 2 asked for"),
+        ("trials", "trials per object: 3 recorded, 2 asked for"),
         ("protocol", 'config.protocol.name: "paper" recorded, "ideal" asked for'),
         ("hold", "config.execution.hold_s: 1.0 recorded, 2.0 asked for"),
         ("object", "objects: other mesh or properties for test_box"),
@@ -146,7 +146,16 @@ def test_a_second_writer_is_refused_while_the_first_holds_the_folder(reference, 
         with pytest.raises(UserError, match=rf"being written by process {os.getpid()}"):
             with open_run_folder(tmp_path / "run", {"x": 1}, FolderMode.RESUME, "hint"):
                 pass
-    # Released when the first one closes.
+        assert (tmp_path / "run" / ".lock").is_file()
+    # Released when the first one closes, and its lock file removed: the run ended normally.
+    assert not (tmp_path / "run" / ".lock").exists()
+    with open_run_folder(tmp_path / "run", {"x": 1}, FolderMode.RESUME, "hint"):
+        pass
+    # A writer that fails midway keeps the lock file (released by the kernel all the same).
+    with pytest.raises(RuntimeError):
+        with open_run_folder(tmp_path / "run", {"x": 1}, FolderMode.RESUME, "hint"):
+            raise RuntimeError("midway")
+    assert (tmp_path / "run" / ".lock").is_file()
     with open_run_folder(tmp_path / "run", {"x": 1}, FolderMode.RESUME, "hint"):
         pass
 

@@ -79,3 +79,14 @@ def test_cache_directory_comes_from_the_environment(tmp_path, monkeypatch):
     monkeypatch.delenv(CACHE_ENV)
     monkeypatch.setenv("XDG_CACHE_HOME", str(tmp_path / "xdg"))
     assert default_cache_dir() == tmp_path / "xdg" / "simgrasp"
+
+
+def test_a_computation_is_announced_and_a_cache_hit_is_not(mesh_path, tmp_path):
+    lines: list[str] = []
+    cache = tmp_path / "cache"
+    first = cached_object_grasp_candidates(mesh_path, 5, LABELS, cache, announce=lines.append)
+    assert len(lines) == 2
+    assert lines[0] == f"ground truth of {mesh_path.name}: computing once (cached in {cache})"
+    assert lines[1].startswith(f"ground truth of {mesh_path.name}: {len(first.centre)} candidates")
+    cached_object_grasp_candidates(mesh_path, 5, LABELS, cache, announce=lines.append)
+    assert len(lines) == 2

@@ -41,8 +41,7 @@ def test_two_model_pt_in_different_folders_get_their_folders_names(tmp_path):
 def test_two_factories_of_one_name_are_told_apart_by_their_modules(tmp_path, monkeypatch):
     for module in ("lab_one", "lab_two"):
         (tmp_path / f"{module}.py").write_text(
-            "def make_policy(arg):\n"
-            "    return lambda view, rng: None\n"
+            "def make_policy(arg):\n    return lambda view, rng: None\n"
         )
     monkeypatch.syspath_prepend(str(tmp_path))
     policies, notes = make_labelled_policies(["lab_one:make_policy", "lab_two:make_policy"])
@@ -68,3 +67,31 @@ def test_a_module_that_cannot_be_imported_is_named_as_such():
         parse_policy_spec("nosuchmod:make")
     with pytest.raises(UserError, match="unknown policy 'nosuchmod'"):
         parse_policy_spec("nosuchmod")
+
+
+@pytest.mark.sim
+def test_compare_of_two_model_pt_records_each_label_spec_and_sha256(tmp_path, capsys):
+    import hashlib
+    import json
+
+    from simgrasp.analysis.report import read_trials
+    from simgrasp.cli.main import main
+
+    for run in ("run_a", "run_b"):
+        (tmp_path / run).mkdir()
+        shutil.copy(DEFAULT_CHECKPOINT, tmp_path / run / "model.pt")
+    specs = [str(tmp_path / run / "model.pt") for run in ("run_a", "run_b")]
+    out = tmp_path / "cmp"
+    argv = ["compare", *specs, "--objects", "banana", "--trials", "1", "--out", str(out)]
+    assert main([*argv, "--quiet"]) == 0
+    assert "labelled run_a-model" in capsys.readouterr().err
+    sha256 = hashlib.sha256(DEFAULT_CHECKPOINT.read_bytes()).hexdigest()
+    outcomes = []
+    for label, spec in zip(("run_a-model", "run_b-model"), specs, strict=True):
+        record = json.loads((out / label / "run.json").read_text())
+        assert record["policy_spec"] == spec
+        assert record["inputs"]["policy"] == {"name": label, "checkpoint_sha256": sha256}
+        (row,) = read_trials(out / label)
+        assert row.policy == label
+        outcomes.append((row.success, row.failure, row.grasp))
+    assert outcomes[0] == outcomes[1]  # the same weights on the same trial: the same row
