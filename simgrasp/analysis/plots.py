@@ -12,7 +12,8 @@ import numpy as np  # noqa: E402
 
 
 def plot_summary(summary: dict, path: Path) -> Path:
-    """Write a PNG: per category, success and detection rates [%] of each split side by side."""
+    """Write a PNG: per category, success and detection rates [%] of each split side by side,
+    each with its Wilson 95 % interval as an error bar."""
     splits = list(summary["splits"])
     categories: list[str] = []
     for split in splits:
@@ -24,13 +25,32 @@ def plot_summary(summary: dict, path: Path) -> Path:
     x = np.arange(len(categories))
     figure, axes = plt.subplots(figsize=(1.8 + 1.6 * len(categories), 4.0))
     for i, (split, kind) in enumerate(bars):
-        values = [summary["splits"][split]["categories"].get(c, {}).get(kind) for c in categories]
-        heights = [100 * v if v is not None else 0.0 for v in values]
+        tallies = [summary["splits"][split]["categories"].get(c, {}) for c in categories]
+        heights = [100 * t[kind] if t.get(kind) is not None else 0.0 for t in tallies]
+        errors = interval_errors(tallies, kind)
         label = f"{split} {'success' if kind == 'success_rate' else 'detection'}"
         hatch = "" if kind == "success_rate" else "//"
-        axes.bar(x + (i - (len(bars) - 1) / 2) * width, heights, width, label=label, hatch=hatch)
+        axes.bar(
+            x + (i - (len(bars) - 1) / 2) * width, heights, width, label=label, hatch=hatch,
+            yerr=errors, capsize=2, error_kw={"elinewidth": 0.8},
+        )  # fmt: skip
     title = f"simgrasp: {', '.join(summary['policies'])}"
     return _save_bars(figure, axes, x, categories, "rate [%]", title, path)
+
+
+def interval_errors(tallies: list[dict], kind: str) -> np.ndarray:
+    """``(2, N)`` error-bar lengths [percentage points] below and above each tally's rate
+    ``kind`` (``success_rate`` or ``detection_rate``) to its Wilson 95 % bounds; zero for a
+    tally without that rate."""
+    interval = "wilson95" if kind == "success_rate" else "detection_wilson95"
+    errors = []
+    for tally in tallies:
+        rate, bounds = tally.get(kind), tally.get(interval)
+        if rate is None or not bounds:
+            errors.append((0.0, 0.0))
+        else:
+            errors.append((max(100 * (rate - bounds[0]), 0.0), max(100 * (bounds[1] - rate), 0.0)))
+    return np.array(errors, dtype=float).reshape(-1, 2).T
 
 
 def _save_bars(figure, axes, x: np.ndarray, groups: list[str], ylabel: str, title: str,

@@ -96,3 +96,19 @@ def test_a_run_without_media_writes_no_index(box, tmp_path):
     run_benchmark(trial_list([box], 1, 0), "low", _low_scores, tmp_path / "run")
     (row,) = read_trials(tmp_path / "run")
     assert row.media is None and not (tmp_path / "run" / "index.html").exists()
+
+
+def test_the_rates_plot_s_error_bars_reach_the_wilson_bounds():
+    from simgrasp.analysis.plots import interval_errors
+    from simgrasp.analysis.stats import wilson_interval
+
+    low, high = wilson_interval(7, 10)
+    tallies = [
+        {"success_rate": 0.7, "wilson95": [low, high], "detection_rate": None},
+        {"success_rate": 1.0, "wilson95": list(wilson_interval(10, 10))},
+    ]
+    errors = interval_errors(tallies, "success_rate")
+    assert errors.shape == (2, 2)
+    assert errors[:, 0] == pytest.approx([100 * (0.7 - low), 100 * (high - 0.7)])
+    assert errors[1, 1] == pytest.approx(0.0, abs=1e-9) and errors[0, 1] > 5
+    assert interval_errors(tallies, "detection_rate").tolist() == [[0.0, 0.0], [0.0, 0.0]]
