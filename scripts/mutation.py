@@ -115,18 +115,21 @@ TARGETS = (
         ),
         ("tests/analysis/test_record.py",),
     ),
+    Target(
+        "clutter",
+        "simgrasp/bench/clutter.py",
+        ("scene_ending", "failures_after"),
+        ("tests/bench/test_scene_ending.py",),
+        ("tests/bench/test_clutter_ending.py",),  # the simulated scenes: slow, ~20 s a mutant
+    ),
 )
 
 #: What the report says about verdict-critical code it does not mutate, and why.
 NOT_MUTATED = (
-    "The clutter scene judgement (`simgrasp/bench/clutter.py`, `_grasp_until_clear`: the "
-    "scene ends when the table is clear or after `max_consecutive_failures` failures in a "
-    "row, a success resetting the count) is not mutated: its rules live inline in the scene "
-    "loop, so every one of its mutants costs real simulated scenes (about 20 s each on 2 "
-    "cores, over 100 mutants). Its three rules were planted by hand instead (`<` to `<=` in "
-    "the loop, `>=` to `>` in the ending, the reset removed), and "
-    "`tests/bench/test_clutter_ending.py` catches each. Moving the rule into a small pure "
-    "function would make it cheap to mutate.",
+    "The clutter scene loop itself (`simgrasp/bench/clutter.py`, `_grasp_until_clear`) is "
+    "not mutated, only its judgement (`scene_ending`, `failures_after`): every mutant of "
+    "the loop costs real simulated scenes (about 20 s each on 2 cores); "
+    "`tests/bench/test_clutter_ending.py` checks the rule in the loop by simulating.",
     "Module-level constants and dataclass defaults (`METRIC_JACCARD`, `CANDIDATE_SCORE`, "
     "`ExecutionConfig.success_lift_m`, ...) are not mutated by mutmut, which mutates "
     "function bodies; tests pin each threshold at both of its sides instead.",

@@ -118,6 +118,23 @@ def run_scene(
         session.close()
 
 
+def failures_after(failures_in_row: int, success: bool) -> int:
+    """The failed attempts in a row after one more attempt: a success starts the count
+    again."""
+    return 0 if success else failures_in_row + 1
+
+
+def scene_ending(objects_on_table: int, failures_in_row: int, max_failures: int) -> str | None:
+    """Why a clutter scene ends after an attempt, or None while it goes on: ``cleared`` when
+    no object is left on the table, ``failures`` after ``max_failures`` failed attempts in a
+    row (the clutter protocol's two-failures rule, ``ClutterConfig.max_consecutive_failures``)."""
+    if objects_on_table == 0:
+        return "cleared"
+    if failures_in_row >= max_failures:
+        return "failures"
+    return None
+
+
 def _grasp_until_clear(
     session: ObjectSession,
     spec: SceneSpec,
@@ -152,7 +169,7 @@ def _grasp_until_clear(
     rows: list[TrialRecord] = []
     failures_in_row = 0
     attempt_index = 0
-    while on_table and failures_in_row < clutter.max_consecutive_failures:
+    while scene_ending(len(on_table), failures_in_row, clutter.max_consecutive_failures) is None:
         streams = AttemptStreams(
             *(
                 np.random.default_rng(s)
@@ -195,18 +212,12 @@ def _grasp_until_clear(
         if record.success:
             removed = world.focused
             park_object(world, removed)
-            failures_in_row = 0
-        else:
-            failures_in_row += 1
+        failures_in_row = failures_after(failures_in_row, record.success)
         world.reset_arm_to_clear()
         world.settle()
         before = [i for i in on_table if i != removed]
         on_table = remove_departed(world, before, clutter.workspace_margin_m)
-        ended = None
-        if not on_table:
-            ended = "cleared"
-        elif failures_in_row >= clutter.max_consecutive_failures:
-            ended = "failures"
+        ended = scene_ending(len(on_table), failures_in_row, clutter.max_consecutive_failures)
         scene.update(
             removed=None if removed is None else names[removed],
             departed=[names[i] for i in before if i not in on_table],
