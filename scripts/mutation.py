@@ -521,23 +521,31 @@ def markdown(report: dict) -> str:
         "Written by `scripts/mutation.sh` (mutmut "
         f"{report.get('mutmut', '?')}); every figure below is in `report.json`. Each target's",
         "mutants are judged by the target's own test files only. Score = killed / (mutants -",
-        "equivalent); `before` uses the test files as they were before issue 34.",
+        "equivalent); `before` uses the test files as they were before issue 34. `current`:",
+        "whether the source's sha256 when this report was written is the one its score was",
+        "measured on (a target measured before its module changed says `stale`).",
         "",
         "| target | source | functions | mutants | killed before | score before | killed | "
-        "equivalent | score | run [s] |",
-        "|---|---|---|---|---|---|---|---|---|---|",
+        "equivalent | score | current | run [s] |",
+        "|---|---|---|---|---|---|---|---|---|---|---|",
     ]
+    by_name = {t.name: t for t in TARGETS}
     for name, entry in report["targets"].items():
         now, before = entry.get("after"), entry.get("before")
         if now is None:
             continue
         killed_before = str(before["killed"]) if before else "n/a"
         score_before = f"{100 * before['score']:.1f} %" if before else "n/a"
+        current = name in by_name and now["source_sha256"] == source_sha256(by_name[name])
         lines.append(
             f"| {name} | `{now['source']}` | {', '.join(now['functions'])} | {now['mutants']} | "
             f"{killed_before} | {score_before} | {now['killed']} | "
-            f"{now['equivalent']} | {100 * now['score']:.1f} % | {now['seconds']:.0f} |"
+            f"{now['equivalent']} | {100 * now['score']:.1f} % | "
+            f"{'yes' if current else 'stale'} | {now['seconds']:.0f} |"
         )
+    missing = [t.name for t in TARGETS if "after" not in report["targets"].get(t.name, {})]
+    if missing:
+        lines += ["", f"Not measured yet: {', '.join(missing)} (`scripts/mutation.sh NAME`)."]
     lines += ["", "## Not mutated", ""] + [f"- {note}" for note in NOT_MUTATED]
     lines += ["", "## Surviving mutants", ""]
     for name, entry in report["targets"].items():
