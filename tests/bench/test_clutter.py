@@ -188,3 +188,15 @@ def test_the_target_is_the_object_most_seen_inside_the_rectangle(small_boxes):
     empty = np.array([2.0, 2.0, 2.0, 2.0, 0.0])
     assert target_object(empty, frame, world, placed, np.array([xy[0], xy[1], 0.0])) == 2
     scene.close()
+
+
+def test_a_clutter_run_saves_a_picture_per_attempt_and_its_index(small_boxes, tmp_path):
+    config = TrialConfig(protocol=get_protocol("clutter"), clutter=ClutterConfig("packed"))
+    specs = [SceneSpec("packed", 0, 11, tuple(small_boxes))]
+    run_dir = tmp_path / "run"
+    run_clutter_benchmark(specs, "pca", make_policy("pca"), run_dir, config, save_media=True)
+    rows = read_trials(run_dir)
+    assert [r.media for r in rows] == [f"media/packed-000_{i:02d}" for i in range(len(rows))]
+    assert all((run_dir / f"{r.media}.png").is_file() for r in rows)
+    page = (run_dir / "index.html").read_text()
+    assert page.count("<tr class=") == len(rows) and "packed-000 (" in page
