@@ -143,7 +143,8 @@ class Equivalent:
     Attributes:
         targets: ``fnmatch`` pattern of the targets it applies to.
         function: ``fnmatch`` pattern of the mutated function.
-        removed, added: regular expressions that the mutant's removed and added line match.
+        removed, added: regular expressions that the mutant's removed and added lines (joined
+            by newlines) match.
         reason: why the mutant behaves like the original for every input the code accepts.
     """
 
@@ -154,19 +155,75 @@ class Equivalent:
     reason: str
 
     def matches(self, target: str, function: str, diff: str) -> bool:
-        removed = [line[1:] for line in diff.splitlines() if line.startswith("-")]
-        added = [line[1:] for line in diff.splitlines() if line.startswith("+")]
+        removed = "\n".join(line[1:] for line in diff.splitlines() if line.startswith("-"))
+        added = "\n".join(line[1:] for line in diff.splitlines() if line.startswith("+"))
         return (
             fnmatch.fnmatchcase(target, self.targets)
             and fnmatch.fnmatchcase(function, self.function)
-            and len(removed) == len(added) == 1
-            and re.search(self.removed, removed[0]) is not None
-            and re.search(self.added, added[0]) is not None
+            and re.search(self.removed, removed) is not None
+            and re.search(self.added, added) is not None
         )
 
 
 #: The equivalent mutants, by rule (each surviving mutant is checked against every rule).
 EQUIVALENT = (
+    Equivalent(
+        "stats",
+        "*",
+        r"binomtest\((only_a|losses), discordant, 0\.5, alternative=",
+        r"binomtest\((only_a|losses), discordant, (alternative=|0\.5, \)|0\.5,\s*\))",
+        "scipy's binomtest defaults to p = 0.5 and a two-sided alternative: leaving out the "
+        "default it states is the same call",
+    ),
+    Equivalent(
+        "stats",
+        "*",
+        r"if (p1|baseline_rate) >= 0\.5 else",
+        r"if (p1|baseline_rate) > 0\.5 else",
+        "at a rate of exactly 0.5 both branches give the same value (0.5 - delta and "
+        "0.5 + delta have the same variance p (1 - p); 1 - 0.5 is 0.5)",
+    ),
+    Equivalent(
+        "stats",
+        "x_paired_difference_interval",
+        r"max\(\(b \+ c\) - \(b - c\) \*\* 2 / n, 0\.0\)",
+        r"max\(\(b \+ c\) - \(b - c\) \*\* 2 / n, 1\.0\)",
+        "with b, c >= 1/2 and b + c <= n - 1 the radicand is at least (3 n - 4) / n >= 1, so "
+        "neither guard ever binds",
+    ),
+    Equivalent(
+        "stats",
+        "x_sign_test_power",
+        r"np\.arange\(1, trials \+ 1\)|\.astype\(int\) \+ 1",
+        r"np\.arange\(trials \+ 1\)|np\.arange\(1, trials \+ 2\)|\.astype\(None\) \+ 1",
+        "a discordant count of 0 can never reject and one of trials + 1 has probability 0, "
+        "so neither adds to the power; float critical counts compare and index as the "
+        "integers they hold",
+    ),
+    Equivalent(
+        "stats",
+        "x_minimum_detectable_drop",
+        r"\* step, 6\)",
+        r"\* step, 7\)",
+        "the drop is a whole number of steps of 0.25 points (4 decimals): rounding it to 6 or "
+        "7 decimals gives the same float",
+    ),
+    Equivalent(
+        "stats",
+        "x_minimum_detectable_difference",
+        r"xtol=1e-10,|_trials_needed\(baseline_rate, largest, alpha, power\) > trials",
+        r"^\s*\)$|_trials_needed\(baseline_rate, largest, alpha, power\) >= trials",
+        "brentq's tolerance only sets the root's precision (its default 2e-12 instead of "
+        "1e-10; every caller prints it to 4 decimals), and the trials needed for the largest "
+        "difference equal a whole trial count only on a set of measure zero",
+    ),
+    Equivalent(
+        "regression",
+        "x_judge",
+        r"minimum_detectable_drop\(trials, flip_rate, alpha, POWER\)",
+        r"minimum_detectable_drop\(trials, flip_rate, alpha, \)",
+        "minimum_detectable_drop's power defaults to 0.8, which POWER is",
+    ),
     Equivalent(
         "*",
         "*",

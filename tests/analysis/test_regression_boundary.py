@@ -148,11 +148,12 @@ def test_a_refusal_names_at_most_three_missing_and_extra_trials():
     candidate, baseline = _paired(12, 0, 0, 3)
     for key in list(candidate)[:4]:
         del candidate[key]
-    candidate[("other", 0)] = True
+    for trial in range(5):  # five extra trials: three are named
+        candidate[("other", trial)] = True
     message = (
         r"^the run's trials are not the baseline's \(missing \[\('object_0', 0\), "
-        r"\('object_0', 1\), \('object_1', 0\)\], extra \[\('other', 0\)\]\); "
-        r"run regress with the baseline's trial list$"
+        r"\('object_0', 1\), \('object_1', 0\)\], extra \[\('other', 0\), \('other', 1\), "
+        r"\('other', 2\)\]\); run regress with the baseline's trial list$"
     )
     with pytest.raises(UserError, match=message):
         judge(candidate, baseline)

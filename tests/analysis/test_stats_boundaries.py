@@ -150,3 +150,50 @@ def test_the_detectable_drop_is_the_first_step_with_the_power_by_a_linear_scan()
     drop = minimum_detectable_drop(240, 0.03, 0.05)  # the default step, 0.25 points
     assert drop is not None and round(drop / 0.0025, 6) == round(drop / 0.0025)
     assert _power(240, drop, 0.03, 0.05) >= 0.8 > _power(240, drop - 0.0025, 0.03, 0.05)
+
+
+@pytest.mark.parametrize(
+    ("trials", "drop", "flip", "alpha"),
+    [(15, 0.1, 0.05, 0.05), (25, 0.15, 0.1, 0.01), (9, 0.3, 0.0, 0.2), (30, 0.05, 0.03, 0.05)],
+)
+def test_the_sign_test_power_is_the_brute_force_sum_over_every_outcome(trials, drop, flip, alpha):
+    # Every (losses, gains) with its multinomial probability; rejected where scipy's exact
+    # one-sided binomial test of losses among the discordant pairs gives p <= alpha.
+    from scipy.stats import binomtest
+
+    p_loss, p_gain = drop + flip, flip
+    power = 0.0
+    for losses in range(trials + 1):
+        for gains in range(trials + 1 - losses):
+            if losses + gains == 0:
+                continue
+            if binomtest(losses, losses + gains, 0.5, alternative="greater").pvalue > alpha:
+                continue
+            ways = math.comb(trials, losses) * math.comb(trials - losses, gains)
+            rest = (1 - p_loss - p_gain) ** (trials - losses - gains)
+            power += ways * p_loss**losses * p_gain**gains * rest
+    assert _power(trials, drop, flip, alpha) == pytest.approx(power, abs=1e-12)
+
+
+def test_the_largest_drop_is_searched_when_its_step_count_rounds_below_an_integer():
+    from simgrasp.analysis.stats import minimum_detectable_drop
+
+    # (1 - 2 * 0.2) / 0.2 is 2.9999999999999996 in floating point: three steps, not two;
+    # on 10 trials at alpha 0.2 only the third (a drop of 0.6) has 80 % power.
+    assert _power(10, 0.6, 0.2, 0.2) >= 0.8 > _power(10, 0.4, 0.2, 0.2)
+    assert minimum_detectable_drop(10, 0.2, 0.2, step=0.2) == 0.6
+
+
+def test_a_power_of_exactly_the_target_counts_as_detected():
+    from simgrasp.analysis.stats import minimum_detectable_drop
+
+    # One trial, no flips, alpha 1/2: a single loss rejects, so the power is the drop itself;
+    # at a step of 0.4 the second step has a power of exactly 0.8.
+    assert _power(1, 0.8, 0.0, 0.5) == 0.8
+    assert minimum_detectable_drop(1, 0.0, 0.5, step=0.4) == 0.8
+
+
+def test_the_wilson_upper_bound_of_all_successes_is_clamped_to_one():
+    # 16 of 16: the formula's upper bound is 1 + 2e-16 in floating point
+    assert wilson_interval(16, 16)[1] == 1.0
+    assert wilson_interval(0, 16)[0] == 0.0
