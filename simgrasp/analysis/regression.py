@@ -43,11 +43,12 @@ ALPHA = 0.05
 #: Power at which the detectable drop is stated.
 POWER = 0.8
 #: How often two policies of equal quality disagree on a trial, in each direction, for the
-#: detectable drop: two detector checkpoints of equal success on the 240 ``paper`` trials
-#: disagree on 5-7 % each way (pairs committed in results/capacity-mobilenet_v3_large and
-#: results/dense_labels until 673a4d1, in git history since), a code change on the same
-#: checkpoint on about 0.4 %.
-FLIP_RATE = 0.03
+#: detectable drop and the trial plan (not the verdict): checkpoints of the shipped
+#: detector's weights moved along one direction gain 4.5-5.2 % of the trials a baseline
+#: loses (results/ladder/ladder.md, 10 seeds each), separately trained checkpoints of equal
+#: success disagree on 5-7 % each way (pairs in git history after 673a4d1), the same weights
+#: re-saved with noise of 0.002 on 0.6-0.8 %, a code change on the same checkpoint on 0.4 %.
+FLIP_RATE = 0.05
 
 
 @dataclass(frozen=True)
