@@ -524,8 +524,15 @@ def rerun_survivors(target: Target) -> dict:
         if not _is_killed(_status(c)) and n not in explained
     ]
     if survivors:
+        meta = work / "mutants" / (target.source + ".meta")
+        earlier = json.loads(meta.read_text())["exit_code_by_key"]
         seconds = float((work / "seconds").read_text()) + _mutate(work, survivors)
         (work / "seconds").write_text(f"{seconds:.1f}")
+        # mutmut forgets the verdicts of the mutants it did not run: keep the earlier ones
+        record = json.loads(meta.read_text())
+        codes = record["exit_code_by_key"]
+        codes.update({n: c for n, c in earlier.items() if n not in survivors})
+        meta.write_text(json.dumps(record))
     return collect(target, False)
 
 
