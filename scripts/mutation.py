@@ -185,7 +185,7 @@ EQUIVALENT = (
     ),
     Equivalent(
         "stats",
-        "x_paired_difference_interval",
+        "paired_difference_interval",
         r"max\(\(b \+ c\) - \(b - c\) \*\* 2 / n, 0\.0\)",
         r"max\(\(b \+ c\) - \(b - c\) \*\* 2 / n, 1\.0\)",
         "with b, c >= 1/2 and b + c <= n - 1 the radicand is at least (3 n - 4) / n >= 1, so "
@@ -193,7 +193,7 @@ EQUIVALENT = (
     ),
     Equivalent(
         "stats",
-        "x_sign_test_power",
+        "sign_test_power",
         r"np\.arange\(1, trials \+ 1\)|\.astype\(int\) \+ 1",
         r"np\.arange\(trials \+ 1\)|np\.arange\(1, trials \+ 2\)|\.astype\(None\) \+ 1",
         "a discordant count of 0 can never reject and one of trials + 1 has probability 0, "
@@ -202,7 +202,7 @@ EQUIVALENT = (
     ),
     Equivalent(
         "stats",
-        "x_minimum_detectable_drop",
+        "minimum_detectable_drop",
         r"\* step, 6\)",
         r"\* step, 7\)",
         "the drop is a whole number of steps of 0.25 points (4 decimals): rounding it to 6 or "
@@ -210,7 +210,7 @@ EQUIVALENT = (
     ),
     Equivalent(
         "stats",
-        "x_minimum_detectable_difference",
+        "minimum_detectable_difference",
         r"xtol=1e-10,|_trials_needed\(baseline_rate, largest, alpha, power\) > trials",
         r"^\s*\)$|_trials_needed\(baseline_rate, largest, alpha, power\) >= trials",
         "brentq's tolerance only sets the root's precision (its default 2e-12 instead of "
@@ -218,8 +218,39 @@ EQUIVALENT = (
         "difference equal a whole trial count only on a set of measure zero",
     ),
     Equivalent(
+        "rectangle",
+        "_jaccard",
+        r"np\.where\(union > 0, inter / np\.where\(union > 0, union, 1\.0\), 0\.0\)",
+        r"np\.where\(union >= 0, |np\.where\(union >= 0, union, 1\.0\)|union, 2\.0\), 0\.0\)",
+        "where the union is 0 the intersection is 0 too, so 0 / 1, 0 / 2 and the 0.0 branch "
+        "are the same Jaccard 0",
+    ),
+    Equivalent(
+        "rectangle",
+        "*",
+        r"np\.asarray\((a|width_m|theta_deg|rects), dtype=np\.float64\)",
+        r"np\.asarray\((a|width_m|theta_deg|rects), (dtype=None)?\)",
+        "the array meets a float64 operand (a division by 2.0, deg2rad, or the float64 "
+        "arithmetic of the corners) before any value is kept, so the explicit dtype only "
+        "states it",
+    ),
+    Equivalent(
+        "rectangle",
+        "*",
+        r"np\.stack\(\[np\.sin\(t\), np\.cos\(t\)\], axis=-1\)",
+        r"np\.stack\(\[np\.sin\(t\), np\.cos\(t\)\], axis=\+1\)",
+        "t is one-dimensional, so its last axis is axis 1 of the stack",
+    ),
+    Equivalent(
+        "rectangle",
+        "*",
+        r"\.reshape\(-1\)",
+        r"\.reshape\(-2\)",
+        "NumPy takes any negative size as the one unknown dimension",
+    ),
+    Equivalent(
         "regression",
-        "x_judge",
+        "judge",
         r"minimum_detectable_drop\(trials, flip_rate, alpha, POWER\)",
         r"minimum_detectable_drop\(trials, flip_rate, alpha, \)",
         "minimum_detectable_drop's power defaults to 0.8, which POWER is",
