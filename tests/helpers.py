@@ -45,3 +45,15 @@ def run_cli(capsys, *argv) -> tuple[int, str, str]:
         code = exit_.code
     out, err = capsys.readouterr()
     return code, out, err
+
+
+def markdown_lines(path: Path) -> list[tuple[int, str, bool]]:
+    """``(line number, text, inside a fenced code block)`` of the Markdown file ``path``,
+    without the fence lines themselves."""
+    lines, fenced = [], False
+    for number, line in enumerate(path.read_text().splitlines(), start=1):
+        if line.lstrip().startswith("```"):
+            fenced = not fenced
+        else:
+            lines.append((number, line, fenced))
+    return lines

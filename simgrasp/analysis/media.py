@@ -39,12 +39,12 @@ def draw_grasps(image: np.ndarray, rects: np.ndarray, chosen: int | None = None)
     chosen one are drawn.
     """
     canvas = np.ascontiguousarray(image.copy())
-    others = canvas.copy()
     corners_all = rectangle_corners(rects)
-    for i, corners in enumerate(corners_all):
-        if i < MAX_DRAWN and i != chosen:
+    faint = [c for i, c in enumerate(corners_all) if i < MAX_DRAWN and i != chosen]
+    if faint:
+        others = canvas.copy()
+        for corners in faint:
             _draw_edges(others, corners, 1)
-    if len(corners_all):
         canvas = cv2.addWeighted(others, FAINT, canvas, 1.0 - FAINT, 0.0)
     if chosen is not None:
         _draw_edges(canvas, corners_all[chosen], 3)
@@ -101,8 +101,7 @@ def trial_picture(
         x, y = np.round(rects[chosen, :2]).astype(int)
         cv2.putText(left, f"{scores[chosen]:.2f}", (x + 6, y - 6), cv2.FONT_HERSHEY_SIMPLEX,
                     0.5, (255, 255, 255), 1, cv2.LINE_AA)  # fmt: skip
-    height, width = rgb.shape[:2]
-    bar = np.full((CAPTION_PX, 2 * width, 3), 24, np.uint8)
+    bar = np.full((CAPTION_PX, 2 * rgb.shape[1], 3), 24, np.uint8)
     cv2.putText(bar, caption, (6, CAPTION_PX - 9), cv2.FONT_HERSHEY_SIMPLEX, 0.5,
                 (255, 255, 255), 1, cv2.LINE_AA)  # fmt: skip
     return np.vstack([np.hstack([left, right]), bar])

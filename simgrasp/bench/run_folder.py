@@ -28,6 +28,7 @@ import json
 import os
 import platform
 import sys
+from collections import Counter
 from collections.abc import Iterator, Sequence
 from contextlib import contextmanager
 from dataclasses import asdict
@@ -169,10 +170,7 @@ def _trials_difference(old: list, new: list) -> str:
     object has the same count (``--trials``), trials in all otherwise."""
 
     def per_object(keys: list) -> set[int]:
-        counts: dict[str, int] = {}
-        for key in keys:
-            counts[str(key[0])] = counts.get(str(key[0]), 0) + 1
-        return set(counts.values())
+        return set(Counter(str(key[0]) for key in keys).values())
 
     before, after = per_object(old), per_object(new)
     if len(before) == len(after) == 1 and before != after:

@@ -139,10 +139,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         help="with --update: calibration draws (default 1)",
     )
     regress.add_argument("--out", type=Path, help="run folder (default runs/<run-id>)")
-    regress.add_argument("--quiet", action="store_true", help="no progress")
-    regress.add_argument(
-        "--verbose", action="store_true", help="a progress line per trial, even on a terminal"
-    )
+    _add_progress_arguments(regress)
     _add_workers(regress)
     _add_folder_arguments(regress)
     regress.set_defaults(func=regress_command)
@@ -193,6 +190,14 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         "--seeds-json", type=Path, metavar="PATH", help="write the seed table as JSON to PATH"
     )
     report.set_defaults(func=report_command)
+
+
+def _add_progress_arguments(parser: argparse.ArgumentParser) -> None:
+    """``--quiet`` and ``--verbose``: no progress, or a line per trial even on a terminal."""
+    parser.add_argument("--quiet", action="store_true", help="no progress")
+    parser.add_argument(
+        "--verbose", action="store_true", help="a progress line per trial, even on a terminal"
+    )
 
 
 def _add_trial_arguments(parser: argparse.ArgumentParser, default_trials: int) -> None:
@@ -261,10 +266,7 @@ def _add_trial_arguments(parser: argparse.ArgumentParser, default_trials: int) -
         + "; recorded in every row",
     )
     parser.add_argument("--out", type=Path, help="output folder (default runs/<run-id>)")
-    parser.add_argument("--quiet", action="store_true", help="no progress")
-    parser.add_argument(
-        "--verbose", action="store_true", help="a progress line per trial, even on a terminal"
-    )
+    _add_progress_arguments(parser)
     _add_workers(parser)
     _add_folder_arguments(parser)
 

@@ -100,11 +100,11 @@ def cached_object_grasp_candidates(
                 return load_candidates(entry)
             except (OSError, ValueError, KeyError, TypeError, zipfile.BadZipFile):
                 pass  # damaged: recompute and overwrite below
-    # trimesh types load() as Geometry; force="mesh" makes it a Trimesh.
     where = f"cached in {cache_dir}" if cache_dir is not None else "not cached"
     if announce is not None:
         announce(f"ground truth of {Path(mesh_path).name}: computing once ({where})")
     started = time.perf_counter()
+    # trimesh types load() as Geometry; force="mesh" makes it a Trimesh.
     mesh = cast(trimesh.Trimesh, trimesh.load(str(mesh_path), force="mesh"))
     candidates = object_grasp_candidates(mesh, np.random.default_rng(seed), config)
     if entry is not None:

@@ -14,6 +14,7 @@ from pathlib import Path
 import pytest
 
 from simgrasp.cli.main import build_parser
+from tests.helpers import markdown_lines
 
 ROOT = Path(__file__).resolve().parents[2]
 DOCUMENTS = [ROOT / "README.md", *sorted((ROOT / "docs").glob("*.md"))]
@@ -40,11 +41,9 @@ def command_parser(words: list[str]) -> tuple[argparse.ArgumentParser, list[str]
 
 def code_of(path: Path) -> list[tuple[int, str]]:
     """``(line number, code)``: fenced code lines whole, inline code spans of the others."""
-    found, fenced = [], False
-    for number, line in enumerate(path.read_text().splitlines(), start=1):
-        if line.lstrip().startswith("```"):
-            fenced = not fenced
-        elif fenced:  # a shell comment is prose
+    found = []
+    for number, line, fenced in markdown_lines(path):
+        if fenced:  # a shell comment is prose
             found.append((number, re.sub(r"(^|\s)#.*", "", line)))
         else:
             found += [(number, span) for span in re.findall(r"`([^`]+)`", line)]

@@ -14,6 +14,8 @@ from pathlib import Path
 
 import pytest
 
+from tests.helpers import markdown_lines
+
 ROOT = Path(__file__).resolve().parents[2]
 DOCUMENTS = [ROOT / "README.md", *sorted((ROOT / "docs").glob("*.md"))]
 FIGURE = re.compile(
@@ -31,13 +33,7 @@ def squeeze(text: str) -> str:
 
 def prose_lines(path: Path) -> list[tuple[int, str]]:
     """``(line number, text)`` of the lines of ``path`` outside fenced code blocks."""
-    lines, fenced = [], False
-    for number, line in enumerate(path.read_text().splitlines(), start=1):
-        if line.lstrip().startswith("```"):
-            fenced = not fenced
-        elif not fenced:
-            lines.append((number, line))
-    return lines
+    return [(number, line) for number, line, fenced in markdown_lines(path) if not fenced]
 
 
 def cited_files(path: Path, line: str) -> list[Path]:
