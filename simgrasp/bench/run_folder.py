@@ -327,7 +327,10 @@ def _prepare(
             "replace its rows with --overwrite, or choose another --out"
         )
     if mode is FolderMode.RESUME and (has_rows or run_path.is_file()):
-        _check_recorded_inputs(run_path, inputs)
+        record = _check_recorded_inputs(run_path, inputs)
+        if record["inputs"] != inputs:  # a longer trial list: the run is extended
+            record.update(inputs=inputs, command=recorded["command"])
+            write_text_atomically(run_path, json.dumps(record, indent=1) + "\n")
         return _read_rows_for_resume(path)
     record = {
         "format": RUN_FORMAT,
@@ -343,7 +346,10 @@ def _prepare(
     return []
 
 
-def _check_recorded_inputs(run_path: Path, inputs: dict) -> None:
+def _check_recorded_inputs(run_path: Path, inputs: dict) -> dict:
+    """The recorded ``run.json``, when its inputs equal ``inputs`` or differ only in a trial
+    list that ``inputs`` extends (every recorded trial, with its seed, is still asked for:
+    ``--trials`` raised on the same run); a UserError naming the differences otherwise."""
     try:
         record = json.loads(run_path.read_text())
     except FileNotFoundError:
@@ -359,12 +365,23 @@ def _check_recorded_inputs(run_path: Path, inputs: dict) -> None:
             f"{RUN_FORMAT}; re-run it with --overwrite, or choose another --out"
         )
     differences = input_differences(record["inputs"], inputs)
-    if differences:
+    if differences and not _extends(record["inputs"], inputs):
         raise UserError(
             f"--resume: this command differs from the run in {run_path.parent}: "
             + "; ".join(differences)
             + ". Resume with the run's own arguments, or choose another --out"
         )
+    return record
+
+
+def _extends(recorded: dict, requested: dict) -> bool:
+    """Whether ``requested`` is ``recorded`` with more trials: the same inputs but for a
+    trial list holding every recorded ``[object, trial, seed]``."""
+    others_equal = {k: v for k, v in recorded.items() if k != "trials"} == {
+        k: v for k, v in requested.items() if k != "trials"
+    }
+    old, new = recorded.get("trials") or [], requested.get("trials") or []
+    return others_equal and {tuple(t) for t in old} <= {tuple(t) for t in new}
 
 
 def _read_rows_for_resume(path: Path) -> list[TrialRecord]:

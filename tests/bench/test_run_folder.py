@@ -140,6 +140,24 @@ def test_resume_refuses_other_inputs_naming_the_field(
     assert len(read_trials(tmp_path / "run")) == 3
 
 
+def test_resume_with_more_trials_extends_the_run_to_the_rows_of_a_longer_one(
+    reference, tmp_path, calibration
+):
+    _, specs, rows = reference
+    run_dir = tmp_path / "run"
+    _run(specs[:2], run_dir, calibration)
+    kept = (run_dir / TRIALS_FILE).read_bytes()
+    summary = _run(specs, run_dir, calibration, mode=FolderMode.RESUME)
+    assert (run_dir / TRIALS_FILE).read_bytes().startswith(kept)  # two kept, one run
+    assert _without_timings(read_trials(run_dir)) == rows
+    assert summary["overall"]["trials"] == 3
+    inputs = json.loads((run_dir / RUN_FILE).read_text())["inputs"]
+    assert len(inputs["trials"]) == 3
+    # The longer list is now the run's: the shorter one no longer resumes it.
+    with pytest.raises(UserError, match="trials per object: 3 recorded, 2 asked for"):
+        _run(specs[:2], run_dir, calibration, mode=FolderMode.RESUME)
+
+
 def test_a_second_writer_is_refused_while_the_first_holds_the_folder(reference, tmp_path):
     _, specs, _ = reference
     with open_run_folder(tmp_path / "run", {"x": 1}, FolderMode.NEW, "hint"):
