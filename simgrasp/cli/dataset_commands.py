@@ -48,6 +48,17 @@ def register(subparsers: argparse._SubParsersAction) -> None:
         f"(default {defaults.verification.max_candidates})",
     )
     parser.add_argument(
+        "--clutter",
+        type=fraction_or_zero,
+        default=defaults.clutter.fraction,
+        metavar="FRACTION",
+        help="share of the images that are clutter scenes of "
+        f"{defaults.clutter.scene.min_objects} to {defaults.clutter.scene.max_objects} "
+        "training objects, "
+        "in a pile or packed (half each), every candidate verified on its object with the "
+        f"others in place (default {defaults.clutter.fraction}: single objects only)",
+    )
+    parser.add_argument(
         "--split-seed",
         type=int,
         default=split_defaults.seed,
@@ -121,6 +132,7 @@ def dataset_command(args: argparse.Namespace) -> int:
         defaults,
         n_objects=args.objects,
         verification=dataclasses.replace(defaults.verification, max_candidates=args.candidates),
+        clutter=dataclasses.replace(defaults.clutter, fraction=args.clutter),
     )
     splits = SplitConfig(args.split_seed, args.object_test_fraction, args.image_test_fraction)
     record = generate_dataset(

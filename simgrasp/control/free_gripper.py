@@ -1,10 +1,11 @@
 """A free-floating copy of the robot's gripper, for labelling grasps by simulated trials.
 
-The scene (``mujoco.MjSpec``): ``scenes/table_workspace.xml``, the object (as
-:func:`simgrasp.sim.scene.build_world` adds it) and the ``left_hand`` subtree of
-``scenes/baxter_left_arm.xml`` (palm, fingers, pads, the ``gripper`` actuator, the opening
-tendon and the finger coupling) on a free joint, welded to a mocap body that is moved along
-the grasp's path. No arm: a trial costs a few hundred physics steps of a small model.
+The scene (``mujoco.MjSpec``): ``scenes/table_workspace.xml``, the object, or a clutter
+scene's several (as :func:`simgrasp.sim.scene.build_world` adds them), and the
+``left_hand`` subtree of ``scenes/baxter_left_arm.xml`` (palm, fingers, pads, the
+``gripper`` actuator, the opening tendon and the finger coupling) on a free joint, welded to
+a mocap body that is moved along the grasp's path. No arm: a trial costs a few hundred
+physics steps of a small model.
 
 A trial (:func:`try_grasp`): the hand appears ``standoff_m`` behind the grasp pose, open to
 the grasp's opening; it moves along the approach to the grasp pose (the TCP goes
@@ -20,12 +21,20 @@ Before the fingers close, touching the table or pushing the object more than
 ``push_tolerance_m`` fails the trial, and closing that drags it more than
 ``drag_tolerance_m`` across the table, as in a benchmark trial.
 
+In a scene of several objects (:meth:`FreeGripperWorld.try_grasp_in_scene`) the grasp is
+judged on its target, its neighbours resting where they are: a grasp that collides with a
+neighbour fails as it would on the arm, and one that holds the target but lifts a neighbour
+a given height (``neighbour_lift_m``) or more off its rest height fails too
+(``lifted_neighbour``), since it did not pick the object it aimed at alone.
+
 Frames and units: the world frame of :mod:`simgrasp.sim.world`; metres, seconds.
 """
 
 from __future__ import annotations
 
 import functools
+import math
+from collections.abc import Sequence
 from dataclasses import dataclass, field
 
 import mujoco
@@ -43,14 +52,13 @@ from simgrasp.objects.asset import ObjectAsset
 from simgrasp.sim.robot import (
     GRIPPER_ACTUATOR,
     GRIPPER_MAX_OPENING_M,
-    OBJECT_BODY,
     PAD_GEOMS,
     TABLE_GEOMS,
     TABLE_XML,
     TCP_SITE,
 )
 from simgrasp.sim.scene import add_object, attach_arm_body, attachment_warnings_silenced
-from simgrasp.sim.world import WorldConfig, body_in_subtree, pose_matrix
+from simgrasp.sim.world import WorldConfig, body_in_subtree, object_body_name, pose_matrix
 
 #: The gripper's root body in ``baxter_left_arm.xml``.
 HAND_BODY = "left_hand"
@@ -88,13 +96,17 @@ class FreeGraspConfig:
 @dataclass(frozen=True)
 class FreeGraspResult:
     """The outcome of one free-gripper trial: ``success``, the ``failure`` reason (None on
-    success), the object's final height above its rest height ``lift_m`` [m] and the
+    success), the target object's final height above its rest height ``lift_m`` [m] and the
     simulated time ``sim_time_s`` [s]."""
 
     success: bool
     failure: Failure | None
     lift_m: float
     sim_time_s: float
+
+
+#: An object's pose: position ``(3,)`` [m] and quaternion ``(4,)`` (w, x, y, z), world frame.
+ObjectPose = tuple[np.ndarray, np.ndarray]
 
 
 @functools.lru_cache(maxsize=4)
@@ -122,37 +134,49 @@ def _gripper_on_table_spec(weld_solref: tuple[float, float]) -> mujoco.MjSpec:
     return spec
 
 
-def _compile(asset: ObjectAsset, config: WorldConfig, weld_solref: tuple[float, float]):
+def _compile(
+    assets: Sequence[ObjectAsset], config: WorldConfig, weld_solref: tuple[float, float]
+) -> mujoco.MjModel:
     spec = _gripper_on_table_spec(tuple(weld_solref)).copy()
     spec.option.timestep = config.timestep_s
-    add_object(spec, asset)
+    for index, asset in enumerate(assets):
+        add_object(spec, asset, index)
     return spec.compile()
 
 
 class FreeGripperWorld:
-    """The table, one object and a free gripper; reused for every trial on that object.
+    """The table, one object (or a scene's several) and a free gripper; reused for every
+    trial on them.
 
     Attributes:
+        assets: the objects, in the world's order; ``asset`` is the first.
         model, data: the MuJoCo model and its state.
         table_height_m: height of the table top [m].
     """
 
     def __init__(
         self,
-        asset: ObjectAsset,
+        asset: ObjectAsset | Sequence[ObjectAsset],
         config: WorldConfig = WorldConfig(),
         grasp_config: FreeGraspConfig = FreeGraspConfig(),
     ) -> None:
-        self.asset = asset
+        self.assets = (asset,) if isinstance(asset, ObjectAsset) else tuple(asset)
+        self.asset = self.assets[0]
         self.grasp_config = grasp_config
-        self.model = _compile(asset, config, grasp_config.weld_solref)
+        self.model = _compile(self.assets, config, grasp_config.weld_solref)
         self.data = mujoco.MjData(self.model)
         model = self.model
         table_top = model.geom("table_top")
         self.table_height_m = float(table_top.pos[2] + table_top.size[2])
-        object_joint = model.joint(f"{OBJECT_BODY}_free")
+        self._objects_qpos = [
+            slice(adr, adr + 7)
+            for adr in (
+                int(model.joint(f"{object_body_name(i)}_free").qposadr[0])
+                for i in range(len(self.assets))
+            )
+        ]
+        self._target = 0
         hand_joint = model.joint(f"{HAND_BODY}_free")
-        self._object_qpos = slice(object_joint.qposadr[0], object_joint.qposadr[0] + 7)
         self._hand_qpos = slice(hand_joint.qposadr[0], hand_joint.qposadr[0] + 7)
         self._finger_qpos = np.array([model.joint(j).qposadr[0] for j in FINGER_JOINTS])
         self._gripper = model.actuator(GRIPPER_ACTUATOR).id
@@ -161,28 +185,30 @@ class FreeGripperWorld:
         self._T_hand_tcp = pose_matrix(tcp.pos, tcp.quat)
         hand_id = model.body(HAND_BODY).id
         hand_bodies = {b for b in range(model.nbody) if body_in_subtree(model, b, hand_id)}
-        object_id = model.body(OBJECT_BODY).id
         self._hand_geoms = frozenset(
             g for g in range(model.ngeom) if int(model.geom_bodyid[g]) in hand_bodies
         )
-        self._object_geoms = frozenset(
-            g for g in range(model.ngeom) if int(model.geom_bodyid[g]) == object_id
-        )
+        self._objects_geoms = [
+            frozenset(g for g in range(model.ngeom) if int(model.geom_bodyid[g]) == body)
+            for body in (model.body(object_body_name(i)).id for i in range(len(self.assets)))
+        ]
         self._pad_geoms = tuple(model.geom(g).id for g in PAD_GEOMS)
         self._table_geoms = frozenset(model.geom(g).id for g in TABLE_GEOMS)
 
     # --- the queries grasp_succeeded asks of a world --------------------------------------
 
-    def object_pose(self) -> tuple[np.ndarray, np.ndarray]:
-        """The object frame's position ``(3,)`` [m] and quaternion ``(4,)`` (w, x, y, z)."""
-        qpos = self.data.qpos[self._object_qpos]
+    def object_pose(self) -> ObjectPose:
+        """The target object frame's position ``(3,)`` [m] and quaternion ``(4,)``
+        (w, x, y, z)."""
+        qpos = self.data.qpos[self._objects_qpos[self._target]]
         return qpos[:3].copy(), qpos[3:].copy()
 
     def object_touches_pads(self) -> tuple[bool, bool]:
-        """Whether the object touches the (left, right) finger pad."""
+        """Whether the target object touches the (left, right) finger pad."""
         pairs = self._contacts()
+        geoms = self._objects_geoms[self._target]
         left, right = (
-            any((pad in pair) and bool(self._object_geoms & set(pair)) for pair in pairs)
+            any((pad in pair) and bool(geoms & set(pair)) for pair in pairs)
             for pad in self._pad_geoms
         )
         return left, right
@@ -233,16 +259,40 @@ class FreeGripperWorld:
         grasp: GraspPose,
         believed_table_height_m: float | None = None,
     ) -> FreeGraspResult:
-        """Put the object at rest in the given pose, try ``grasp`` (world frame) and judge.
+        """Put the (only) object at rest in the given pose, try ``grasp`` (world frame) and
+        judge: :meth:`try_grasp_in_scene` of a one-object scene."""
+        return self.try_grasp_in_scene(
+            [(object_position_m, object_quat_wxyz)], 0, grasp, math.inf, believed_table_height_m
+        )
+
+    def try_grasp_in_scene(
+        self,
+        poses: Sequence[ObjectPose],
+        target: int,
+        grasp: GraspPose,
+        neighbour_lift_m: float,
+        believed_table_height_m: float | None = None,
+    ) -> FreeGraspResult:
+        """Put every object at rest in its pose (``poses``, in the world's order), try
+        ``grasp`` (world frame) on object ``target`` and judge it there: a success that
+        leaves another object ``neighbour_lift_m`` [m] or more above its rest height is the
+        failure ``lifted_neighbour``.
 
         The fingertips are kept clear of a table believed at ``believed_table_height_m`` [m]
         (default: the true one). The state is reset completely first, so the outcome
-        depends only on the arguments and the model (the object's friction).
+        depends only on the arguments and the model (the objects' friction).
         """
+        if len(poses) != len(self.assets) or not 0 <= target < len(self.assets):
+            raise ValueError(
+                f"need a pose for each of {len(self.assets)} objects and a target among them, "
+                f"got {len(poses)} poses and target {target}"
+            )
         config, model, data = self.grasp_config, self.model, self.data
         mujoco.mj_resetData(model, data)
-        data.qpos[self._object_qpos] = np.concatenate([object_position_m, object_quat_wxyz])
-        rest = np.asarray(object_position_m, dtype=np.float64).copy()
+        for qpos, (position_m, quat_wxyz) in zip(self._objects_qpos, poses, strict=True):
+            data.qpos[qpos] = np.concatenate([position_m, quat_wxyz])
+        self._target = target
+        rest = np.asarray(poses[target][0], dtype=np.float64).copy()
         opening_m = float(
             np.clip(grasp.opening_m, config.execution.min_opening_m, GRIPPER_MAX_OPENING_M)
         )
@@ -303,12 +353,23 @@ class FreeGripperWorld:
                 if grasp_succeeded(self, float(rest[2]), execution.success_lift_m)
                 else Failure.SLIPPED
             )
+            if failure is None and self._lifts_a_neighbour(poses, neighbour_lift_m):
+                failure = Failure.LIFTED_NEIGHBOUR
         except _Failed as failed:
             failure = failed.failure
         except (mujoco.FatalError, FloatingPointError):
             failure = Failure.PHYSICS_ERROR
         lift_m = float(self.object_pose()[0][2] - rest[2])
         return FreeGraspResult(failure is None, failure, lift_m, float(data.time))
+
+    def _lifts_a_neighbour(self, poses: Sequence[ObjectPose], lift_m: float) -> bool:
+        """Whether an object other than the target is ``lift_m`` [m] or more above its rest
+        height in ``poses``."""
+        return any(
+            float(self.data.qpos[qpos][2]) - float(pose[0][2]) >= lift_m
+            for index, (qpos, pose) in enumerate(zip(self._objects_qpos, poses, strict=True))
+            if index != self._target
+        )
 
 
 class _Failed(Exception):

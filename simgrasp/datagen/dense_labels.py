@@ -110,13 +110,14 @@ class RelabelImage:
             else None
         )
         labels = verify_candidates(
-            scene.gripper,
-            view.position_m,
-            view.quat_wxyz,
+            scene.gripper_for(view.objects),
+            view.poses,
             view.grasps,
             np.concatenate([stored, more]),  # the stored first: they lead both sides
             self.config.verification.opening_margin_m,
             lift,
+            view.owners,
+            self.config.clutter.neighbour_lift_m,
         )
         again = labels.held[: len(stored)]
         held_before = self._stored_outcomes(image_id, view.grasps.rects[stored], again)

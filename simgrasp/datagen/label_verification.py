@@ -8,6 +8,12 @@ rectangle's centre point, the jaw along its axis, opened to its width plus the t
 ``opening_margin_m``. A candidate that lifts and holds the object is a positive (Cornell's
 ``cpos``), any other a negative (``cneg``). Candidates not tried are not written.
 
+In a clutter image the candidates are those of every object in the scene, and each is tried
+on its own object with the others resting where they are
+(:meth:`~simgrasp.control.free_gripper.FreeGripperWorld.try_grasp_in_scene`): a rectangle
+across two touching objects, or one whose fingers land on a neighbour, or whose lift takes a
+neighbour along, is a negative.
+
 A relabelling can instead execute each candidate the way a benchmark trial executes a
 rectangle (``simgrasp relabel --execution lifted``): the rectangle lifted from the image's
 sensed depth (:func:`~simgrasp.datagen.rectangle_trials.lifted_rectangles`); ``verify_candidates``
@@ -16,13 +22,14 @@ takes that lift as ``lift``.
 
 from __future__ import annotations
 
+import math
 from collections import Counter
-from collections.abc import Callable
+from collections.abc import Callable, Sequence
 from dataclasses import dataclass, field
 
 import numpy as np
 
-from simgrasp.control.free_gripper import FreeGraspConfig, FreeGripperWorld
+from simgrasp.control.free_gripper import FreeGraspConfig, FreeGripperWorld, ObjectPose
 from simgrasp.grasp.lifting import GraspPointConfig
 from simgrasp.grasp.outcome import Failure
 from simgrasp.grasp.pose import GraspPose
@@ -96,16 +103,20 @@ def draw_candidates(
 
 def verify_candidates(
     gripper: FreeGripperWorld,
-    object_position_m: np.ndarray,
-    object_quat_wxyz: np.ndarray,
+    poses: Sequence[ObjectPose],
     grasps: ViewGrasps,
     chosen: np.ndarray,
     opening_margin_m: float,
     lift: Callable[[np.ndarray], GraspPose | Failure] | None = None,
+    owners: np.ndarray | None = None,
+    neighbour_lift_m: float = math.inf,
 ) -> VerifiedLabels:
-    """Try candidates ``chosen`` of ``grasps`` on the object at rest in the given pose, each
-    from the same start, and split them by outcome (each side in the order of ``chosen``).
+    """Try candidates ``chosen`` of ``grasps`` on the objects at rest in ``poses`` (the
+    gripper world's objects, in its order), each from the same start, and split them by
+    outcome (each side in the order of ``chosen``).
 
+    ``owners``: ``(M,)`` the object each candidate is on (None: all on the first);
+    ``neighbour_lift_m``: a grasp that lifts another object this far [m] is a negative.
     ``lift``: maps a candidate's rectangle ``(5,)`` to the world-frame grasp executed, or to
     why there is none (a negative with that failure); None: the candidate's top-down grasp.
     """
@@ -121,7 +132,8 @@ def verify_candidates(
         if isinstance(grasp, Failure):
             failures[grasp.value] += 1
             continue
-        result = gripper.try_grasp(object_position_m, object_quat_wxyz, grasp)
+        target = 0 if owners is None else int(owners[index])
+        result = gripper.try_grasp_in_scene(poses, target, grasp, neighbour_lift_m)
         held[k] = result.success
         sim_time_s += result.sim_time_s
         if result.failure is not None:
@@ -131,15 +143,23 @@ def verify_candidates(
 
 def verify_grasps(
     gripper: FreeGripperWorld,
-    object_position_m: np.ndarray,
-    object_quat_wxyz: np.ndarray,
+    poses: Sequence[ObjectPose],
     grasps: ViewGrasps,
     rng: np.random.Generator,
     config: VerificationConfig = VerificationConfig(),
+    owners: np.ndarray | None = None,
+    neighbour_lift_m: float = math.inf,
 ) -> VerifiedLabels:
-    """Try up to ``config.max_candidates`` of ``grasps`` (drawn with ``rng``) on the object
-    at rest in the given pose, each from the same start, and split them by outcome."""
+    """Try up to ``config.max_candidates`` of ``grasps`` (drawn with ``rng``) on the objects
+    at rest in ``poses``, each from the same start, and split them by outcome
+    (:func:`verify_candidates`)."""
     chosen = draw_candidates(len(grasps), config.max_candidates, rng)
     return verify_candidates(
-        gripper, object_position_m, object_quat_wxyz, grasps, chosen, config.opening_margin_m
+        gripper,
+        poses,
+        grasps,
+        chosen,
+        config.opening_margin_m,
+        owners=owners,
+        neighbour_lift_m=neighbour_lift_m,
     )

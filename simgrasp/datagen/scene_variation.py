@@ -16,16 +16,17 @@ grey levels; an image picks one (or none) per surface and tints it with its draw
 from __future__ import annotations
 
 import colorsys
+from collections.abc import Sequence
 from dataclasses import dataclass
 
 import mujoco
 import numpy as np
 
 from simgrasp.sim.perturbation import LightsAndCamera
+from simgrasp.sim.world import object_body_name
 
 TABLE_MATERIAL = "table_top"
 TABLE_GEOM = "table_top"
-OBJECT_VISUAL_GEOM = "object_visual"
 
 
 @dataclass(frozen=True)
@@ -243,28 +244,35 @@ def draw_variation(
 class ModelAppearance:
     """The varied fields of one model as compiled, and :meth:`apply` to set a variation."""
 
-    def __init__(self, model: mujoco.MjModel, camera: str) -> None:
-        """``model`` must hold the :func:`add_texture_bank` materials."""
+    def __init__(self, model: mujoco.MjModel, camera: str, n_objects: int = 1) -> None:
+        """``model`` must hold the :func:`add_texture_bank` materials and ``n_objects``
+        objects (a clutter scene's several)."""
         self.model = model
         self._lights_and_camera = LightsAndCamera(model, camera)
         self._material = model.material(TABLE_MATERIAL).id
         self._table_geom = model.geom(TABLE_GEOM).id
-        self._object_geom = model.geom(OBJECT_VISUAL_GEOM).id
-        self._object_material = int(model.geom_matid[self._object_geom])
+        self._object_geoms = [
+            model.geom(f"{object_body_name(i)}_visual").id for i in range(n_objects)
+        ]
+        self._object_materials = [int(model.geom_matid[g]) for g in self._object_geoms]
         self._patterns = {
             p.name: model.material(p.name).id for p in TABLE_PATTERNS + OBJECT_PATTERNS
         }
 
-    def apply(self, variation: SceneVariation) -> None:
+    def apply(self, variation: SceneVariation, neighbours: Sequence[SceneVariation] = ()) -> None:
         """Set the model's colours, lights and camera pose to ``variation`` (call
-        ``mj_forward`` before rendering, so the camera's pose is recomputed)."""
+        ``mj_forward`` before rendering, so the camera's pose is recomputed); in a scene of
+        several objects, object ``i >= 1`` takes the colour and pattern of
+        ``neighbours[i - 1]``."""
         model = self.model
-        model.geom_rgba[self._object_geom] = variation.object_rgba
-        model.geom_matid[self._object_geom] = (
-            self._patterns[variation.object_pattern]
-            if variation.object_pattern is not None
-            else self._object_material
-        )
+        looks = (variation, *neighbours)
+        for geom, material, look in zip(
+            self._object_geoms, self._object_materials, looks, strict=True
+        ):
+            model.geom_rgba[geom] = look.object_rgba
+            model.geom_matid[geom] = (
+                self._patterns[look.object_pattern] if look.object_pattern is not None else material
+            )
         table_material = (
             self._patterns[variation.table_pattern]
             if variation.table_pattern is not None

@@ -1,21 +1,26 @@
 """The simulated grasp dataset: the simulation's answer to Cornell (``simgrasp dataset``).
 
 Image ``i`` of a dataset seeded ``S`` depends only on ``(S, i)`` (:func:`image_rngs`): its
-training object (drawn from the library of :mod:`simgrasp.datagen.training_objects`), the
-object's pose (a seeded spawn that settles), its appearance (:mod:`simgrasp.data.
+training object (drawn from the library of :mod:`simgrasp.datagen.training_objects`), or,
+in a share ``clutter.fraction`` of the images, a clutter scene of 2 to 6 of them in a pile or
+packed (:mod:`simgrasp.sim.clutter`, as the benchmark's clutter protocol makes its scenes),
+the object's pose (a seeded spawn that settles), its appearance (:mod:`simgrasp.data.
 scene_variation`: object and table colours and textures, lights, a small head-camera jitter,
 the depth sensor ``kinect`` or ``ideal``), and which candidates are tried. The head camera
 renders RGB and depth (320 x 320, as in a benchmark trial, the arm out of view); the view's
 geometric grasp rectangles are verified by the free gripper
 (:mod:`simgrasp.datagen.label_verification`); held grasps are written as ``cpos``, failed
-ones as ``cneg``.
+ones as ``cneg``. A clutter image's candidates are those of all its objects, each verified
+on its object with the neighbours in place (a grasp that collides with or lifts a neighbour
+is a negative).
 
 Layout of ``DIR``:
 
 - ``images/``: the Cornell layout of :mod:`simgrasp.data.cornell` (``pcdXXXXr.png``,
   ``pcdXXXXd.tiff``, ``pcdXXXXcpos.txt``, ``pcdXXXXcneg.txt``, ``z.txt`` with the object
-  instance and its family), plus ``pcdXXXXinfo.json`` per image (object, pose, appearance,
-  candidates tried and kept, failure reasons, seconds), written last: an image whose five
+  instance and its family; a clutter image's objects joined by ``+``), plus
+  ``pcdXXXXinfo.json`` per image (object, pose, appearance, candidates tried and kept,
+  failure reasons, seconds), written last: an image whose five
   files exist is finished, and a re-run skips it.
 - ``objects/``: the training library (meshes, convex parts, grasp candidates,
   ``training_manifest.json``).
@@ -45,7 +50,7 @@ import trimesh
 from simgrasp import __version__
 from simgrasp.camera_model import CameraFrame
 from simgrasp.control.arm_scene import ArmScene
-from simgrasp.control.free_gripper import FreeGripperWorld
+from simgrasp.control.free_gripper import FreeGripperWorld, ObjectPose
 from simgrasp.data.cornell import sample_stem, write_sample
 from simgrasp.datagen.label_verification import (
     VerificationConfig,
@@ -64,6 +69,7 @@ from simgrasp.errors import UserError
 from simgrasp.groundtruth.grasp_labels import LabelConfig, ViewGrasps, ground_truth_grasps
 from simgrasp.output_paths import write_text_atomically
 from simgrasp.provenance import git_revision
+from simgrasp.sim.clutter import ARRANGEMENTS, ClutterConfig, place_objects
 from simgrasp.sim.depth_sensor import sense
 from simgrasp.sim.robot import HEAD_CAMERA
 from simgrasp.sim.world import WorldConfig
@@ -76,6 +82,27 @@ IMAGE_LOG = "images.jsonl"
 IMAGE_FILES = ("r.png", "d.tiff", "cpos.txt", "cneg.txt", "info.json")
 #: Most images of one object a worker renders in one go (progress granularity).
 IMAGES_PER_TASK = 8
+#: Joins the objects of a clutter image into its object name (``a+b+c``).
+SCENE_SEPARATOR = "+"
+
+
+@dataclass(frozen=True)
+class ClutterImages:
+    """The clutter images of a dataset.
+
+    Attributes:
+        fraction: share of the images that are clutter scenes (0: none).
+        scene: how a scene is made (its ``arrangement`` is drawn per image, pile or packed,
+            half each).
+        neighbour_lift_m: a grasp that lifts another object of the scene this far above its
+            rest height is a negative [m].
+    """
+
+    fraction: float = 0.0
+    scene: ClutterConfig = field(
+        default_factory=lambda: ClutterConfig(min_objects=2, max_objects=6)
+    )
+    neighbour_lift_m: float = 0.03
 
 
 @dataclass(frozen=True)
@@ -88,6 +115,7 @@ class DatasetConfig:
         labels: the geometric candidates' acceptance rules.
         variation: the appearance ranges.
         verification: how many candidates are tried, and how.
+        clutter: the clutter images (none by default).
     """
 
     n_objects: int = 300
@@ -95,6 +123,7 @@ class DatasetConfig:
     labels: LabelConfig = field(default_factory=LabelConfig)
     variation: VariationRanges = field(default_factory=VariationRanges)
     verification: VerificationConfig = field(default_factory=VerificationConfig)
+    clutter: ClutterImages = field(default_factory=lambda: ClutterImages())
 
 
 @dataclass(frozen=True)
@@ -122,18 +151,37 @@ class ImageRngs:
     appearance: np.random.Generator
     sensor: np.random.Generator
     candidates: np.random.Generator
+    scene: np.random.Generator
 
 
 def image_rngs(seed: int, image_id: int) -> ImageRngs:
     """The streams of image ``image_id`` of a dataset seeded ``seed``: they depend on
-    ``(seed, image_id)`` only."""
-    children = np.random.SeedSequence([int(seed), int(image_id)]).spawn(5)
+    ``(seed, image_id)`` only (``scene``, the sixth, came with clutter images: the other
+    five are those of a dataset made before)."""
+    children = np.random.SeedSequence([int(seed), int(image_id)]).spawn(6)
     return ImageRngs(*(np.random.default_rng(c) for c in children))
 
 
-def image_object(seed: int, image_id: int, object_names: list[str]) -> str:
-    """The training object image ``image_id`` shows."""
-    return object_names[int(image_rngs(seed, image_id).object.integers(len(object_names)))]
+def image_object(
+    seed: int, image_id: int, object_names: list[str], config: DatasetConfig | None = None
+) -> str:
+    """The training object image ``image_id`` shows; for a clutter image (a share
+    ``config.clutter.fraction`` of them), its 2 to 6 distinct objects joined by
+    :data:`SCENE_SEPARATOR`, the first drawn as a single-object image draws its object."""
+    rngs = image_rngs(seed, image_id)
+    first = object_names[int(rngs.object.integers(len(object_names)))]
+    if config is None or rngs.scene.uniform() >= config.clutter.fraction:
+        return first
+    limits = config.clutter.scene
+    count = int(rngs.scene.integers(limits.min_objects, limits.max_objects + 1))
+    others = [name for name in object_names if name != first]
+    chosen = rngs.scene.choice(len(others), size=min(count - 1, len(others)), replace=False)
+    return SCENE_SEPARATOR.join([first, *(others[int(k)] for k in chosen)])
+
+
+def scene_objects(image_object_name: str) -> list[str]:
+    """The training objects of an image's object name (one, or a clutter image's several)."""
+    return image_object_name.split(SCENE_SEPARATOR)
 
 
 def image_done(images_dir: Path, image_id: int) -> bool:
@@ -145,15 +193,35 @@ def image_done(images_dir: Path, image_id: int) -> bool:
 class ObjectScene(ArmScene):
     """One training object's :class:`~simgrasp.control.arm_scene.ArmScene` (with the texture
     bank), its appearance controls, free gripper and grasp candidates, reused for all its
-    images."""
+    images; or a clutter image's objects (``name`` joins them with :data:`SCENE_SEPARATOR`).
+
+    Attributes:
+        name: the image's object name; ``names`` its objects, in the world's order.
+        records, all_candidates: each object's library record and grasp candidates;
+            ``record`` and ``candidates`` are the first object's.
+        gripper: the free gripper world of the first object alone.
+    """
 
     def __init__(self, library: TrainingLibrary, name: str, config: DatasetConfig) -> None:
-        super().__init__(library.asset(name), config.world, add_texture_bank)
+        self.names = tuple(scene_objects(name))
+        super().__init__([library.asset(n) for n in self.names], config.world, add_texture_bank)
         self.name = name
-        self.record = library.record(name)
-        self.candidates = library.candidates(name)
-        self.appearance = ModelAppearance(self.world.model, HEAD_CAMERA)
+        self.records = tuple(library.record(n) for n in self.names)
+        self.record = self.records[0]
+        self.all_candidates = tuple(library.candidates(n) for n in self.names)
+        self.candidates = self.all_candidates[0]
+        self.appearance = ModelAppearance(self.world.model, HEAD_CAMERA, len(self.names))
+        self._config = config
         self.gripper = FreeGripperWorld(self.asset, config.world, config.verification.grasp)
+
+    def gripper_for(self, objects: tuple[int, ...]) -> FreeGripperWorld:
+        """The free gripper world of the objects ``objects`` (indices into ``names``, in
+        that order): :attr:`gripper` for the first alone (or for none: nothing to try),
+        else built for them."""
+        if objects in ((), (0,)):
+            return self.gripper
+        assets = [self.assets[i] for i in objects]
+        return FreeGripperWorld(assets, self._config.world, self._config.verification.grasp)
 
 
 def _rounded(values: Iterable[float]) -> list[float]:
@@ -166,12 +234,18 @@ class RenderedView:
 
     Attributes:
         rngs: the image's streams; ``candidates`` is still unused.
-        variation: the appearance drawn.
-        position_m, quat_wxyz: the object's settled pose (world frame) [m].
+        variation: the appearance drawn (a clutter image's first object's look, table,
+            lights and camera).
+        position_m, quat_wxyz: the first object's settled pose (world frame) [m].
         frame: the camera's capture (RGB and true depth).
         depth_m: ``(H, W)`` the depth sensor's output [m], NaN for holes.
-        grasps: the view's geometric candidates.
+        grasps: the view's geometric candidates (of every object in the scene).
         render_s: wall time so far [s].
+        objects: the scene's objects that rest in the workspace (indices into the scene's
+            ``names``); a single-object image's is ``(0,)``.
+        poses: each of ``objects``' settled pose (world frame).
+        owners: ``(M,)`` the position in ``objects`` of each candidate's object.
+        arrangement: ``pile`` or ``packed`` for a clutter image, None otherwise.
     """
 
     rngs: ImageRngs
@@ -182,41 +256,112 @@ class RenderedView:
     depth_m: np.ndarray
     grasps: ViewGrasps
     render_s: float
+    objects: tuple[int, ...]
+    poses: tuple[ObjectPose, ...]
+    owners: np.ndarray
+    arrangement: str | None
 
 
 def render_view(
     scene: ObjectScene, seed: int, image_id: int, config: DatasetConfig
 ) -> RenderedView:
     """Pose, dress and render image ``image_id`` of a dataset seeded ``seed`` (it depends on
-    ``(seed, image_id)`` only), and find its geometric grasp candidates."""
+    ``(seed, image_id)`` only), and find its geometric grasp candidates: those of the object,
+    or of every object a clutter scene keeps in the workspace."""
     clock = time.perf_counter()
     rngs = image_rngs(seed, image_id)
     world = scene.world
     variation = draw_variation(rngs.appearance, scene.asset.rgba, config.variation)
-    scene.appearance.apply(variation)
+    neighbours = [
+        draw_variation(rngs.appearance, a.rgba, config.variation) for a in scene.assets[1:]
+    ]
+    scene.appearance.apply(variation, neighbours)
     world.reset()
-    position, quat = world.spawn_object(rngs.pose)
+    arrangement = None
+    if len(scene.assets) == 1:
+        world.spawn_object(rngs.pose)
+        objects = [0]
+    else:
+        arrangement = ARRANGEMENTS[int(rngs.pose.integers(len(ARRANGEMENTS)))]
+        clutter = dataclasses.replace(config.clutter.scene, arrangement=arrangement)
+        objects = place_objects(world, clutter, rngs.pose)
     mujoco.mj_forward(world.model, world.data)
     frame = scene.camera.capture(world.data)
     depth_m = sense(frame, world, variation.depth_sensor, rngs.sensor)
-    grasps = ground_truth_grasps(
-        scene.candidates, world.T_world_object(), world.table_height_m, frame, config.labels
-    )
+    poses, parts = [], []
+    for index in objects:
+        world.focus(index)
+        poses.append(world.object_pose())
+        parts.append(
+            ground_truth_grasps(
+                scene.all_candidates[index],
+                world.T_world_object(),
+                world.table_height_m,
+                frame,
+                config.labels,
+            )
+        )
+    world.focus(0)
+    position, quat = world.object_pose()
+    owners = np.array([k for k, grasps in enumerate(parts) for _ in range(len(grasps))], dtype=int)
     return RenderedView(
-        rngs, variation, position, quat, frame, depth_m, grasps, time.perf_counter() - clock
+        rngs,
+        variation,
+        position,
+        quat,
+        frame,
+        depth_m,
+        ViewGrasps.concatenate(parts),
+        time.perf_counter() - clock,
+        tuple(objects),
+        tuple(poses),
+        owners,
+        arrangement,
+    )
+
+
+def verify_view(scene: ObjectScene, view: RenderedView, config: DatasetConfig) -> VerifiedLabels:
+    """Verify up to ``config.verification.max_candidates`` of the view's candidates (drawn
+    with its ``candidates`` stream) on the objects of the scene, each on its own object."""
+    return verify_grasps(
+        scene.gripper_for(view.objects),
+        view.poses,
+        view.grasps,
+        view.rngs.candidates,
+        config.verification,
+        owners=view.owners,
+        neighbour_lift_m=config.clutter.neighbour_lift_m,
     )
 
 
 def image_record(scene: ObjectScene, view: RenderedView, labels: VerifiedLabels) -> dict:
-    """The ``info.json`` fields of a labelled view (without ``image_id`` and ``wall_s``)."""
-    return {
+    """The ``info.json`` fields of a labelled view (without ``image_id`` and ``wall_s``); a
+    clutter image's ``family`` and ``category`` join its objects', and it adds its
+    ``arrangement`` and the ``in_scene`` objects with their poses."""
+    record: dict = {
         "object": scene.name,
-        "family": scene.record["family"],
-        "category": scene.record["category"],
+        "family": SCENE_SEPARATOR.join(r["family"] for r in scene.records),
+        "category": SCENE_SEPARATOR.join(r["category"] for r in scene.records),
         "object_pose": {
             "position_m": _rounded(view.position_m),
             "quat_wxyz": _rounded(view.quat_wxyz),
         },
+    }
+    if view.arrangement is not None:
+        record["arrangement"] = view.arrangement
+        record["in_scene"] = [
+            {
+                "object": scene.names[index],
+                "position_m": _rounded(position),
+                "quat_wxyz": _rounded(quat),
+                "candidates": int(np.sum(view.owners == k)),
+            }
+            for k, (index, (position, quat)) in enumerate(
+                zip(view.objects, view.poses, strict=True)
+            )
+        ]
+    return {
+        **record,
         "variation": view.variation.as_dict(),
         "n_candidates": labels.n_candidates,
         "n_tried": labels.n_tried,
@@ -249,14 +394,7 @@ class GenerateImage:
         """Write image ``image_id`` (all five files); returns its info record."""
         clock = time.perf_counter()
         view = render_view(scene, self.seed, image_id, self.config)
-        labels = verify_grasps(
-            scene.gripper,
-            view.position_m,
-            view.quat_wxyz,
-            view.grasps,
-            view.rngs.candidates,
-            self.config.verification,
-        )
+        labels = verify_view(scene, view, self.config)
         write_sample(
             self.images_dir,
             image_id,
@@ -265,7 +403,7 @@ class GenerateImage:
             labels.positives,
             labels.negatives,
             object_id=scene.name,
-            description=scene.record["family"],
+            description=SCENE_SEPARATOR.join(r["family"] for r in scene.records),
         )
         info = {"image_id": image_id, **image_record(scene, view, labels)}
         info["wall_s"] = round(time.perf_counter() - clock, 4)
@@ -360,8 +498,13 @@ def _tasks(todo: dict[str, list[int]]) -> list[tuple[str, list[int]]]:
 
 
 def settings_record(seed: int, config: DatasetConfig) -> dict:
-    """The settings that define the images (a re-run must match them)."""
-    return {"seed": int(seed), "config": json.loads(json.dumps(dataclasses.asdict(config)))}
+    """The settings that define the images (a re-run must match them). Without clutter
+    images they hold no clutter fields: a dataset made before clutter existed keeps its
+    settings."""
+    record = json.loads(json.dumps(dataclasses.asdict(config)))
+    if config.clutter.fraction == 0.0:
+        del record["clutter"]
+    return {"seed": int(seed), "config": record}
 
 
 def software_versions() -> dict[str, str]:
@@ -382,8 +525,9 @@ def held_out_splits(
     """Object-wise and image-wise test splits.
 
     ``object_test_objects``: ``round(fraction x n)`` instances of each family (at least one
-    where the family has two or more), drawn with ``splits.seed``; all their images are the
-    object-wise test set ``object_test_images``. Of the remaining images,
+    where the family has two or more), drawn with ``splits.seed``; all their images (a
+    clutter image with any of them among its objects too) are the object-wise test set
+    ``object_test_images``. Of the remaining images,
     ``image_test_fraction`` are the image-wise test set ``image_test_images`` (their objects
     also appear in training); the rest are ``train_images``.
     """
@@ -399,8 +543,8 @@ def held_out_splits(
         held_out += [str(x) for x in rng.choice(names, size=n, replace=False)]
     held = set(held_out)
     ids = sorted(image_objects)
-    object_test = [i for i in ids if image_objects[i] in held]
-    rest = np.array([i for i in ids if image_objects[i] not in held], dtype=int)
+    object_test = [i for i in ids if held & set(scene_objects(image_objects[i]))]
+    rest = np.array([i for i in ids if not held & set(scene_objects(image_objects[i]))], dtype=int)
     n_image_test = round(splits.image_test_fraction * len(rest))
     image_test = sorted(int(i) for i in rng.choice(rest, size=n_image_test, replace=False))
     image_test_set = set(image_test)
@@ -423,7 +567,7 @@ def _check_settings(path: Path, settings: dict) -> None:
         raise UserError(
             f"{path.parent} holds a dataset generated with other settings (seed "
             f"{previous.get('seed') if previous else '?'}, see {path.name}); re-run with the "
-            "same --seed, --objects and --candidates to resume it, or choose a new --out"
+            "same --seed, --objects, --candidates and --clutter to resume it, or choose a new --out"
         )
 
 
@@ -447,6 +591,7 @@ def dataset_config(generation: dict) -> DatasetConfig:
         config = dataclasses.replace(
             defaults,
             n_objects=int(stored["n_objects"]),
+            clutter=ClutterImages(float(stored.get("clutter", {}).get("fraction", 0.0))),
             verification=dataclasses.replace(
                 defaults.verification,
                 max_candidates=int(stored["verification"]["max_candidates"]),
@@ -525,7 +670,7 @@ def generate_dataset(
     start = time.perf_counter()
     library = open_library(out_dir, seed, config, workers, log)
     names = library.names()
-    image_objects = {i: image_object(seed, i, names) for i in range(n_images)}
+    image_objects = {i: image_object(seed, i, names, config) for i in range(n_images)}
     todo = {i: name for i, name in image_objects.items() if not image_done(images_dir, i)}
     n_todo = len(todo)
     log(f"dataset: {n_images - n_todo} of {n_images} images already done, {n_todo} to go")
@@ -566,6 +711,9 @@ def _totals(infos: list[dict]) -> dict:
         "images_without_positives": sum(info["n_positive"] == 0 for info in infos),
         "mean_tried_per_image": round(sum(info["n_tried"] for info in infos) / n, 2),
         "mean_positives_per_image": round(sum(info["n_positive"] for info in infos) / n, 2),
+        "clutter_images": dict(
+            sorted(Counter(info["arrangement"] for info in infos if "arrangement" in info).items())
+        ),
         "failures": dict(sorted(failures.items())),
     }
 

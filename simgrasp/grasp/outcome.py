@@ -23,3 +23,5 @@ class Failure(str, Enum):
     NO_GRASP_POSE = "no_grasp_pose"  # the chosen rectangle gave no finite 3D grasp pose
     OBJECT_ERROR = "object_error"  # the object could not be built into a world (bad mesh)
     TRIAL_ERROR = "trial_error"  # an unexpected exception in the trial itself (a bug)
+    # labelling in a clutter scene: the grasp held its target and lifted another object too
+    LIFTED_NEIGHBOUR = "lifted_neighbour"

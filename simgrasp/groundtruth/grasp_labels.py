@@ -24,6 +24,8 @@ These rectangles are what the oracle policy returns, what Det./Tr. is judged aga
 
 from __future__ import annotations
 
+import dataclasses
+from collections.abc import Sequence
 from dataclasses import dataclass
 
 import numpy as np
@@ -177,6 +179,18 @@ class ViewGrasps:
     @classmethod
     def empty(cls) -> ViewGrasps:
         return cls(np.zeros((0, 5)), np.zeros(0), np.zeros((0, 3)), np.zeros((0, 3)), np.zeros(0))
+
+    @classmethod
+    def concatenate(cls, parts: Sequence[ViewGrasps]) -> ViewGrasps:
+        """The grasps of ``parts`` (e.g. each object of a clutter scene), in their order."""
+        if not parts:
+            return cls.empty()
+        return cls(
+            *(
+                np.concatenate([getattr(part, f.name) for part in parts])
+                for f in dataclasses.fields(cls)
+            )
+        )
 
     def __len__(self) -> int:
         return len(self.rects)
