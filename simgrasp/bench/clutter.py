@@ -30,6 +30,7 @@ from typing import Any
 import numpy as np
 
 from simgrasp.analysis.record import TrialRecord
+from simgrasp.bench.ray_backend import RayBackend, run_on_ray
 from simgrasp.bench.run_folder import FolderMode, RunFolder, run_inputs
 from simgrasp.bench.run_limits import check_seed, check_trials
 from simgrasp.bench.runner import RunOrigin, protocol_calibration, run_into_folder
@@ -42,6 +43,7 @@ from simgrasp.bench.trial import (
     trial_header,
 )
 from simgrasp.bench.workers import run_in_workers
+from simgrasp.errors import UserError
 from simgrasp.grasp.outcome import Failure
 from simgrasp.objects.asset import ObjectAsset
 from simgrasp.objects.materials import get_material
@@ -255,6 +257,19 @@ def _scene_task(
         return _error_result(spec, policy_name, config, calibration, error, run_dir)
 
 
+def _scene_chunk(
+    specs: Sequence[SceneSpec],
+    policy_name: str,
+    calibration: Calibration,
+    config: TrialConfig,
+    run_dir: Path,
+    policy: Policy,
+) -> list[SceneResult]:
+    """A Ray actor's task: each scene of ``specs`` with the actor's ``policy`` (media are
+    written on the driver's machine only, so none)."""
+    return [_scene_task(s, policy_name, calibration, config, run_dir, False, policy) for s in specs]
+
+
 def _error_result(
     spec: SceneSpec,
     policy_name: str,
@@ -317,15 +332,19 @@ def run_clutter_benchmark(
     calibration: Calibration | None = None,
     save_media: bool = False,
     origin: RunOrigin = RunOrigin(),
-    workers: int = 1,
+    workers: int | None = 1,
     policy_spec: str | None = None,
+    backend: RayBackend | None = None,
 ) -> dict:
     """Run the clutter scenes ``specs`` into the run folder ``run_dir``; return the summary.
 
     The run folder behaves as :func:`~simgrasp.bench.runner.run_benchmark`'s (lock,
-    ``run.json``, resume, signals, ``workers``: one scene per worker task); a scene is
-    skipped (a warning, no rows) when too few of its objects come to rest in the workspace.
+    ``run.json``, resume, signals, ``workers``: one scene per worker task, or per Ray actor
+    task with a Ray ``backend``, the rows those of one process); a scene is skipped (a
+    warning, no rows) when too few of its objects come to rest in the workspace.
     """
+    if backend is not None and save_media:
+        raise UserError("--save-media writes media on this machine: run it without --backend ray")
     if config.clutter is None:
         config = replace(config, clutter=ClutterConfig())
     trial_keys = [[s.id, s.seed, [a.name for a in s.assets]] for s in specs]
@@ -340,9 +359,19 @@ def run_clutter_benchmark(
         finished.extend(done_scenes)
         todo = [s for s in specs if s.id not in done_scenes]
         settings = (policy_name, calibration, config, folder.path, save_media)
-        if workers > 1:
+        results: Iterator[SceneResult]
+        if backend is not None:
+            run_chunk = partial(
+                _scene_chunk, policy_name=policy_name, calibration=calibration, config=config
+            )
+            chunks = run_on_ray(
+                [[spec] for spec in todo], run_chunk, policy, policy_spec, backend, workers,
+                folder.path / "errors.log",
+            )  # fmt: skip
+            results = (result for chunk in chunks for result in chunk)
+        elif (workers or 1) > 1:
             tasks = [partial(_scene_task, spec, *settings) for spec in todo]
-            results = run_in_workers(tasks, workers, policy, policy_spec)
+            results = run_in_workers(tasks, workers or 1, policy, policy_spec)
         else:
             results = (_scene_task(spec, *settings, policy) for spec in todo)
         for result in results:

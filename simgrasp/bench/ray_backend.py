@@ -4,7 +4,7 @@ The driver (this process) keeps the run folder as with local workers (:mod:`.wor
 is the one writer, and takes results in the order it submitted the tasks, so the rows are
 those of a one-process run, in its order. Each of ``workers`` Ray actors (default: one per
 CPU of the cluster) holds a policy built once from its spec and runs one object's pending
-trials per task.
+trials per task (or one clutter scene).
 
 Nothing is assumed shared between the machines but the installed packages (simgrasp, and
 an outside policy's package, on every node). What a trial reads from disk is shipped by
@@ -26,7 +26,6 @@ from dataclasses import dataclass, replace
 from pathlib import Path
 from typing import Any
 
-from simgrasp.analysis.record import TrialRecord
 from simgrasp.errors import UserError
 from simgrasp.groundtruth.candidate_cache import default_cache_dir
 from simgrasp.objects.asset import ObjectAsset
@@ -121,8 +120,8 @@ def _spec_at(spec_text: str, local: Path) -> str:
     return str(local) if spec.kind == "checkpoint" else f"{spec.target}:{local}"
 
 
-#: Runs one task's trials: ``run_chunk(items, run_dir=..., policy=...)`` -> their records.
-ChunkRunner = Callable[..., list[TrialRecord]]
+#: Runs one task's items: ``run_chunk(items, run_dir=..., policy=...)`` -> their results.
+ChunkRunner = Callable[..., list[Any]]
 
 
 class _TrialActor:
@@ -144,20 +143,35 @@ class _TrialActor:
             self.error = f"{type(error).__name__}: {error}"
 
     def run(
-        self, run_chunk: ChunkRunner, shipped: Sequence[tuple[Any, _ShippedAsset]]
-    ) -> tuple[list[TrialRecord], str] | str:
-        """The records of one task's trials (each item with its asset's meshes at their
-        shipped copies) and the tracebacks they logged; or why the actor has no policy."""
+        self, run_chunk: ChunkRunner, shipped: Sequence[tuple[Any, tuple[_ShippedAsset, ...]]]
+    ) -> tuple[list[Any], str] | str:
+        """The results of one task's items (each with its assets' meshes at their shipped
+        copies) and the tracebacks they logged; or why the actor has no policy."""
         if self.policy is None:
             return self.error or "the worker has no policy"
         cache = _node_cache()
-        items = [replace(item, asset=asset.local(cache)) for item, asset in shipped]
+        items = [
+            _with_assets(item, tuple(asset.local(cache) for asset in assets))
+            for item, assets in shipped
+        ]
         # The task's folder only catches its errors.log; removed with it, so a node keeps none.
         with tempfile.TemporaryDirectory(prefix="simgrasp-ray-run-") as scratch:
             records = run_chunk(items, run_dir=Path(scratch), policy=self.policy)
             log = Path(scratch) / "errors.log"
             errors = log.read_text() if log.is_file() else ""
         return records, errors
+
+
+def _assets_of(item: Any) -> tuple[ObjectAsset, ...]:
+    """An item's objects: a clutter scene's ``assets``, or a trial's one ``asset``."""
+    return tuple(item.assets) if hasattr(item, "assets") else (item.asset,)
+
+
+def _with_assets(item: Any, assets: tuple[ObjectAsset, ...]) -> Any:
+    """``item`` with its objects replaced by ``assets`` (as :func:`_assets_of` reads them)."""
+    return (
+        replace(item, assets=assets) if hasattr(item, "assets") else replace(item, asset=assets[0])
+    )
 
 
 def connect(backend: RayBackend, workers: int | None) -> int:
@@ -190,10 +204,11 @@ def run_on_ray(
     backend: RayBackend,
     workers: int | None,
     errors_log: Path,
-) -> Iterator[list[TrialRecord]]:
-    """``run_chunk``'s records of each chunk, in the order of ``chunks``, computed by Ray
-    actors. A chunk's items are dataclasses with an ``asset`` (an object's trials, or its
-    trial specs): each asset's meshes are shipped. Tracebacks are appended to
+) -> Iterator[list[Any]]:
+    """``run_chunk``'s results of each chunk (a list per chunk: trial records, or clutter
+    scene results), in the order of ``chunks``, computed by Ray actors. A chunk's items are
+    dataclasses with an ``asset`` (an object's trials, or its trial specs) or ``assets`` (a
+    clutter scene): each asset's meshes are shipped. Tracebacks are appended to
     ``errors_log``."""
     import ray
     from ray.exceptions import RayActorError
@@ -210,11 +225,13 @@ def run_on_ray(
     ]
     assets: dict[str, _ShippedAsset] = {}
 
-    def payload(chunk: Sequence[Any]) -> list[tuple[Any, _ShippedAsset]]:
-        for item in chunk:
-            if item.asset.name not in assets:
-                assets[item.asset.name] = _ship_asset(store, item.asset)
-        return [(item, assets[item.asset.name]) for item in chunk]
+    def shipped(asset: ObjectAsset) -> _ShippedAsset:
+        if asset.name not in assets:
+            assets[asset.name] = _ship_asset(store, asset)
+        return assets[asset.name]
+
+    def payload(chunk: Sequence[Any]) -> list[tuple[Any, tuple[_ShippedAsset, ...]]]:
+        return [(item, tuple(map(shipped, _assets_of(item)))) for item in chunk]
 
     pool = ActorPool(actors)  # hands each task to an idle actor; results in submission order
     try:
@@ -230,7 +247,7 @@ def run_on_ray(
             ray.kill(actor)
 
 
-def _received(pool: Any, errors_log: Path, actor_error: type[Exception]) -> list[TrialRecord]:
+def _received(pool: Any, errors_log: Path, actor_error: type[Exception]) -> list[Any]:
     try:
         result = pool.get_next()
     except actor_error:

@@ -115,8 +115,6 @@ def run_policy(
             calibrations,
         )  # fmt: skip
     if config.protocol.clutter:
-        if execution.backend is not None:
-            raise UserError("clutter scenes run on this machine's workers: use --backend local")
         clutter = config.clutter or ClutterConfig()
         return run_clutter_benchmark(
             scene_list(objects, trials, seed, clutter),
@@ -129,8 +127,9 @@ def run_policy(
             calibration=calibration,
             save_media=execution.save_media,
             origin=origin,
-            workers=execution.workers or 1,
+            workers=execution.workers,
             policy_spec=policy_spec,
+            backend=execution.backend,
         )
     return _run_trials(
         trial_list(objects, trials, seed), label, policy, run_dir, config, execution, origin,
