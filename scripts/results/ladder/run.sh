@@ -10,7 +10,9 @@
 #     prefix_baseline.py). Noise 0.07 (level with the shipped detector at seed 0) is ranked
 #     by compare, not gated.
 #     Verdicts: results/ladder/regress/s<S>-<rung>.json.
-#  3. summary.py pools the rungs' paired trials over all eleven seeds -> results/ladder/ladder.md
+#  3. gate_list.sh: the 5-point rung and the equivalent one on 480 trials (20 per object),
+#     the 240-trial runs extended.
+#  4. summary.py pools the rungs' paired trials over all eleven seeds -> results/ladder/ladder.md
 # Restartable: every run resumes. Run from the repository root: bash scripts/results/ladder/run.sh
 set -euo pipefail
 export MUJOCO_GL="${MUJOCO_GL:-egl}"
@@ -43,6 +45,8 @@ for s in 1 2 3 4 5 6 7 8 9 10; do
 done
 # The drop of about 10 points on the full 240-trial list too (the CI gate's list).
 for s in 1 2 3 4 5 6 7 8 9 10; do regress "$s" noise-0.13 10 -t10; done
+# The 5-point rung and the equivalent one on a list long enough for a 5-point drop.
+bash scripts/results/ladder/gate_list.sh
 # The prefix baselines hold: the shipped detector run afresh on seed 1's 120-trial prefix.
 simgrasp regress --policy policies/default.pt --baseline "$RUNS/baselines/s1-t5.json" \
   --out "$RUNS/s1/default-t5" --json "$OUT/regress/s1-default-t5.json" $W

@@ -4,7 +4,8 @@
   0-4 of each object, seeds 0-10: 1,320 paired trials each), with an exact McNemar test
   between neighbours on those pairs; and seed 0's main job (240 trials, every rung) alone.
 - The gate: for each rung and seed 1-10, regress's verdict against that seed's baseline of
-  the shipped detector, the trials it needed, and how many seeds flagged it.
+  the shipped detector, the trials it needed, and how many seeds flagged it (on each trial
+  list it ran: run.sh's, and gate_list.sh's longer one).
 
     python scripts/results/ladder/summary.py runs/ladder --out results/ladder/ladder.md
 """
@@ -100,7 +101,8 @@ def main() -> None:
         "|---|---|---|---|---|---|",
     ]
     for rung in rungs:
-        for suffix in ("", "-t10"):  # the rung's own list, and the full list where run too
+        # the rung's own list, the 240-trial list where run too, gate_list.sh's 480
+        for suffix in ("", "-t10", "-t20"):
             verdicts = [
                 json.loads(path.read_text())
                 for seed in SEEDS
