@@ -194,11 +194,18 @@ EQUIVALENT = (
     Equivalent(
         "stats",
         "sign_test_power",
-        r"np\.arange\(1, trials \+ 1\)|\.astype\(int\) \+ 1",
-        r"np\.arange\(trials \+ 1\)|np\.arange\(1, trials \+ 2\)|\.astype\(None\) \+ 1",
-        "a discordant count of 0 can never reject and one of trials + 1 has probability 0, "
-        "so neither adds to the power; float critical counts compare and index as the "
-        "integers they hold",
+        r"np\.arange\(1, trials \+ 1\)",
+        r"np\.arange\(trials \+ 1\)|np\.arange\(1, trials \+ 2\)",
+        "a discordant count of 0 never rejects (its threshold, 1, has a tail of 0) and one of "
+        "trials + 1 has probability 0, so neither adds to the power",
+    ),
+    Equivalent(
+        "stats",
+        "rejecting_losses",
+        r"initial=0\)",
+        r"initial=1\)",
+        "the counts are >= 0, so max(d, 1) differs from max(d, 0) only when every count is 0 "
+        "(or there is none), where the extra halving leaves the bracket [0, 1] as it is",
     ),
     Equivalent(
         "stats",
@@ -369,13 +376,6 @@ EQUIVALENT = (
         r"binomtest\((only_a|losses), discordant, (alternative=|0\.5, \).pvalue)",
         "scipy's binomtest defaults to p = 0.5 and alternative='two-sided'; only the "
         "one-sided test's alternative matters, and its mutants are killed",
-    ),
-    Equivalent(
-        "stats",
-        "sign_test_power",
-        r"d = np\.arange\(1, trials \+ 1\)",
-        r"d = np\.arange\(trials \+ 1\)",
-        "with no discordant pair (d = 0) the critical count exceeds d, so that term adds 0",
     ),
     Equivalent(
         "stats",

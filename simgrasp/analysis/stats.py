@@ -161,12 +161,24 @@ def sign_test_power(trials: int, drop: float, flip_rate: float, alpha: float) ->
     if p_discordant == 0.0:
         return 0.0
     d = np.arange(1, trials + 1)
-    # The smallest loss count c that rejects among d discordant pairs: P(X >= c) <= alpha.
-    critical = binom.isf(alpha, d, 0.5).astype(int) + 1
-    lower = np.maximum(critical - 1, 0)
-    critical = np.where(binom.sf(lower - 1, d, 0.5) <= alpha, lower, critical)
-    rejects = binom.sf(critical - 1, d, p_loss / p_discordant)
-    return float(np.sum(binom.pmf(d, trials, p_discordant) * np.where(critical <= d, rejects, 0)))
+    rejects = binom.sf(rejecting_losses(d, alpha) - 1, d, p_loss / p_discordant)
+    return float(np.sum(binom.pmf(d, trials, p_discordant) * rejects))
+
+
+def rejecting_losses(discordant: np.ndarray, alpha: float) -> np.ndarray:
+    """For each discordant pair count ``d``, the smallest loss count ``c`` at which
+    :func:`sign_test_one_sided` rejects at ``alpha``: ``P(X >= c) <= alpha`` with
+    ``X ~ Binomial(d, 1/2)``; ``d + 1`` where no count rejects. Found by bisection on the
+    exact tail, all counts at once (``c = 0`` never rejects for ``alpha < 1``; ``c = d + 1``
+    always does, its tail being 0), in as many halvings as the widest bracket needs."""
+    if not 0.0 < alpha < 1.0:
+        raise ValueError(f"alpha must lie in (0, 1), got {alpha}")
+    low, high = np.zeros_like(discordant), discordant + 1
+    for _ in range(int(np.max(discordant, initial=0)).bit_length()):
+        middle = (low + high) // 2
+        rejects = binom.sf(middle - 1, discordant, 0.5) <= alpha
+        low, high = np.where(rejects, low, middle), np.where(rejects, middle, high)
+    return high
 
 
 def minimum_detectable_drop(

@@ -6,6 +6,7 @@ from __future__ import annotations
 
 import math
 
+import numpy as np
 import pytest
 
 from simgrasp.analysis.stats import paired_difference_interval, wilson_interval
@@ -197,3 +198,32 @@ def test_the_wilson_upper_bound_of_all_successes_is_clamped_to_one():
     # 16 of 16: the formula's upper bound is 1 + 2e-16 in floating point
     assert wilson_interval(16, 16)[1] == 1.0
     assert wilson_interval(0, 16)[0] == 0.0
+
+
+@pytest.mark.parametrize("alpha", [0.05, 0.01, 0.2, 2**-10, 11 / 1024, 0.5, 0.999])
+def test_the_rejecting_loss_count_is_the_first_the_sign_test_rejects_by_a_scan(alpha):
+    # 2**-10 and 11/1024 are tails of 10 pairs exactly (10 and 9 losses): rejected at equality
+    from simgrasp.analysis.stats import rejecting_losses, sign_test_one_sided
+
+    d = np.arange(1, 61)
+    scanned = [
+        next((c for c in range(n + 1) if sign_test_one_sided(c, n - c) <= alpha), n + 1)
+        for n in d
+    ]
+    assert rejecting_losses(d, alpha).tolist() == scanned
+    # each count alone too: its own bracket needs as many halvings as its own size says
+    assert [int(rejecting_losses(np.array([n]), alpha)[0]) for n in d] == scanned
+    if alpha == 2**-10:
+        assert scanned[9] == 10 and scanned[8] == 10  # 9 pairs: not even 9 losses reject
+    if alpha == 11 / 1024:
+        assert scanned[9] == 9
+
+
+def test_the_rejecting_loss_count_refuses_an_alpha_outside_0_1():
+    from simgrasp.analysis.stats import rejecting_losses
+
+    assert rejecting_losses(np.zeros(0, dtype=int), 0.05).shape == (0,)  # no counts, none
+
+    for alpha in (0.0, 1.0, -0.1, 1.5):
+        with pytest.raises(ValueError, match=r"^alpha must lie in \(0, 1\)"):
+            rejecting_losses(np.arange(1, 5), alpha)
