@@ -123,7 +123,7 @@ class DatasetConfig:
     labels: LabelConfig = field(default_factory=LabelConfig)
     variation: VariationRanges = field(default_factory=VariationRanges)
     verification: VerificationConfig = field(default_factory=VerificationConfig)
-    clutter: ClutterImages = field(default_factory=lambda: ClutterImages())
+    clutter: ClutterImages = field(default_factory=ClutterImages)
 
 
 @dataclass(frozen=True)
