@@ -3,7 +3,7 @@
 # identical scenes, SCENES per arrangement (default 100) at seeds 0, 1 and 2 (each seed its own
 # scene list and calibration draw), paired scene by scene by `compare`. Restartable: every
 # compare resumes (each policy's finished scenes are kept). Hours on 2 cores; WORKERS=N to use
-# more processes. Run from the repository root: bash scripts/results/clutter/scale.sh
+# more processes. Run from the repository root: bash scripts/results/clutter_scale/run.sh
 set -euo pipefail
 export MUJOCO_GL="${MUJOCO_GL:-egl}"
 SCENES="${SCENES:-100}"
