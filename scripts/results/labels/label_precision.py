@@ -67,7 +67,7 @@ def main(views: int, per_view: int, out: Path | None, seed: int) -> None:
                 grasps = ground_truth_grasps(
                     candidates, world.T_world_object(), world.table_height_m, frame, labels
                 )
-                verified = verify_grasps(gripper, position, quat, grasps, rng, verification)
+                verified = verify_grasps(gripper, [(position, quat)], grasps, rng, verification)
                 counts[source][0] += len(verified.positives)
                 counts[source][1] += verified.n_tried
         scene.close()
