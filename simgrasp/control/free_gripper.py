@@ -58,7 +58,7 @@ from simgrasp.sim.robot import (
     TCP_SITE,
 )
 from simgrasp.sim.scene import add_object, attach_arm_body, attachment_warnings_silenced
-from simgrasp.sim.world import WorldConfig, body_in_subtree, object_body_name, pose_matrix
+from simgrasp.sim.world import ObjectBody, WorldConfig, body_in_subtree, pose_matrix
 
 #: The gripper's root body in ``baxter_left_arm.xml``.
 HAND_BODY = "left_hand"
@@ -168,13 +168,7 @@ class FreeGripperWorld:
         model = self.model
         table_top = model.geom("table_top")
         self.table_height_m = float(table_top.pos[2] + table_top.size[2])
-        self._objects_qpos = [
-            slice(adr, adr + 7)
-            for adr in (
-                int(model.joint(f"{object_body_name(i)}_free").qposadr[0])
-                for i in range(len(self.assets))
-            )
-        ]
+        self._objects = [ObjectBody.of(model, a, i) for i, a in enumerate(self.assets)]
         self._target = 0
         hand_joint = model.joint(f"{HAND_BODY}_free")
         self._hand_qpos = slice(hand_joint.qposadr[0], hand_joint.qposadr[0] + 7)
@@ -188,10 +182,6 @@ class FreeGripperWorld:
         self._hand_geoms = frozenset(
             g for g in range(model.ngeom) if int(model.geom_bodyid[g]) in hand_bodies
         )
-        self._objects_geoms = [
-            frozenset(g for g in range(model.ngeom) if int(model.geom_bodyid[g]) == body)
-            for body in (model.body(object_body_name(i)).id for i in range(len(self.assets)))
-        ]
         self._pad_geoms = tuple(model.geom(g).id for g in PAD_GEOMS)
         self._table_geoms = frozenset(model.geom(g).id for g in TABLE_GEOMS)
 
@@ -200,13 +190,13 @@ class FreeGripperWorld:
     def object_pose(self) -> ObjectPose:
         """The target object frame's position ``(3,)`` [m] and quaternion ``(4,)``
         (w, x, y, z)."""
-        qpos = self.data.qpos[self._objects_qpos[self._target]]
+        qpos = self.data.qpos[self._objects[self._target].qpos]
         return qpos[:3].copy(), qpos[3:].copy()
 
     def object_touches_pads(self) -> tuple[bool, bool]:
         """Whether the target object touches the (left, right) finger pad."""
         pairs = self._contacts()
-        geoms = self._objects_geoms[self._target]
+        geoms = self._objects[self._target].geom_ids
         left, right = (
             any((pad in pair) and bool(geoms & set(pair)) for pair in pairs)
             for pad in self._pad_geoms
@@ -289,8 +279,8 @@ class FreeGripperWorld:
             )
         config, model, data = self.grasp_config, self.model, self.data
         mujoco.mj_resetData(model, data)
-        for qpos, (position_m, quat_wxyz) in zip(self._objects_qpos, poses, strict=True):
-            data.qpos[qpos] = np.concatenate([position_m, quat_wxyz])
+        for body, (position_m, quat_wxyz) in zip(self._objects, poses, strict=True):
+            data.qpos[body.qpos] = np.concatenate([position_m, quat_wxyz])
         self._target = target
         rest = np.asarray(poses[target][0], dtype=np.float64).copy()
         opening_m = float(
@@ -366,8 +356,8 @@ class FreeGripperWorld:
         """Whether an object other than the target is ``lift_m`` [m] or more above its rest
         height in ``poses``."""
         return any(
-            float(self.data.qpos[qpos][2]) - float(pose[0][2]) >= lift_m
-            for index, (qpos, pose) in enumerate(zip(self._objects_qpos, poses, strict=True))
+            float(self.data.qpos[body.qpos][2]) - float(pose[0][2]) >= lift_m
+            for index, (body, pose) in enumerate(zip(self._objects, poses, strict=True))
             if index != self._target
         )
 

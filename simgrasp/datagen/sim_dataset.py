@@ -32,6 +32,7 @@ Layout of ``DIR``:
 from __future__ import annotations
 
 import dataclasses
+import functools
 import json
 import multiprocessing
 import platform
@@ -199,7 +200,8 @@ class ObjectScene(ArmScene):
         name: the image's object name; ``names`` its objects, in the world's order.
         records, all_candidates: each object's library record and grasp candidates;
             ``record`` and ``candidates`` are the first object's.
-        gripper: the free gripper world of the first object alone.
+        gripper: the free gripper world of the first object alone (built on first use: a
+            clutter image needs the one of :meth:`gripper_for` instead).
     """
 
     def __init__(self, library: TrainingLibrary, name: str, config: DatasetConfig) -> None:
@@ -212,7 +214,10 @@ class ObjectScene(ArmScene):
         self.candidates = self.all_candidates[0]
         self.appearance = ModelAppearance(self.world.model, HEAD_CAMERA, len(self.names))
         self._config = config
-        self.gripper = FreeGripperWorld(self.asset, config.world, config.verification.grasp)
+
+    @functools.cached_property
+    def gripper(self) -> FreeGripperWorld:
+        return FreeGripperWorld(self.asset, self._config.world, self._config.verification.grasp)
 
     def gripper_for(self, objects: tuple[int, ...]) -> FreeGripperWorld:
         """The free gripper world of the objects ``objects`` (indices into ``names``, in
