@@ -10,6 +10,10 @@ candidate is worse at level :data:`ALPHA`
 its Agresti–Min interval and the smallest drop the trial list detects at 80 % power, given
 how often two policies of equal quality disagree (``flip_rate`` each way).
 
+A clutter baseline stores every scene's outcome instead (the objects at rest before its
+first attempt and the objects cleared), judged scene by scene by
+:mod:`simgrasp.analysis.clutter_regression`.
+
 The first baselines (format 1) stored only a success count; they are refused with the
 command that rewrites them.
 """
@@ -22,6 +26,8 @@ from dataclasses import asdict, dataclass, field
 from pathlib import Path
 from xml.etree import ElementTree
 
+from simgrasp.analysis.clutter_compare import SceneOutcome
+from simgrasp.analysis.clutter_regression import SceneVerdict
 from simgrasp.analysis.record import TrialRecord
 from simgrasp.analysis.stats import (
     first_true,
@@ -54,13 +60,16 @@ FLIP_RATE = 0.05
 @dataclass(frozen=True)
 class RegressionSpec:
     """The trial list of a regression run: objects x trials per object, run seed, protocol
-    and calibration draws (see :func:`simgrasp.bench.runner.trial_list`)."""
+    and calibration draws (see :func:`simgrasp.bench.runner.trial_list`); under the
+    ``clutter`` protocol ``trials`` scenes drawn from ``objects`` in ``arrangement``
+    (:func:`simgrasp.bench.clutter.scene_list`), None for the other protocols."""
 
     objects: str = "all"
     trials: int = 2
     seed: int = 0
     protocol: str = "paper"
     calibrations: int = 1
+    arrangement: str | None = None
 
 
 @dataclass(frozen=True)
@@ -69,9 +78,10 @@ class Baseline:
 
     Attributes:
         spec: the trial list.
-        outcomes: ``(object, trial) -> success`` of every trial.
+        outcomes: ``(object, trial) -> success`` of every trial (empty for clutter).
         policy: the label the baseline was run under; ``policy_spec``: how it was named.
         checkpoint_sha256: the checkpoint's sha256 (None for a policy without a file).
+        scenes: under the clutter protocol, every scene's outcome by scene id.
     """
 
     spec: RegressionSpec
@@ -79,10 +89,15 @@ class Baseline:
     policy: str
     policy_spec: str | None = None
     checkpoint_sha256: str | None = None
+    scenes: dict[str, SceneOutcome] = field(default_factory=dict)
 
-    @property
-    def successes(self) -> int:
-        return sum(self.outcomes.values())
+    def summary(self) -> str:
+        """One line: the successes on the trials, or the objects cleared on the scenes."""
+        if self.scenes:
+            cleared = sum(s.successes for s in self.scenes.values())
+            objects = sum(len(s.on_table) for s in self.scenes.values())
+            return f"{cleared} / {objects} objects cleared on {len(self.scenes)} scenes"
+        return f"{sum(self.outcomes.values())} / {len(self.outcomes)} successes"
 
 
 @dataclass(frozen=True)
@@ -158,13 +173,18 @@ def read_baseline(path: Path) -> Baseline:
                 f"{path} is not a version-{BASELINE_VERSION} regression baseline (it holds no "
                 f"per-trial outcomes to pair with); {write}"
             )
-        outcomes = {(str(o), int(t)): bool(s) for o, t, s in data["outcomes"]}
+        outcomes = {(str(o), int(t)): bool(s) for o, t, s in data.get("outcomes", [])}
+        scenes = {
+            str(scene): SceneOutcome(tuple(objects), tuple(on_table), int(attempts), int(cleared))
+            for scene, objects, on_table, attempts, cleared in data.get("scenes", [])
+        }
         return Baseline(
             RegressionSpec(**data["spec"]),
             outcomes,
             str(data["policy"]),
             data.get("policy_spec"),
             data.get("checkpoint_sha256"),
+            scenes,
         )
     except (OSError, json.JSONDecodeError, KeyError, TypeError, ValueError) as error:
         raise UserError(f"cannot read the baseline {path} ({error}); {write}") from None
@@ -172,17 +192,24 @@ def read_baseline(path: Path) -> Baseline:
 
 def write_baseline(path: Path, baseline: Baseline) -> None:
     """Write ``baseline`` to ``path`` (atomically, parent folders created)."""
-    record = {
+    record: dict[str, object] = {
         "format": BASELINE_FORMAT,
         "version": BASELINE_VERSION,
         "spec": asdict(baseline.spec),
         "policy": baseline.policy,
         "policy_spec": baseline.policy_spec,
         "checkpoint_sha256": baseline.checkpoint_sha256,
-        "successes": baseline.successes,
-        "trials": len(baseline.outcomes),
-        "outcomes": [[o, t, s] for (o, t), s in sorted(baseline.outcomes.items())],
+        "summary": baseline.summary(),
     }
+    if baseline.scenes:
+        record["scenes"] = [
+            [scene, list(s.objects), list(s.on_table), s.attempts, s.successes]
+            for scene, s in sorted(baseline.scenes.items())
+        ]
+    else:
+        record["successes"] = sum(baseline.outcomes.values())
+        record["trials"] = len(baseline.outcomes)
+        record["outcomes"] = [[o, t, s] for (o, t), s in sorted(baseline.outcomes.items())]
     path.parent.mkdir(parents=True, exist_ok=True)
     write_text_atomically(path, json.dumps(record, indent=1) + "\n")
 
@@ -250,7 +277,7 @@ def plan_trials(
     return first_true(enough, high // 2, high)  # high // 2: not enough (or 0)
 
 
-def write_junit(path: Path, verdict: Verdict, name: str) -> None:
+def write_junit(path: Path, verdict: Verdict | SceneVerdict, name: str) -> None:
     """A JUnit XML report of ``verdict`` (one test case ``name``) for CI systems."""
     suite = ElementTree.Element(
         "testsuite",
@@ -260,7 +287,7 @@ def write_junit(path: Path, verdict: Verdict, name: str) -> None:
     )
     case = ElementTree.SubElement(suite, "testcase", classname="simgrasp.regress", name=name)
     if not verdict.passed:
-        failure = ElementTree.SubElement(case, "failure", message="success rate regressed")
+        failure = ElementTree.SubElement(case, "failure", message="the policy regressed")
         failure.text = verdict.line()
     ElementTree.SubElement(case, "system-out").text = verdict.line()
     text = ElementTree.tostring(suite, encoding="unicode")

@@ -16,7 +16,12 @@ from collections.abc import Callable, Sequence
 from dataclasses import dataclass, replace
 from pathlib import Path
 
-from simgrasp.analysis.clutter_compare import compare_clutter_runs, format_clutter_comparison
+from simgrasp.analysis.clutter_compare import (
+    compare_clutter_runs,
+    format_clutter_comparison,
+    scene_outcomes,
+)
+from simgrasp.analysis.clutter_regression import SceneVerdict, judge_scenes
 from simgrasp.analysis.compare import compare_runs, format_comparison
 from simgrasp.analysis.draws import draw_folder, read_run, write_pooled_report
 from simgrasp.analysis.plots import plot_comparison
@@ -271,18 +276,21 @@ def run_regression(
     origin: Callable[[int], RunOrigin] = lambda seed: RunOrigin(seed=seed),
     alpha: float = ALPHA,
     flip_rate: float = FLIP_RATE,
-) -> Verdict | Baseline:
+) -> Verdict | SceneVerdict | Baseline:
     """Run the trial list of the baseline at ``baseline_file`` with ``policy`` into
     ``run_dir`` and pair it with the baseline's outcomes (:func:`~simgrasp.analysis.
-    regression.judge`); with ``update`` (a trial list), run that list and write it with
-    every outcome as the new baseline instead, and return it. ``origin(seed)`` gives the
-    run's origin for the list's seed."""
+    regression.judge`; a clutter list scene by scene, :func:`~simgrasp.analysis.
+    clutter_regression.judge_scenes`); with ``update`` (a trial list), run that list and
+    write it with every outcome as the new baseline instead, and return it. ``origin(seed)``
+    gives the run's origin for the list's seed."""
     baseline = None if update is not None else read_baseline(baseline_file)
     spec = update if update is not None else baseline.spec  # type: ignore[union-attr]
+    protocol = get_protocol(spec.protocol)
+    clutter = ClutterConfig(arrangement=spec.arrangement or "pile") if protocol.clutter else None
     run_policy(
         load_library().select(spec.objects),
         spec.trials,
-        TrialConfig(protocol=get_protocol(spec.protocol)),
+        TrialConfig(protocol=protocol, clutter=clutter),
         label,
         policy,
         run_dir,
@@ -291,12 +299,15 @@ def run_regression(
         policy_spec,
         calibrations=spec.calibrations,
     )
-    outcomes = outcomes_of(read_run(run_dir))
+    rows = read_run(run_dir)
+    scenes = scene_outcomes(rows) if clutter is not None else {}
+    outcomes = {} if clutter is not None else outcomes_of(rows)
     if baseline is None:
         source = origin(spec.seed).policy_source
-        written = Baseline(
-            spec, outcomes, label, policy_spec, file_sha256(source) if source else None
-        )
+        sha256 = file_sha256(source) if source else None
+        written = Baseline(spec, outcomes, label, policy_spec, sha256, scenes)
         write_baseline(baseline_file, written)
         return written
+    if clutter is not None:
+        return judge_scenes(scenes, baseline.scenes, alpha)
     return judge(outcomes, baseline.outcomes, alpha, flip_rate)

@@ -33,6 +33,9 @@ from simgrasp.policies.registry import (
 
 #: ``--policy`` when none is given: the shipped detector checkpoint (``policies/default.pt``).
 DEFAULT_POLICY = str(DEFAULT_CHECKPOINT)
+#: ``--arrangement``'s choices: :data:`simgrasp.sim.clutter.ARRANGEMENTS`, spelled out so that
+#: building the parser does not import the simulator.
+ARRANGEMENTS = ("pile", "packed")
 
 
 def register(subparsers: argparse._SubParsersAction) -> None:
@@ -132,7 +135,14 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     )
     regress.add_argument("--seed", type=run_seed, help="with --update: run seed (default 0)")
     _add_policy_timeout(regress)
-    regress.add_argument("--protocol", help="with --update: paper (default) or ideal")
+    regress.add_argument(
+        "--protocol", help="with --update: paper (default), ideal or clutter (scenes)"
+    )
+    regress.add_argument(
+        "--arrangement",
+        choices=ARRANGEMENTS,
+        help="with --update --protocol clutter: the scenes, pile (default) or packed",
+    )
     regress.add_argument(
         "--calibrations",
         type=positive_int,
@@ -247,7 +257,7 @@ def _add_trial_arguments(parser: argparse.ArgumentParser, default_trials: int) -
     )
     parser.add_argument(
         "--arrangement",
-        choices=["pile", "packed"],
+        choices=ARRANGEMENTS,
         help="the clutter scenes: 'pile' (dropped on each other, the default) or 'packed' "
         "(upright side by side); only with --protocol clutter",
     )
@@ -522,19 +532,22 @@ def _calibrations(args: argparse.Namespace, config) -> int:
 
 
 def regress_command(args: argparse.Namespace) -> int:
+    from dataclasses import replace
+
     from simgrasp.analysis.regression import (
+        Baseline,
         RegressionSpec,
-        Verdict,
         baseline_path,
         plan_trials,
         read_baseline,
         write_junit,
     )
+    from simgrasp.bench.protocol import get_protocol
     from simgrasp.bench.runs import run_regression
     from simgrasp.objects import load_library
     from simgrasp.policies import make_policy
 
-    list_options = ("objects", "trials", "seed", "protocol", "calibrations")
+    list_options = ("objects", "trials", "seed", "protocol", "calibrations", "arrangement")
     if args.plan:
         objects = len(load_library().select(args.objects or "all"))
         needed = plan_trials(args.drop, objects, args.alpha, args.flip_rate)
@@ -574,6 +587,11 @@ def regress_command(args: argparse.Namespace) -> int:
                 for o in list_options
             }  # fmt: skip
         )
+        clutter = get_protocol(update.protocol).clutter
+        if update.arrangement is not None and not clutter:
+            raise UserError(f"--arrangement needs --protocol clutter (got {update.protocol})")
+        if clutter and update.arrangement is None:
+            update = replace(update, arrangement="pile")
     seed = update.seed if update is not None else read_baseline(path).spec.seed
     run_dir = writable_folder(args.out or _default_run_dir(f"regress-{label}", seed), "--out")
     result = run_regression(
@@ -581,8 +599,8 @@ def regress_command(args: argparse.Namespace) -> int:
         origin=lambda seed: _origin(args, args.policy, seed, run_dir),
         alpha=args.alpha, flip_rate=args.flip_rate,
     )  # fmt: skip
-    if not isinstance(result, Verdict):
-        print(f"baseline {path}: {result.successes} / {len(result.outcomes)} successes")
+    if isinstance(result, Baseline):
+        print(f"baseline {path}: {result.summary()}")
         return 0
     print(result.line())
     if args.json is not None:

@@ -1,7 +1,8 @@
 """``simgrasp regress`` as a CI gate, and runs over several calibration draws, end to end on
 the real simulator: a baseline written by ``--update`` to a user's path and read back; a
 pass (exit 0), a regression (exit 1) and anything else (exit 2); the verdict as JSON and
-JUnit; a run whose trials are spread over two calibration draws."""
+JUnit; a run whose trials are spread over two calibration draws; a clutter baseline judged
+scene by scene."""
 
 from __future__ import annotations
 
@@ -100,3 +101,47 @@ def test_draw_0_is_the_single_draw_and_other_draws_differ():
     assert (single.draw, first.draw, second.draw) == (None, 0, 1)
     assert first.error_m == single.error_m
     assert abs(second.error_m - single.error_m) > 1e-6
+
+
+def test_a_clutter_baseline_gates_scene_by_scene(tmp_path, capsys):
+    """Five real pile scenes: the corner policy (it clears nothing) passes against its own
+    baseline, fails (exit 1) against the same scenes recorded as cleared, and a baseline of
+    other scenes is exit 2."""
+    baseline = tmp_path / "clutter" / "corner.json"
+    policy = ["regress", "--policy", "tests.corner_policy:make_policy", "--quiet"]
+    update = [*policy, "--update", "--protocol", "clutter", "--arrangement", "pile"]
+    assert (
+        main([*update, "--trials", "5", "--baseline", str(baseline), "--out", str(tmp_path / "u")])
+        == 0
+    )
+    record = json.loads(baseline.read_text())
+    assert record["spec"]["protocol"] == "clutter" and record["spec"]["arrangement"] == "pile"
+    scenes = record["scenes"]
+    assert len(scenes) == 5 and all(cleared == 0 for *_, cleared in scenes)
+    assert all(attempts == 2 for *_, attempts, _ in scenes)  # two failures end a scene
+    check = [*policy, "--baseline", str(baseline), "--junit", str(tmp_path / "j.xml")]
+    assert main([*check, "--out", str(tmp_path / "same")]) == 0
+    assert "regression PASS" in capsys.readouterr().out
+
+    for scene in scenes:  # the same scenes, every object cleared
+        scene[4] = len(scene[2])
+    baseline.write_text(json.dumps(record))
+    assert main([*check, "--out", str(tmp_path / "worse")]) == 1
+    line = capsys.readouterr().out
+    assert f"regression FAIL: 0 / {sum(len(s[2]) for s in scenes)} objects cleared" in line
+    assert f"({len(scenes)} scenes lost, 0 gained, one-sided sign test p = " in line
+    assert "change -100.0 points cleared per scene" in line
+    assert ElementTree.parse(tmp_path / "j.xml").getroot().get("failures") == "1"
+
+    scenes[0][2] = scenes[0][2][:-1]  # a scene whose objects came to rest otherwise
+    baseline.write_text(json.dumps(record))
+    assert main([*check, "--out", str(tmp_path / "other")]) == 2
+    assert f"scene {scenes[0][0]} is not the baseline's" in capsys.readouterr().err
+
+
+def test_an_arrangement_needs_the_clutter_protocol(tmp_path, capsys):
+    argv = ["regress", "--policy", "pca", "--update", "--baseline", str(tmp_path / "b.json")]
+    assert main([*argv, "--arrangement", "packed"]) == 2
+    assert "--arrangement needs --protocol clutter (got paper)" in capsys.readouterr().err
+    assert main(["regress", "--policy", "pca", "--arrangement", "packed"]) == 2
+    assert "--arrangement define a new trial list" in capsys.readouterr().err
