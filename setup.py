@@ -13,7 +13,7 @@ SHIPPED = {
     "scenes": ["*.xml"],
     "assets": ["objects/manifest.json", "objects/*/*.obj"],
     "policies": ["*.pt", "*.md"],
-    "results/baselines": ["*.json"],
+    "results/baselines": ["*.json", "clutter/*.json"],
 }
 
 

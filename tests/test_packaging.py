@@ -50,8 +50,11 @@ def test_the_wheel_carries_scenes_assets_policies_and_baselines(tmp_path):
             expected.add(f"{shipped}assets/objects/{file}")
     expected |= {f"{shipped}scenes/{p.name}" for p in (REPO / "scenes").glob("*.xml")}
     expected |= {f"{shipped}policies/default.pt", f"{shipped}policies/default.md"}
+    baselines = REPO / "results/baselines"
     expected |= {
-        f"{shipped}results/baselines/{p.name}" for p in (REPO / "results/baselines").glob("*.json")
+        f"{shipped}results/baselines/{p.relative_to(baselines).as_posix()}"
+        for p in baselines.rglob("*.json")
     }
+    assert f"{shipped}results/baselines/clutter/pile.json" in expected
     assert expected - names == set()
     assert "simgrasp/resources.py" in names and "simgrasp/bench/runner.py" in names

@@ -5,7 +5,9 @@
 # seed 0, 5 calibration draws: 480 trials, the list on which the checkpoint ladder's 5-point
 # drop is flagged in 8 of 10 seeds); its first 10 trials per object are the main job, whose
 # run folder is the headline row, extended with --resume. oracle, pca and ggcnn guard the
-# loop on 24 x 2 trials, one draw. Run from the repository root:
+# loop on 24 x 2 trials, one draw. The shipped detector's clutter gates are 20 scenes of seed
+# 0 per arrangement (results/baselines/clutter/<arrangement>.json), judged scene by scene.
+# Run from the repository root:
 #   bash results/baselines/run.sh
 set -euo pipefail
 export MUJOCO_GL="${MUJOCO_GL:-egl}"
@@ -18,6 +20,11 @@ simgrasp regress --policy policies/default.pt --update --baseline results/baseli
 for policy in oracle pca ggcnn; do
   simgrasp regress --policy "$policy" --update --baseline "results/baselines/$policy.json" \
     --out "/tmp/simgrasp-baseline-$policy" $W --quiet --overwrite
+done
+for arrangement in pile packed; do
+  simgrasp regress --policy policies/default.pt --update --protocol clutter \
+    --arrangement "$arrangement" --trials 20 --baseline "results/baselines/clutter/$arrangement.json" \
+    --out "/tmp/simgrasp-baseline-clutter-$arrangement" $W --quiet --overwrite
 done
 # The headline rows of the other policies: the main job (`simgrasp run`'s defaults).
 for policy in pca oracle; do

@@ -1,0 +1,114 @@
+"""Clutter at scale: each policy's rates as mean ± sd over seeds, and each pair's paired
+difference per seed, from the compares of ``run.sh`` (``<arrangement>-s<seed>`` folders).
+
+Per seed (its own scene list and calibration draw) and policy: the success rate per attempt
+and the percent of the objects on the tables that were cleared; the mean and the sample sd
+of those over seeds, as VGN and GIGA report theirs. Per pair and seed: the mean paired
+difference of percent cleared per scene with its paired-bootstrap interval, and the
+Wilcoxon signed-rank p (:func:`simgrasp.analysis.clutter_compare.compare_clutter_runs`);
+and over all the seeds' scenes pooled, the same. Only compares whose every policy finished
+every scene are counted (``--partial`` counts the scenes all policies finished).
+
+    python scripts/results/clutter_scale/summary.py runs/clutter_scale results/clutter_scale
+"""
+
+from __future__ import annotations
+
+import argparse
+import json
+from pathlib import Path
+
+import numpy as np
+
+from simgrasp.analysis.clutter_compare import compare_clutter_runs, scene_outcomes
+from simgrasp.analysis.draws import read_run
+
+POLICIES = ("oracle", "pca", "default", "ggcnn")
+NAMES = {"default": "shipped detector", "ggcnn": "GG-CNN", "pca": "pca", "oracle": "oracle"}
+
+
+def common_scenes(folder: Path, policies: tuple[str, ...]) -> dict[str, list]:
+    """Each policy's rows of the scenes every policy of ``folder`` finished."""
+    rows = {p: read_run(folder / p) for p in policies}
+    shared = set.intersection(*(set(scene_outcomes(r)) for r in rows.values()))
+    return {p: [r for r in rows[p] if r.scene["id"] in shared] for p in policies}
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
+    parser.add_argument("runs", type=Path)
+    parser.add_argument("out", type=Path)
+    parser.add_argument("--scenes", type=int, default=100, help="scenes listed per compare")
+    parser.add_argument("--partial", action="store_true", help="count unfinished compares")
+    args = parser.parse_args()
+    comparisons: dict[str, dict[int, dict]] = {}
+    for folder in sorted(args.runs.glob("*-s*")):
+        arrangement, seed = folder.name.rsplit("-s", 1)
+        finished = (folder / "compare.json").is_file()
+        if not finished and not args.partial:
+            continue
+        if not all((folder / p / "trials.jsonl").is_file() for p in POLICIES):
+            continue
+        runs = common_scenes(folder, POLICIES)
+        comparisons.setdefault(arrangement, {})[int(seed)] = compare_clutter_runs(
+            runs, f"{arrangement}, seed {seed}"
+        )
+    args.out.mkdir(parents=True, exist_ok=True)
+    lines = [
+        "# Clutter at scale",
+        "",
+        f"{args.scenes} scenes listed per arrangement and seed (a scene where fewer than 3 objects",
+        "come to rest is skipped, the same for every policy), each seed its own scene list and",
+        "calibration draw; every policy faces the identical scenes. Mean ± sd over seeds of",
+        "each seed's rate; made by `bash scripts/results/clutter_scale/run.sh` and",
+        "`python scripts/results/clutter_scale/summary.py runs/clutter_scale",
+        "results/clutter_scale`; every figure in `scale.json`.",
+        "",
+    ]
+    record: dict = {}
+    for arrangement, by_seed in comparisons.items():
+        seeds = sorted(by_seed)
+        record[arrangement] = {"seeds": seeds, "comparisons": by_seed}
+        scenes = sum(by_seed[s]["scenes"] for s in seeds)
+        lines += [
+            f"## {arrangement}: seeds {', '.join(map(str, seeds))} ({scenes} scenes)",
+            "",
+            "| policy | success per attempt, mean ± sd | objects cleared, mean ± sd | "
+            "attempts : successes : objects, all seeds |",
+            "|---|---|---|---|",
+        ]
+        for policy in POLICIES:
+            rates = [by_seed[s]["policies"][policy] for s in seeds]
+            success = [100 * r["success_rate"] for r in rates]
+            cleared = [r["percent_cleared"] for r in rates]
+            sd = (lambda v: float(np.std(v, ddof=1)) if len(v) > 1 else float("nan"))
+            lines.append(
+                f"| {NAMES[policy]} | {np.mean(success):.1f} ± {sd(success):.1f} % | "
+                f"{np.mean(cleared):.1f} ± {sd(cleared):.1f} % | "
+                f"{sum(r['attempts'] for r in rates)} : {sum(r['successes'] for r in rates)} : "
+                f"{sum(r['objects'] for r in rates)} |"
+            )
+        lines += [
+            "",
+            "| pair (a − b) | seed | mean difference, points cleared per scene [95 % bootstrap] "
+            "| scenes a : b cleared more | Wilcoxon p |",
+            "|---|---|---|---|---|",
+        ]
+        for index, pair in enumerate(by_seed[seeds[0]]["pairs"]):
+            for seed in seeds:
+                p = by_seed[seed]["pairs"][index]
+                low, high = p["bootstrap95"]
+                lines.append(
+                    f"| {NAMES[p['a']]} − {NAMES[p['b']]} | {seed} | "
+                    f"{p['mean_difference_percent_cleared']:+.1f} [{low:+.1f}, {high:+.1f}] | "
+                    f"{p['scenes_a_cleared_more']} : {p['scenes_b_cleared_more']} | "
+                    f"{p['wilcoxon_p']:.2g} |"
+                )
+        lines.append("")
+    (args.out / "scale.json").write_text(json.dumps(record, indent=1) + "\n")
+    (args.out / "scale.md").write_text("\n".join(lines))
+    print("\n".join(lines))
+
+
+if __name__ == "__main__":
+    main()
