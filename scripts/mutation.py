@@ -95,6 +95,13 @@ TARGETS = (
         ("tests/analysis/test_regression.py",),
     ),
     Target(
+        "clutter_regression",
+        "simgrasp/analysis/clutter_regression.py",
+        ("judge_scenes", "xǁSceneVerdictǁ*"),
+        ("tests/analysis/test_clutter_regression.py",),
+        ("tests/analysis/test_clutter_regression.py",),  # written with the module (issue 31)
+    ),
+    Target(
         "coding",
         "simgrasp/detectors/oriented_anchor/coding.py",
         ("*",),

@@ -84,9 +84,15 @@ def judge_scenes(
     judge (see the module docstring).
 
     Raises:
-        UserError: the two did not face the same scenes (other ids, or other objects at rest
-            before the first attempt).
+        UserError: the baseline holds no scene (every scene of its list was skipped), or the
+            two did not face the same scenes (other ids, or other objects at rest before the
+            first attempt).
     """
+    if not baseline:
+        raise UserError(
+            "the baseline holds no clutter scene (each of its list was skipped): nothing to "
+            "gate on; rewrite it with --update and more --trials"
+        )
     if set(scenes) != set(baseline):
         missing = sorted(set(baseline) - set(scenes))[:3]
         extra = sorted(set(scenes) - set(baseline))[:3]
@@ -107,7 +113,7 @@ def judge_scenes(
     differences = [scenes[s].percent_cleared - baseline[s].percent_cleared for s in ids]
     p_value = sign_test_one_sided(len(lost), gains)
     threshold = rejecting_losses(np.array([len(lost) + gains]), alpha)[0]
-    low, high = paired_bootstrap_interval(differences) if ids else (0.0, 0.0)
+    low, high = paired_bootstrap_interval(differences)
     return SceneVerdict(
         passed=p_value > alpha,
         scenes=len(ids),
@@ -117,7 +123,7 @@ def judge_scenes(
         losses=len(lost),
         gains=gains,
         p_value=p_value,
-        change=float(np.mean(differences)) if ids else 0.0,
+        change=float(np.mean(differences)),
         change_interval=(low, high),
         alpha=alpha,
         losses_to_fail=int(threshold),

@@ -46,6 +46,7 @@ def test_scenes_cleared_less_and_more_are_the_losses_and_the_gains():
     differences = 25.0 * (np.array([2, 3, 0, 3, 1, 3, 2, 3, 4, 2, 1, 4]) -
                           np.array([4, 4, 4, 4, 4, 4, 4, 4, 3, 2, 1, 4]))  # fmt: skip
     assert verdict.change == pytest.approx(differences.mean())  # -29.2 points
+    assert f"change {differences.mean():+.1f} points cleared per scene" in verdict.line()
     low, high = verdict.change_interval
     assert differences.min() <= low < verdict.change < high <= differences.max()
     assert high < 0  # every resample of these scenes loses on the mean
@@ -70,11 +71,18 @@ def test_an_unchanged_candidate_passes_and_too_few_changes_cannot_fail():
     baseline = _scenes([4, 3, 2, 1])
     same = judge_scenes(baseline, baseline, alpha=0.05)
     assert same.passed and (same.losses, same.gains, same.p_value) == (0, 0, 1.0)
+    assert same.line().startswith("regression PASS: 10 / 16 objects cleared against the ")
     assert same.change == 0.0 and same.change_interval == (0.0, 0.0)
     four_lost = judge_scenes(_scenes([3, 2, 1, 0]), baseline, alpha=0.05)
     assert four_lost.passed and four_lost.p_value == pytest.approx(1 / 16)
     assert four_lost.losses_to_fail == 5
     assert "too few of the scenes changed (4) for any loss to fail" in four_lost.line()
+
+
+def test_the_threshold_is_stated_when_it_equals_the_scenes_that_changed():
+    verdict = judge_scenes(_scenes([2] * 5), _scenes([3] * 5), alpha=0.05)  # 5 of 5: p = 1/32
+    assert verdict.losses_to_fail == 5 and not verdict.passed
+    assert "of the 5 scenes that changed, 5 lost fail the gate" in verdict.line()
 
 
 def test_percent_cleared_weighs_each_scene_by_its_own_objects():
@@ -89,14 +97,35 @@ def test_percent_cleared_weighs_each_scene_by_its_own_objects():
     assert judge_scenes(candidate, baseline, alpha=0.05).change == pytest.approx(-35.0)
 
 
-def test_other_scenes_are_refused():
-    baseline = _scenes([4, 4])
-    with pytest.raises(UserError, match=r"not the baseline's \(missing \['pile-001'\]"):
-        judge_scenes(_scenes([4]), baseline, alpha=0.05)
+def test_other_scenes_are_refused_naming_the_first_three():
+    baseline = _scenes([4] * 5)
+    ids = [f"pile-{i:03d}" for i in range(5)]
+    with pytest.raises(UserError) as missing:
+        judge_scenes({}, baseline, alpha=0.05)
+    assert str(missing.value) == (
+        f"the run's scenes are not the baseline's (missing {ids[:3]}, extra []); run "
+        "regress with the baseline's scene list"
+    )
+    extra = {**baseline, **{f"pile-{i:03d}": baseline["pile-000"] for i in range(5, 10)}}
+    with pytest.raises(
+        UserError, match=r"\(missing \[\], extra \['pile-005', 'pile-006', 'pile-007'\]\)"
+    ):
+        judge_scenes(extra, baseline, alpha=0.05)
     moved = dict(baseline)
     moved["pile-001"] = SceneOutcome(OBJECTS, OBJECTS[:3], 3, 3)  # an object did not settle
-    with pytest.raises(UserError, match="scene pile-001 is not the baseline's.*--update"):
+    with pytest.raises(UserError) as other:
         judge_scenes(moved, baseline, alpha=0.05)
+    assert str(other.value) == (
+        "scene pile-001 is not the baseline's (objects at rest ['apple', 'banana', 'cup'] "
+        "against ['apple', 'banana', 'cup', 'mug']): the world or the scene list changed; "
+        "rewrite the baseline with --update"
+    )
+    with pytest.raises(UserError) as empty:
+        judge_scenes({}, {}, alpha=0.05)
+    assert str(empty.value) == (
+        "the baseline holds no clutter scene (each of its list was skipped): nothing to gate "
+        "on; rewrite it with --update and more --trials"
+    )
 
 
 def test_a_clutter_baseline_round_trips_scene_by_scene(tmp_path):
