@@ -39,15 +39,25 @@ def main() -> None:
     args = parser.parse_args()
     verdicts = []
     for folder in sorted(args.runs.glob("*-s*")):
+        if not (folder / "compare.json").is_file():
+            continue  # a compare still running
         arrangement, seed = folder.name.rsplit("-s", 1)
         scenes = {p: scene_outcomes(read_run(folder / p)) for p in (BASELINE, *RUNGS)}
         for count in SCENE_COUNTS:
             base = first_scenes(scenes[BASELINE], count)
             for rung in RUNGS:
-                verdict = judge_scenes(first_scenes(scenes[rung], count), base, ALPHA)
+                candidate = first_scenes(scenes[rung], count)
+                verdict = judge_scenes(candidate, base, ALPHA)
+                differences = [candidate[s].percent_cleared - base[s].percent_cleared for s in base]
                 verdicts.append(
-                    {"arrangement": arrangement, "seed": int(seed), "scene_list": count,
-                     "rung": rung, **verdict.to_dict()}  # fmt: skip
+                    {
+                        "arrangement": arrangement,
+                        "seed": int(seed),
+                        "scene_list": count,
+                        "rung": rung,
+                        **verdict.to_dict(),
+                        "sd_of_differences": float(np.std(differences, ddof=1)),
+                    }  # fmt: skip
                 )
     args.out.mkdir(parents=True, exist_ok=True)
     (args.out / "gate.json").write_text(json.dumps(verdicts, indent=1) + "\n")
@@ -61,8 +71,9 @@ def main() -> None:
         "Made by `bash scripts/results/clutter_gate/run.sh`; every verdict in `gate.json`.",
         "",
         "| arrangement | scenes listed | rung | flagged | mean change [points cleared per scene] "
-        "| scenes lost : gained, mean | objects cleared, rung : shipped |",
-        "|---|---|---|---|---|---|---|",
+        "| scenes lost : gained, mean | objects cleared, rung : shipped "
+        "| sd of per-scene differences [points], per list |",
+        "|---|---|---|---|---|---|---|---|",
     ]
     for arrangement in ("pile", "packed"):
         for count in SCENE_COUNTS:
@@ -81,7 +92,9 @@ def main() -> None:
                     f"{np.mean([v['gains'] for v in rows]):.1f} | "
                     f"{sum(v['cleared'] for v in rows)} : "
                     f"{sum(v['baseline_cleared'] for v in rows)} of "
-                    f"{sum(v['objects'] for v in rows)} |"
+                    f"{sum(v['objects'] for v in rows)} | "
+                    + ", ".join(f"{v['sd_of_differences']:.0f}" for v in rows)
+                    + " |"
                 )
     (args.out / "gate.md").write_text("\n".join(lines) + "\n")
     print("\n".join(lines))
