@@ -7,7 +7,7 @@ of those over seeds, as VGN and GIGA report theirs. Per pair and seed: the mean 
 difference of percent cleared per scene with its paired-bootstrap interval, and the
 Wilcoxon signed-rank p (:func:`simgrasp.analysis.clutter_compare.compare_clutter_runs`);
 and over all the seeds' scenes pooled, the same. Only compares whose every policy finished
-every scene are counted (``--partial`` counts the scenes all policies finished).
+every scene are counted (``--partial`` counts the scenes all the ``--policies`` finished).
 
     python scripts/results/clutter_scale/summary.py runs/clutter_scale results/clutter_scale
 """
@@ -16,6 +16,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import sys
 from pathlib import Path
 
 import numpy as np
@@ -34,22 +35,31 @@ def common_scenes(folder: Path, policies: tuple[str, ...]) -> dict[str, list]:
     return {p: [r for r in rows[p] if r.scene["id"] in shared] for p in policies}
 
 
+def _mean_sd(values: list[float]) -> str:
+    """``mean ± sd %`` over seeds (the sample sd); the one seed's value alone."""
+    if len(values) == 1:
+        return f"{values[0]:.1f} % (one seed)"
+    return f"{np.mean(values):.1f} ± {np.std(values, ddof=1):.1f} %"
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("runs", type=Path)
     parser.add_argument("out", type=Path)
     parser.add_argument("--scenes", type=int, default=100, help="scenes listed per compare")
     parser.add_argument("--partial", action="store_true", help="count unfinished compares")
+    parser.add_argument("--policies", nargs="+", choices=POLICIES, default=list(POLICIES))
     args = parser.parse_args()
+    policies = tuple(args.policies)
     comparisons: dict[str, dict[int, dict]] = {}
     for folder in sorted(args.runs.glob("*-s*")):
         arrangement, seed = folder.name.rsplit("-s", 1)
         finished = (folder / "compare.json").is_file()
         if not finished and not args.partial:
             continue
-        if not all((folder / p / "trials.jsonl").is_file() for p in POLICIES):
+        if not all((folder / p / "trials.jsonl").is_file() for p in policies):
             continue
-        runs = common_scenes(folder, POLICIES)
+        runs = common_scenes(folder, policies)
         comparisons.setdefault(arrangement, {})[int(seed)] = compare_clutter_runs(
             runs, f"{arrangement}, seed {seed}"
         )
@@ -61,8 +71,9 @@ def main() -> None:
         "come to rest is skipped, the same for every policy), each seed its own scene list and",
         "calibration draw; every policy faces the identical scenes. Mean ± sd over seeds of",
         "each seed's rate; made by `bash scripts/results/clutter_scale/run.sh` and",
-        "`python scripts/results/clutter_scale/summary.py runs/clutter_scale",
-        "results/clutter_scale`; every figure in `scale.json`.",
+        f"`python scripts/results/clutter_scale/summary.py {' '.join(sys.argv[1:])}`",
+        "(`--partial`: the compares still running are counted on the scenes every listed",
+        "policy finished); every figure in `scale.json`.",
         "",
     ]
     record: dict = {}
@@ -77,14 +88,12 @@ def main() -> None:
             "attempts : successes : objects, all seeds |",
             "|---|---|---|---|",
         ]
-        for policy in POLICIES:
+        for policy in policies:
             rates = [by_seed[s]["policies"][policy] for s in seeds]
             success = [100 * r["success_rate"] for r in rates]
             cleared = [r["percent_cleared"] for r in rates]
-            sd = (lambda v: float(np.std(v, ddof=1)) if len(v) > 1 else float("nan"))
             lines.append(
-                f"| {NAMES[policy]} | {np.mean(success):.1f} ± {sd(success):.1f} % | "
-                f"{np.mean(cleared):.1f} ± {sd(cleared):.1f} % | "
+                f"| {NAMES[policy]} | {_mean_sd(success)} | {_mean_sd(cleared)} | "
                 f"{sum(r['attempts'] for r in rates)} : {sum(r['successes'] for r in rates)} : "
                 f"{sum(r['objects'] for r in rates)} |"
             )
@@ -94,7 +103,7 @@ def main() -> None:
             "| scenes a : b cleared more | Wilcoxon p |",
             "|---|---|---|---|---|",
         ]
-        for index, pair in enumerate(by_seed[seeds[0]]["pairs"]):
+        for index in range(len(by_seed[seeds[0]]["pairs"])):
             for seed in seeds:
                 p = by_seed[seed]["pairs"][index]
                 low, high = p["bootstrap95"]
@@ -102,7 +111,7 @@ def main() -> None:
                     f"| {NAMES[p['a']]} − {NAMES[p['b']]} | {seed} | "
                     f"{p['mean_difference_percent_cleared']:+.1f} [{low:+.1f}, {high:+.1f}] | "
                     f"{p['scenes_a_cleared_more']} : {p['scenes_b_cleared_more']} | "
-                    f"{p['wilcoxon_p']:.2g} |"
+                    f"p = {p['wilcoxon_p']:.2g} |"
                 )
         lines.append("")
     (args.out / "scale.json").write_text(json.dumps(record, indent=1) + "\n")
