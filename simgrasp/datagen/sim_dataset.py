@@ -53,6 +53,7 @@ from simgrasp.camera_model import CameraFrame
 from simgrasp.control.arm_scene import ArmScene
 from simgrasp.control.free_gripper import FreeGripperWorld, ObjectPose
 from simgrasp.data.cornell import sample_stem, write_sample
+from simgrasp.data.splits import OBJECT_SEPARATOR
 from simgrasp.datagen.label_verification import (
     VerificationConfig,
     VerifiedLabels,
@@ -83,8 +84,9 @@ IMAGE_LOG = "images.jsonl"
 IMAGE_FILES = ("r.png", "d.tiff", "cpos.txt", "cneg.txt", "info.json")
 #: Most images of one object a worker renders in one go (progress granularity).
 IMAGES_PER_TASK = 8
-#: Joins the objects of a clutter image into its object name (``a+b+c``).
-SCENE_SEPARATOR = "+"
+#: Joins the objects of a clutter image into its object name (``a+b+c``): the separator
+#: object-wise cross-validation folds split ``z.txt``'s ids on.
+SCENE_SEPARATOR = OBJECT_SEPARATOR
 
 
 @dataclass(frozen=True)

@@ -36,6 +36,36 @@ def test_object_wise_folds_keep_objects_together():
         assert not train_objects & test_objects
 
 
+def test_object_wise_folds_of_clutter_images_never_share_an_object():
+    ids = ["a", "b", "c", "d", "a+b", "c+d", "a+c", "b", "d+c"]
+    folds = object_wise_folds(ids, 2, np.random.default_rng(3))
+    groups = [{ids[i] for i in f.test if "+" not in ids[i]} for f in folds]
+    assert sorted(map(sorted, groups)) in ([["a", "b"], ["c", "d"]], [["a", "c"], ["b", "d"]],
+                                           [["a", "d"], ["b", "c"]])  # fmt: skip
+    for fold in folds:
+        train = set().union(*(ids[i].split("+") for i in fold.train))
+        test = set().union(*(ids[i].split("+") for i in fold.test))
+        assert not train & test
+        for i in range(len(ids)):  # trained on exactly when none of its objects is tested
+            assert (i in fold.train) == (not set(ids[i].split("+")) & test)
+    tested = sorted(np.concatenate([f.test for f in folds]).tolist())
+    spanning = [i for i, name in enumerate(ids) if "+" in name and not any(
+        set(name.split("+")) <= g for g in groups)]  # fmt: skip
+    assert tested == sorted(set(range(len(ids))) - set(spanning))
+
+
+def test_object_wise_folds_of_single_objects_are_cornells():
+    """The folds of one-object images as before clutter images existed: the objects sorted,
+    permuted by the generator and dealt, each image following its object."""
+    ids = ["mug", "cup", "mug", "pen", "cup", "box", "pen", "box"]
+    folds = object_wise_folds(ids, 2, np.random.default_rng(5))
+    objects = np.random.default_rng(5).permutation(["box", "cup", "mug", "pen"])
+    for fold, group in zip(folds, np.array_split(objects, 2), strict=True):
+        assert fold.test.tolist() == [i for i, o in enumerate(ids) if o in group]
+        assert fold.train.tolist() == [i for i, o in enumerate(ids) if o not in group]
+        assert fold.test.dtype == np.int64 and fold.train.dtype == np.int64
+
+
 def test_split_errors():
     with pytest.raises(UserError, match="cannot split 3 objects into 5 folds"):
         object_wise_folds(["a", "b", "c", "a"], 5, np.random.default_rng(0))
