@@ -282,11 +282,17 @@ def run_regression(
     regression.judge`; a clutter list scene by scene, :func:`~simgrasp.analysis.
     clutter_regression.judge_scenes`); with ``update`` (a trial list), run that list and
     write it with every outcome as the new baseline instead, and return it. ``origin(seed)``
-    gives the run's origin for the list's seed."""
+    gives the run's origin for the list's seed. A clutter list without an arrangement is
+    the default one's (pile); an arrangement outside the clutter protocol is a UserError."""
     baseline = None if update is not None else read_baseline(baseline_file)
     spec = update if update is not None else baseline.spec  # type: ignore[union-attr]
     protocol = get_protocol(spec.protocol)
-    clutter = ClutterConfig(arrangement=spec.arrangement or "pile") if protocol.clutter else None
+    clutter = None
+    if protocol.clutter:
+        clutter = ClutterConfig(spec.arrangement) if spec.arrangement else ClutterConfig()
+        spec = replace(spec, arrangement=clutter.arrangement)
+    elif spec.arrangement is not None:
+        raise UserError(f"--arrangement needs --protocol clutter (got {spec.protocol})")
     run_policy(
         load_library().select(spec.objects),
         spec.trials,

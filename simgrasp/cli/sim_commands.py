@@ -532,8 +532,6 @@ def _calibrations(args: argparse.Namespace, config) -> int:
 
 
 def regress_command(args: argparse.Namespace) -> int:
-    from dataclasses import replace
-
     from simgrasp.analysis.regression import (
         Baseline,
         RegressionSpec,
@@ -542,7 +540,6 @@ def regress_command(args: argparse.Namespace) -> int:
         read_baseline,
         write_junit,
     )
-    from simgrasp.bench.protocol import get_protocol
     from simgrasp.bench.runs import run_regression
     from simgrasp.objects import load_library
     from simgrasp.policies import make_policy
@@ -587,11 +584,6 @@ def regress_command(args: argparse.Namespace) -> int:
                 for o in list_options
             }  # fmt: skip
         )
-        clutter = get_protocol(update.protocol).clutter
-        if update.arrangement is not None and not clutter:
-            raise UserError(f"--arrangement needs --protocol clutter (got {update.protocol})")
-        if clutter and update.arrangement is None:
-            update = replace(update, arrangement="pile")
     seed = update.seed if update is not None else read_baseline(path).spec.seed
     run_dir = writable_folder(args.out or _default_run_dir(f"regress-{label}", seed), "--out")
     result = run_regression(
