@@ -84,9 +84,6 @@ IMAGE_LOG = "images.jsonl"
 IMAGE_FILES = ("r.png", "d.tiff", "cpos.txt", "cneg.txt", "info.json")
 #: Most images of one object a worker renders in one go (progress granularity).
 IMAGES_PER_TASK = 8
-#: Joins the objects of a clutter image into its object name (``a+b+c``): the separator
-#: object-wise cross-validation folds split ``z.txt``'s ids on.
-SCENE_SEPARATOR = OBJECT_SEPARATOR
 
 
 @dataclass(frozen=True)
@@ -170,7 +167,7 @@ def image_object(
 ) -> str:
     """The training object image ``image_id`` shows; for a clutter image (a share
     ``config.clutter.fraction`` of them), its 2 to 6 distinct objects joined by
-    :data:`SCENE_SEPARATOR`, the first drawn as a single-object image draws its object."""
+    :data:`OBJECT_SEPARATOR`, the first drawn as a single-object image draws its object."""
     rngs = image_rngs(seed, image_id)
     first = object_names[int(rngs.object.integers(len(object_names)))]
     if config is None or rngs.scene.uniform() >= config.clutter.fraction:
@@ -179,12 +176,12 @@ def image_object(
     count = int(rngs.scene.integers(limits.min_objects, limits.max_objects + 1))
     others = [name for name in object_names if name != first]
     chosen = rngs.scene.choice(len(others), size=min(count - 1, len(others)), replace=False)
-    return SCENE_SEPARATOR.join([first, *(others[int(k)] for k in chosen)])
+    return OBJECT_SEPARATOR.join([first, *(others[int(k)] for k in chosen)])
 
 
 def scene_objects(image_object_name: str) -> list[str]:
     """The training objects of an image's object name (one, or a clutter image's several)."""
-    return image_object_name.split(SCENE_SEPARATOR)
+    return image_object_name.split(OBJECT_SEPARATOR)
 
 
 def image_done(images_dir: Path, image_id: int) -> bool:
@@ -196,7 +193,7 @@ def image_done(images_dir: Path, image_id: int) -> bool:
 class ObjectScene(ArmScene):
     """One training object's :class:`~simgrasp.control.arm_scene.ArmScene` (with the texture
     bank), its appearance controls, free gripper and grasp candidates, reused for all its
-    images; or a clutter image's objects (``name`` joins them with :data:`SCENE_SEPARATOR`).
+    images; or a clutter image's objects (``name`` joins them with :data:`OBJECT_SEPARATOR`).
 
     Attributes:
         name: the image's object name; ``names`` its objects, in the world's order.
@@ -347,8 +344,8 @@ def image_record(scene: ObjectScene, view: RenderedView, labels: VerifiedLabels)
     ``arrangement`` and the ``in_scene`` objects with their poses."""
     record: dict = {
         "object": scene.name,
-        "family": SCENE_SEPARATOR.join(r["family"] for r in scene.records),
-        "category": SCENE_SEPARATOR.join(r["category"] for r in scene.records),
+        "family": OBJECT_SEPARATOR.join(r["family"] for r in scene.records),
+        "category": OBJECT_SEPARATOR.join(r["category"] for r in scene.records),
         "object_pose": {
             "position_m": _rounded(view.position_m),
             "quat_wxyz": _rounded(view.quat_wxyz),
@@ -410,7 +407,7 @@ class GenerateImage:
             labels.positives,
             labels.negatives,
             object_id=scene.name,
-            description=SCENE_SEPARATOR.join(r["family"] for r in scene.records),
+            description=OBJECT_SEPARATOR.join(r["family"] for r in scene.records),
         )
         info = {"image_id": image_id, **image_record(scene, view, labels)}
         info["wall_s"] = round(time.perf_counter() - clock, 4)

@@ -14,6 +14,7 @@ import pytest
 from simgrasp.cli.main import build_parser
 from simgrasp.control.free_gripper import FreeGripperWorld
 from simgrasp.data.cornell import CornellDataset
+from simgrasp.data.splits import OBJECT_SEPARATOR
 from simgrasp.datagen.label_verification import (
     VerificationConfig,
     candidate_grasp,
@@ -21,7 +22,6 @@ from simgrasp.datagen.label_verification import (
 )
 from simgrasp.datagen.sim_dataset import (
     IMAGES_DIR,
-    SCENE_SEPARATOR,
     ClutterImages,
     DatasetConfig,
     SplitConfig,
@@ -140,13 +140,13 @@ def test_without_clutter_every_image_shows_the_object_it_always_did():
 def test_a_share_of_the_images_are_scenes_of_two_to_six_distinct_objects():
     config = DatasetConfig(clutter=ClutterImages(0.3))
     names = [image_object(3, i, NAMES, config) for i in range(2000)]
-    scenes = [n.split(SCENE_SEPARATOR) for n in names if SCENE_SEPARATOR in n]
+    scenes = [n.split(OBJECT_SEPARATOR) for n in names if OBJECT_SEPARATOR in n]
     assert abs(len(scenes) / 2000 - 0.3) < 3 * np.sqrt(0.3 * 0.7 / 2000)
     assert {len(s) for s in scenes} == {2, 3, 4, 5, 6}
     assert all(len(set(s)) == len(s) and set(s) <= set(NAMES) for s in scenes)
     # the first object is the single-object image's own: the other images do not change
     assert all(
-        n.split(SCENE_SEPARATOR)[0] == image_object(3, i, NAMES) for i, n in enumerate(names)
+        n.split(OBJECT_SEPARATOR)[0] == image_object(3, i, NAMES) for i, n in enumerate(names)
     )
 
 
@@ -159,12 +159,12 @@ def test_a_clutter_image_with_a_held_out_object_is_in_the_object_wise_test_set()
     held = set(splits["object_test_objects"])
 
     def holds_a_test_object(i: int) -> bool:
-        return bool(held & set(image_objects[i].split(SCENE_SEPARATOR)))
+        return bool(held & set(image_objects[i].split(OBJECT_SEPARATOR)))
 
     assert not any(map(holds_a_test_object, splits["train_images"] + splits["image_test_images"]))
     assert all(map(holds_a_test_object, splits["object_test_images"]))
-    assert any(SCENE_SEPARATOR in image_objects[i] for i in splits["object_test_images"])
-    assert any(SCENE_SEPARATOR in image_objects[i] for i in splits["train_images"])
+    assert any(OBJECT_SEPARATOR in image_objects[i] for i in splits["object_test_images"])
+    assert any(OBJECT_SEPARATOR in image_objects[i] for i in splits["train_images"])
 
 
 # --- a tiny clutter dataset, simulated ----------------------------------------------------------
@@ -184,7 +184,7 @@ def test_a_tiny_clutter_dataset_labels_every_object_of_each_scene_in_place(tmp_p
     dataset = CornellDataset(tmp_path)
     assert sum(record["totals"]["clutter_images"].values()) == 2
     for k, info in enumerate(infos):
-        objects = info["object"].split(SCENE_SEPARATOR)
+        objects = info["object"].split(OBJECT_SEPARATOR)
         assert 2 <= len(objects) <= 3 and info["arrangement"] in ("pile", "packed")
         assert dataset[k].object_id == info["object"] == record["image_objects"][str(k)]
         in_scene = info["in_scene"]
