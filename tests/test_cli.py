@@ -148,3 +148,10 @@ def test_a_run_without_out_goes_to_runs_and_leaves_no_lock(capsys, tmp_path, mon
     assert (run_dir / "trials.jsonl").read_text().count("\n") == 1
     assert not (run_dir / ".lock").exists()
     assert f"results: {run_dir.relative_to(tmp_path)}" in capsys.readouterr().out
+
+
+def test_the_parser_s_arrangements_are_the_simulator_s():
+    from simgrasp.cli.sim_commands import ARRANGEMENTS
+    from simgrasp.sim.clutter import ARRANGEMENTS as SIMULATED
+
+    assert ARRANGEMENTS == SIMULATED
