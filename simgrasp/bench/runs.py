@@ -244,15 +244,16 @@ def run_comparison(
     seed = origin(policies[0][1]).seed or 0
     # One draw: computed once and shared; several: each run draws the same ones again.
     calibration = protocol_calibration(config, seed) if calibrations == 1 else None
+    clutter = config.protocol.clutter
+    size = f"{trials} scene{'s' * (trials != 1)}" if clutter else f"{len(objects) * trials} trials"
     runs = {}
     for label, spec, policy in policies:
-        announce(f"{label} ({len(objects) * trials} trials) -> {out / label}")
+        announce(f"{label} ({size}) -> {out / label}")
         run_policy(
             objects, trials, config, label, policy, out / label, execution, origin(spec), spec,
             calibration, calibrations,
         )  # fmt: skip
         runs[label] = read_run(out / label)
-    clutter = config.protocol.clutter
     try:
         comparison = compare_clutter_runs(runs, scope) if clutter else compare_runs(runs, scope)
     except ValueError as error:  # rows of an earlier run kept by --resume

@@ -30,4 +30,6 @@ def test_two_policies_clear_the_same_scene(tmp_path, capsys):
     assert first_rows["pca"]["seed"] == first_rows["corner"]["seed"]
     corner = comparison["policies"]["corner"]
     assert corner["successes"] == 0 and corner["attempts"] == 2  # two failures in a row
-    assert "paired by scene" in capsys.readouterr().out
+    captured = capsys.readouterr()
+    assert "paired by scene" in captured.out
+    assert f"corner (1 scene) -> {out / 'corner'}" in captured.err
