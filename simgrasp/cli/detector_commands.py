@@ -40,6 +40,7 @@ from simgrasp.detectors.oriented_anchor.inference import Detector
 from simgrasp.detectors.oriented_anchor.matching import MATCHERS
 from simgrasp.detectors.oriented_anchor.model import GraspNet
 from simgrasp.detectors.oriented_anchor.training import TrainConfig, train
+from simgrasp.detectors.oriented_anchor.unlabelled import UNLABELLED_MODES
 from simgrasp.errors import UserError
 from simgrasp.experiments.ablation import (
     VARIANT_SETS,
@@ -162,6 +163,13 @@ def _add_regimen(parser: argparse.ArgumentParser, checkpoint_every: int) -> None
     )
     parser.add_argument("--weight-decay", type=float, default=defaults.weight_decay)
     parser.add_argument("--matching", choices=tuple(MATCHERS), default=defaults.matching)
+    parser.add_argument(
+        "--unlabelled",
+        choices=UNLABELLED_MODES,
+        default=defaults.unlabelled,
+        help="an unmatched anchor in a cell that shows an object and holds no label: a "
+        "negative to mine (the paper's, default) or ignored (for sparsely labelled clutter)",
+    )
     parser.add_argument("--no-augment", action="store_true", help="centre crop only")
     parser.add_argument("--seed", type=int, default=defaults.seed)
     parser.add_argument(
@@ -179,6 +187,7 @@ def _train_config(
         lr_decay=args.lr_decay,
         weight_decay=args.weight_decay,
         matching=args.matching,
+        unlabelled=args.unlabelled,
         augment=not args.no_augment,
         seed=args.seed,
         checkpoint_every_epochs=args.checkpoint_every,

@@ -81,11 +81,19 @@ def apply_transform(
         borderMode=cv2.BORDER_CONSTANT,
         borderValue=0,
     )
+    return crop.reshape((crop_size_px, crop_size_px) + image.shape[2:]), transform_rects(
+        rects, transform, crop_size_px
+    )
+
+
+def transform_rects(rects: np.ndarray, transform: np.ndarray, crop_size_px: int) -> np.ndarray:
+    """``rects (N, 5)`` mapped by the ``(2, 3)`` ``transform`` into a ``crop_size_px`` crop;
+    those whose centre leaves it are dropped."""
     corners = rectangle_corners(rects)  # (N, 4, 2)
     moved = corners @ transform[:, :2].T + transform[:, 2]
     out = rectangles_from_corners(moved) if len(moved) else np.zeros((0, 5))
     inside = np.all((out[:, :2] >= -0.5) & (out[:, :2] < crop_size_px - 0.5), axis=1)
-    return crop.reshape((crop_size_px, crop_size_px) + image.shape[2:]), out[inside]
+    return out[inside]
 
 
 def augment(

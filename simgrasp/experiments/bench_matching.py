@@ -24,7 +24,7 @@ import torch
 
 from simgrasp.data.augment import AugmentConfig
 from simgrasp.data.cornell import CornellDataset
-from simgrasp.detectors.common.training_data import TrainingImages
+from simgrasp.detectors.common.training_data import TrainingBatch, TrainingImages
 from simgrasp.detectors.oriented_anchor.config import DetectorConfig
 from simgrasp.detectors.oriented_anchor.matching import MATCHERS, Matcher
 from simgrasp.detectors.oriented_anchor.model import GraspNet
@@ -77,9 +77,10 @@ def matching_table(
                 as_stored: list[np.ndarray] = []
                 ious: list[np.ndarray] = []
                 positives = 0
-                for _, gt_rects, gt_image in batches:
+                for batch in batches:
+                    gt_rects = batch.gt_rects
                     tic = time.perf_counter()
-                    match = matcher(grid, gt_rects, gt_image, batch_size)
+                    match = matcher(grid, gt_rects, batch.gt_image, batch_size)
                     times.append(1e3 * (time.perf_counter() - tic))
                     _, anchor = np.nonzero(match.positive)
                     gt = gt_rects[match.gt_index[match.positive]]
@@ -111,7 +112,7 @@ def _mean(parts: list[np.ndarray]) -> float:
 def _iteration_s(
     config: DetectorConfig,
     matcher: Matcher,
-    batches: Sequence[tuple[np.ndarray, np.ndarray, np.ndarray]],
+    batches: Sequence[TrainingBatch],
     iterations: int,
     seed: int,
 ) -> float:
@@ -124,9 +125,8 @@ def _iteration_s(
     grid, coder = config.anchor_grid((320, 320)), config.coder()
     times = []
     for i in range(iterations + 1):
-        batch, gt_rects, gt_image = batches[i % len(batches)]
         tic = time.perf_counter()
-        train_step(model, optimizer, batch, gt_rects, gt_image, matcher, grid, coder, train_config)
+        train_step(model, optimizer, batches[i % len(batches)], matcher, grid, coder, train_config)
         if i > 0:
             times.append(time.perf_counter() - tic)
     return float(np.median(times))

@@ -77,15 +77,15 @@ def training_batch(
     rng: np.random.Generator,
 ) -> tuple[np.ndarray, np.ndarray]:
     """``(inputs (B, S, S, C) uint8, targets (B, 4, S, S) float32)`` of training samples."""
-    batch, gt_rects, gt_image = images.batch(positions, rng)
-    size = batch.shape[1:3]
+    batch = images.batch(positions, rng)
+    size = batch.images.shape[1:3]
     targets = np.stack(
         [
-            grasp_maps(gt_rects[gt_image == i], size, config.width_scale_px)
-            for i in range(len(batch))
+            grasp_maps(batch.gt_rects[batch.gt_image == i], size, config.width_scale_px)
+            for i in range(len(batch.images))
         ]
     )
-    return config.select_channels(batch), targets
+    return config.select_channels(batch.images), targets
 
 
 def _resume_state(path: Path, config: GGCNNConfig) -> GGCNNCheckpoint:

@@ -4,7 +4,8 @@
 standardised offsets of the ``P`` positive anchors; ``L_cls`` sums the cross-entropy of the
 positives (class graspable) and of the mined negatives (class ungraspable). Mining is per
 image (as in SSD): an image with ``P_i`` positives contributes its ``3 P_i`` negatives of
-highest graspable confidence, or all its negatives when it has fewer. ``P`` is the batch's
+highest graspable confidence, or all its negatives when it has fewer (``eligible`` narrows
+the anchors mined from: :mod:`simgrasp.detectors.oriented_anchor.unlabelled`). ``P`` is the batch's
 total. With no positive in the batch there is nothing to learn from: the loss is 0 (finite,
 with a graph, so ``backward()`` still works).
 
@@ -34,7 +35,10 @@ class LossTerms:
 
 
 def hard_negative_mask(
-    cls_logits: torch.Tensor, positive: torch.Tensor, ratio: int = 3
+    cls_logits: torch.Tensor,
+    positive: torch.Tensor,
+    ratio: int = 3,
+    eligible: torch.Tensor | None = None,
 ) -> torch.Tensor:
     """``(B, A) bool``: per image, the ``ratio * P_i`` negatives most confidently graspable.
 
@@ -42,15 +46,18 @@ def hard_negative_mask(
         cls_logits: ``(B, A, 2)`` class logits.
         positive: ``(B, A) bool``.
         ratio: negatives per positive.
+        eligible: ``(B, A) bool``, the anchors that may be negatives; None: every anchor
+            not positive (the paper's).
     """
+    candidate = ~positive if eligible is None else eligible & ~positive
     with torch.no_grad():
         # log p_graspable - log p_ungraspable ranks anchors like the graspable probability.
         margin = cls_logits[..., GRASPABLE] - cls_logits[..., 1 - GRASPABLE]
-        margin = margin.masked_fill(positive, float("-inf"))
+        margin = margin.masked_fill(~candidate, float("-inf"))
         rank = margin.argsort(dim=1, descending=True).argsort(dim=1)  # (B, A), 0 = hardest
-        num_negatives = (~positive).sum(dim=1, keepdim=True)
+        num_negatives = candidate.sum(dim=1, keepdim=True)
         quota = torch.minimum(ratio * positive.sum(dim=1, keepdim=True), num_negatives)
-        return (rank < quota) & ~positive
+        return (rank < quota) & candidate
 
 
 def detection_loss(
@@ -60,6 +67,7 @@ def detection_loss(
     target_offsets: torch.Tensor,
     alpha: float = 2.0,
     negative_ratio: int = 3,
+    eligible: torch.Tensor | None = None,
 ) -> LossTerms:
     """The paper's loss for one batch.
 
@@ -70,8 +78,9 @@ def detection_loss(
         target_offsets: ``(B, A, 5)`` encoded ground truth (only positives are read).
         alpha: weight of the regression term.
         negative_ratio: mined negatives per positive.
+        eligible: ``(B, A) bool`` anchors the negatives are mined from (None: all).
     """
-    negative = hard_negative_mask(cls_logits, positive, negative_ratio)
+    negative = hard_negative_mask(cls_logits, positive, negative_ratio, eligible)
     num_pos = int(positive.sum())
     labels = positive.long()
     chosen = positive | negative

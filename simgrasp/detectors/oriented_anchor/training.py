@@ -40,7 +40,7 @@ from torch import nn
 from simgrasp.data.augment import AugmentConfig
 from simgrasp.data.cornell import CornellDataset
 from simgrasp.detectors.common.checkpoint_file import resumable
-from simgrasp.detectors.common.training_data import TrainingImages
+from simgrasp.detectors.common.training_data import TrainingBatch, TrainingImages
 from simgrasp.detectors.oriented_anchor.anchors import AnchorGrid
 from simgrasp.detectors.oriented_anchor.checkpoint import (
     Checkpoint,
@@ -52,6 +52,7 @@ from simgrasp.detectors.oriented_anchor.config import DetectorConfig
 from simgrasp.detectors.oriented_anchor.loss import detection_loss
 from simgrasp.detectors.oriented_anchor.matching import MATCHERS, Matcher
 from simgrasp.detectors.oriented_anchor.model import GraspNet, images_to_tensor
+from simgrasp.detectors.oriented_anchor.unlabelled import UNLABELLED_MODES, negative_candidates
 from simgrasp.errors import UserError
 
 #: The paper's ``(learning rate, learning rate decay)`` per input mode.
@@ -71,6 +72,7 @@ class TrainConfig:
     alpha: float = 2.0
     negative_ratio: int = 3
     matching: str = "angle"
+    unlabelled: str = "negative"
     augment: bool = True
     seed: int = 0
     checkpoint_every_epochs: int = 10
@@ -80,6 +82,10 @@ class TrainConfig:
 
     def __post_init__(self) -> None:
         MATCHERS.lookup(self.matching)  # a UserError lists the valid ones
+        if self.unlabelled not in UNLABELLED_MODES:
+            raise UserError(
+                f"unlabelled anchors are {' or '.join(UNLABELLED_MODES)}, not {self.unlabelled!r}"
+            )
         if self.epochs < 1 or self.batch_size < 1:
             raise UserError("epochs and batch size must be at least 1")
         if self.max_minutes is not None and self.max_minutes < 0:
@@ -112,20 +118,29 @@ def _targets(
 def train_step(
     model: GraspNet,
     optimizer: torch.optim.Optimizer,
-    images: np.ndarray,
-    gt_rects: np.ndarray,
-    gt_image: np.ndarray,
+    batch: TrainingBatch,
     matcher: Matcher,
     grid: AnchorGrid,
     coder: OffsetCoder,
     config: TrainConfig,
 ) -> dict:
-    """One SGD step on a batch ``images (B, S, S, 3) uint8``; returns the step's log entries."""
+    """One SGD step on a batch; returns the step's log entries. With ``config.unlabelled ==
+    "ignored"`` the batch must carry its object pixels
+    (:mod:`simgrasp.detectors.oriented_anchor.unlabelled`)."""
     device = next(model.parameters()).device
+    images = batch.images
     tic = time.perf_counter()
-    match = matcher(grid, gt_rects, gt_image, len(images))
+    match = matcher(grid, batch.gt_rects, batch.gt_image, len(images))
     match_ms = 1e3 * (time.perf_counter() - tic)
-    targets = _targets(match.gt_index, gt_rects, grid.rects(), coder)
+    targets = _targets(match.gt_index, batch.gt_rects, grid.rects(), coder)
+    eligible = None
+    if config.unlabelled == "ignored":
+        if batch.object_pixels is None:
+            raise ValueError("unlabelled = 'ignored' needs a batch with its object pixels")
+        labels = np.concatenate([batch.gt_rects, batch.negative_rects])
+        label_image = np.concatenate([batch.gt_image, batch.negative_image])
+        candidates = negative_candidates(grid, batch.object_pixels, labels, label_image)
+        eligible = torch.from_numpy(candidates).to(device)
     cls_logits, offsets = model(images_to_tensor(images, device))
     terms = detection_loss(
         cls_logits,
@@ -134,6 +149,7 @@ def train_step(
         torch.from_numpy(targets).to(device),
         config.alpha,
         config.negative_ratio,
+        eligible,
     )
     optimizer.zero_grad(set_to_none=True)
     terms.total.backward()
@@ -220,7 +236,14 @@ def train(
 
     size = model_config.input_size_px
     augmentation = AugmentConfig(crop_size_px=size) if train_config.augment else None
-    images = TrainingImages(dataset, indices, model_config.input_mode, size, augmentation)
+    images = TrainingImages(
+        dataset,
+        indices,
+        model_config.input_mode,
+        size,
+        augmentation,
+        object_regions=train_config.unlabelled == "ignored",
+    )
     grid = model_config.anchor_grid((size, size))
     coder = model_config.coder()
     matcher = MATCHERS[train_config.matching]
@@ -276,12 +299,10 @@ def train(
                 if out_of_budget():
                     break
                 tic = time.perf_counter()
-                batch, gt_rects, gt_image = images.batch(
+                batch = images.batch(
                     order[b * train_config.batch_size : (b + 1) * train_config.batch_size], rng
                 )
-                row = train_step(
-                    model, optimizer, batch, gt_rects, gt_image, matcher, grid, coder, train_config
-                )
+                row = train_step(model, optimizer, batch, matcher, grid, coder, train_config)
                 step_ms = 1e3 * (time.perf_counter() - tic)
                 rows.append({"epoch": epoch, "step": step, **row, "step_ms": step_ms})
                 scheduler.step()
