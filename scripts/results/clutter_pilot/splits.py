@@ -2,7 +2,8 @@
 ``generation.json`` will use once complete (:func:`simgrasp.datagen.sim_dataset.held_out_splits`),
 plus ``single_train_images``: the training images that show one object.
 
-    python scripts/results/clutter_pilot/splits.py data/sim_clutter 10000 runs/clutter_pilot/splits.json
+    python scripts/results/clutter_pilot/splits.py data/sim_clutter 10000 \
+        results/clutter_pilot/splits.json
 """
 
 from __future__ import annotations
