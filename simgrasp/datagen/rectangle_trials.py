@@ -7,8 +7,11 @@ rectangle is lifted from the image's sensed depth as a benchmark trial lifts it
 (:func:`~simgrasp.grasp.lifting.robot_grasp`: grasp point, approach along the surface
 normal, levelled jaw, opening plus margin) through the camera's true pose (a dataset has no
 calibration error), and the free gripper that verified the labels executes it on the object
-at rest. The record says whether it held and, if not, why (a :class:`~simgrasp.grasp.
-outcome.Failure`, ``no_depth`` or ``no_grasp_pose`` included).
+at rest. In a clutter image it is executed as its labels were verified: on the object it aims
+at (:func:`~simgrasp.bench.trial.target_object`: the one seen most inside the rectangle), the
+neighbours in place, a grasp that lifts one being a failure. The record says whether it held
+and, if not, why (a :class:`~simgrasp.grasp.outcome.Failure`, ``no_depth`` or
+``no_grasp_pose`` included), and in a clutter image the ``target``.
 
 Frames: rectangles in the image's pixels; grasps in the world frame.
 """
@@ -22,6 +25,7 @@ from pathlib import Path
 import cv2
 import numpy as np
 
+from simgrasp.bench.trial import target_object
 from simgrasp.data.cornell import sample_stem
 from simgrasp.datagen.sim_dataset import (
     IMAGES_DIR,
@@ -74,12 +78,24 @@ class RectangleTrial:
         lift = lifted_rectangles(
             view, self.images_dir, image_id, self.grasp_point, self.max_tilt_deg
         )
-        grasp = lift(np.asarray(self.rects[image_id], dtype=np.float64))
+        rect = np.asarray(self.rects[image_id], dtype=np.float64)
+        grasp = lift(rect)
         if isinstance(grasp, Failure):
             return {"image_id": image_id, "holds": False, "failure": grasp.value}
-        result = scene.gripper.try_grasp(view.position_m, view.quat_wxyz, grasp)
+        if view.arrangement is None:
+            result = scene.gripper.try_grasp(view.position_m, view.quat_wxyz, grasp)
+            target = {}
+        else:  # on the object it aims at, its neighbours in place (as a label was verified)
+            aimed = target_object(rect, view.frame, scene.world, view.objects, grasp.position_m)
+            result = scene.gripper_for(view.objects).try_grasp_in_scene(
+                view.poses,
+                view.objects.index(aimed),
+                grasp,
+                self.config.clutter.neighbour_lift_m,
+            )
+            target = {"target": scene.names[aimed]}
         failure = None if result.failure is None else result.failure.value
-        return {"image_id": image_id, "holds": bool(result.success), "failure": failure}
+        return {"image_id": image_id, "holds": bool(result.success), "failure": failure, **target}
 
 
 def lifted_rectangles(

@@ -13,13 +13,14 @@ import pytest
 
 from simgrasp.cli.main import build_parser
 from simgrasp.control.free_gripper import FreeGripperWorld
-from simgrasp.data.cornell import CornellDataset
+from simgrasp.data.cornell import CornellDataset, read_rectangles, sample_stem
 from simgrasp.data.splits import OBJECT_SEPARATOR
 from simgrasp.datagen.label_verification import (
     VerificationConfig,
     candidate_grasp,
     verify_candidates,
 )
+from simgrasp.datagen.rectangle_trials import simulate_rectangles
 from simgrasp.datagen.sim_dataset import (
     IMAGES_DIR,
     ClutterImages,
@@ -205,3 +206,27 @@ def test_a_tiny_clutter_dataset_labels_every_object_of_each_scene_in_place(tmp_p
             assert (tmp_path / IMAGES_DIR / stem).read_text() == (
                 tmp_path / "again" / IMAGES_DIR / stem
             ).read_text()
+
+
+def test_a_clutter_image_s_rectangles_are_simulated_on_their_target_in_the_scene(tmp_path):
+    """`eval --simulate` in a clutter image: each rectangle is executed on the object it aims
+    at, the neighbours in place. (Executed on the image's first object alone, as before, a
+    rectangle on another object could not hold.)"""
+    generate_dataset(tmp_path, 2, 11, 1, CLUTTER, log=lambda line: None)
+    infos = [json.loads(line) for line in (tmp_path / "images.jsonl").read_text().splitlines()]
+
+    def outcomes(kind: str) -> list[tuple[dict, list[str]]]:
+        return [
+            (
+                simulate_rectangles(tmp_path, {k: tuple(rect)}, log=lambda line: None)[0],
+                info["object"].split(OBJECT_SEPARATOR),
+            )
+            for k, info in enumerate(infos)
+            for rect in read_rectangles(tmp_path / IMAGES_DIR / f"{sample_stem(k)}{kind}.txt")
+        ]
+
+    positives, negatives = outcomes("cpos"), outcomes("cneg")
+    assert len(positives) >= 5 and len(negatives) >= 5
+    assert all(o["target"] in objects for o, objects in positives + negatives)
+    assert any(o["holds"] and o["target"] != objects[0] for o, objects in positives)
+    assert np.mean([o["holds"] for o, _ in negatives]) <= 0.5
