@@ -178,11 +178,18 @@ CLUTTER = dataclasses.replace(
 )
 
 
+@pytest.fixture(scope="module")
+def tiny_clutter(tmp_path_factory) -> tuple[Path, dict]:
+    """A dataset of 2 clutter images of 2-3 objects (seed 11) and its generation record."""
+    out = tmp_path_factory.mktemp("tiny_clutter")
+    return out, generate_dataset(out, 2, 11, 1, CLUTTER, log=lambda line: None)
+
+
 @pytest.mark.sim
-def test_a_tiny_clutter_dataset_labels_every_object_of_each_scene_in_place(tmp_path):
-    record = generate_dataset(tmp_path, 2, 11, 1, CLUTTER, log=lambda line: None)
-    infos = [json.loads(line) for line in (tmp_path / "images.jsonl").read_text().splitlines()]
-    dataset = CornellDataset(tmp_path)
+def test_a_tiny_clutter_dataset_labels_every_object_of_each_scene_in_place(tiny_clutter, tmp_path):
+    folder, record = tiny_clutter
+    infos = [json.loads(line) for line in (folder / "images.jsonl").read_text().splitlines()]
+    dataset = CornellDataset(folder)
     assert sum(record["totals"]["clutter_images"].values()) == 2
     for k, info in enumerate(infos):
         objects = info["object"].split(OBJECT_SEPARATOR)
@@ -203,26 +210,27 @@ def test_a_tiny_clutter_dataset_labels_every_object_of_each_scene_in_place(tmp_p
     for k in range(2):
         for suffix in ("cpos.txt", "cneg.txt"):
             stem = f"pcd{k:04d}{suffix}"
-            assert (tmp_path / IMAGES_DIR / stem).read_text() == (
+            assert (folder / IMAGES_DIR / stem).read_text() == (
                 tmp_path / "again" / IMAGES_DIR / stem
             ).read_text()
 
 
-def test_a_clutter_image_s_rectangles_are_simulated_on_their_target_in_the_scene(tmp_path):
+@pytest.mark.sim
+def test_a_clutter_image_s_rectangles_are_simulated_on_their_target_in_the_scene(tiny_clutter):
     """`eval --simulate` in a clutter image: each rectangle is executed on the object it aims
     at, the neighbours in place. (Executed on the image's first object alone, as before, a
     rectangle on another object could not hold.)"""
-    generate_dataset(tmp_path, 2, 11, 1, CLUTTER, log=lambda line: None)
-    infos = [json.loads(line) for line in (tmp_path / "images.jsonl").read_text().splitlines()]
+    folder, _ = tiny_clutter
+    infos = [json.loads(line) for line in (folder / "images.jsonl").read_text().splitlines()]
 
     def outcomes(kind: str) -> list[tuple[dict, list[str]]]:
         return [
             (
-                simulate_rectangles(tmp_path, {k: tuple(rect)}, log=lambda line: None)[0],
+                simulate_rectangles(folder, {k: tuple(rect)}, log=lambda line: None)[0],
                 info["object"].split(OBJECT_SEPARATOR),
             )
             for k, info in enumerate(infos)
-            for rect in read_rectangles(tmp_path / IMAGES_DIR / f"{sample_stem(k)}{kind}.txt")
+            for rect in read_rectangles(folder / IMAGES_DIR / f"{sample_stem(k)}{kind}.txt")
         ]
 
     positives, negatives = outcomes("cpos"), outcomes("cneg")
