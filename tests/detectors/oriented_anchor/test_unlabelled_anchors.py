@@ -5,15 +5,17 @@ import numpy as np
 import pytest
 import torch
 
+from simgrasp.cli.main import main
 from simgrasp.data import write_bar_dataset
 from simgrasp.data.augment import AugmentConfig
 from simgrasp.detectors.common.training_data import TrainingImages
 from simgrasp.detectors.oriented_anchor.anchors import AnchorGrid
+from simgrasp.detectors.oriented_anchor.checkpoint import load_checkpoint
 from simgrasp.detectors.oriented_anchor.config import DetectorConfig
 from simgrasp.detectors.oriented_anchor.loss import hard_negative_mask
 from simgrasp.detectors.oriented_anchor.matching import MATCHERS
 from simgrasp.detectors.oriented_anchor.model import GraspNet
-from simgrasp.detectors.oriented_anchor.training import TrainConfig, train_step
+from simgrasp.detectors.oriented_anchor.training import TrainConfig, train, train_step
 from simgrasp.detectors.oriented_anchor.unlabelled import (
     labelled_cells,
     negative_candidates,
@@ -112,3 +114,20 @@ def test_a_step_with_unlabelled_ignored_never_mines_an_unlabelled_object_cell(tm
 def test_an_unknown_mode_is_a_user_error():
     with pytest.raises(UserError, match="negative or ignored"):
         TrainConfig(unlabelled="positive")
+
+
+def test_the_checkpoint_records_how_unlabelled_anchors_were_treated(tmp_path):
+    dataset = write_bar_dataset(tmp_path / "bars", 2, np.random.default_rng(7))
+    settings = TrainConfig(epochs=1, batch_size=2, unlabelled="ignored", max_steps=1)
+    checkpoint = train(dataset, range(2), DetectorConfig(), settings, tmp_path / "b.pt")
+    assert checkpoint.metadata["train_config"]["unlabelled"] == "ignored"
+    assert load_checkpoint(tmp_path / "b.pt").metadata["train_config"]["unlabelled"] == "ignored"
+
+
+def test_the_cli_refuses_an_unknown_mode_with_exit_2(tmp_path, capsys):
+    with pytest.raises(SystemExit) as stop:
+        main(
+            ["train", "--data", str(tmp_path), "--out", str(tmp_path / "x.pt"), "--unlabelled", "x"]
+        )
+    assert stop.value.code == 2
+    assert "invalid choice: 'x'" in capsys.readouterr().err
