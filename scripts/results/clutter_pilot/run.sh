@@ -4,9 +4,9 @@
 # of data/sim_clutter finished at the time (results/clutter_pilot/splits.json lists them), with
 # the paper's hard negative mining (paper.pt), with unlabelled object anchors ignored
 # (ignored.pt), and on the one-object images only (single.pt); their top-1 scores on the
-# held-out images (scores.md), and the two clutter ones in the loop on the 93 pile scenes of
-# seed 0, paired with the runs at scale's pca and shipped detector (which it copies from
-# runs/clutter_scale/pile-s0). Run from the repository root after
+# held-out images (scores.md), and the two clutter ones in the loop on the pile scenes of
+# seed 0 (`ignored` also on the packed ones), paired with the runs at scale's pca and shipped
+# detector (copied from runs/clutter_scale/<arrangement>-s0). Run from the repository root after
 #   python scripts/results/clutter_pilot/splits.py data/sim_clutter 10000 results/clutter_pilot/splits.json
 # (made once; rerun, it lists the images done by then): bash scripts/results/clutter_pilot/run.sh
 set -euo pipefail
@@ -26,15 +26,24 @@ train single.pt single_train_images
 python scripts/results/clutter_pilot/scores.py "$DATA/images" "$SPLITS:splits.image_test_images" \
   shipped=policies/default.pt paper="$RUNS/paper.pt" ignored="$RUNS/ignored.pt" \
   single="$RUNS/single.pt" > results/clutter_pilot/scores.md
-mkdir -p "$RUNS/pile-s0"
-for label in pca default; do
-  [ -d "$RUNS/pile-s0/$label" ] || cp -r "runs/clutter_scale/pile-s0/$label" "$RUNS/pile-s0/"
+# the loop: pile with both clutter fine-tunes, packed with `ignored` only
+for arrangement in pile packed; do
+  mkdir -p "$RUNS/$arrangement-s0"
+  for label in pca default; do
+    [ -d "$RUNS/$arrangement-s0/$label" ] \
+      || cp -r "runs/clutter_scale/$arrangement-s0/$label" "$RUNS/$arrangement-s0/"
+  done
 done
 simgrasp compare pca default=policies/default.pt paper="$RUNS/paper.pt" \
   ignored="$RUNS/ignored.pt" --protocol clutter --arrangement pile --trials 100 --seed 0 \
   --out "$RUNS/pile-s0" --workers 2 --quiet --resume
-cp "$RUNS/pile-s0/compare.md" "$RUNS/pile-s0/compare.json" results/clutter_pilot/
-for label in paper ignored; do
-  mkdir -p "results/clutter_pilot/$label"
-  cp "$RUNS/pile-s0/$label/table.md" "$RUNS/pile-s0/$label/summary.json" "results/clutter_pilot/$label/"
+simgrasp compare pca default=policies/default.pt ignored="$RUNS/ignored.pt" --protocol clutter \
+  --arrangement packed --trials 100 --seed 0 --out "$RUNS/packed-s0" --workers 2 --quiet --resume
+for run in pile/paper pile/ignored packed/ignored; do
+  arrangement="${run%/*}" label="${run#*/}"
+  mkdir -p "results/clutter_pilot/$run"
+  cp "$RUNS/$arrangement-s0/compare.md" "$RUNS/$arrangement-s0/compare.json" \
+    "results/clutter_pilot/$arrangement/"
+  cp "$RUNS/$arrangement-s0/$label/table.md" "$RUNS/$arrangement-s0/$label/summary.json" \
+    "results/clutter_pilot/$run/"
 done
