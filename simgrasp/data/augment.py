@@ -91,9 +91,15 @@ def transform_rects(rects: np.ndarray, transform: np.ndarray, crop_size_px: int)
     those whose centre leaves it are dropped."""
     corners = rectangle_corners(rects)  # (N, 4, 2)
     moved = corners @ transform[:, :2].T + transform[:, 2]
-    out = rectangles_from_corners(moved) if len(moved) else np.zeros((0, 5))
-    inside = np.all((out[:, :2] >= -0.5) & (out[:, :2] < crop_size_px - 0.5), axis=1)
-    return out[inside]
+    return within_crop(
+        rectangles_from_corners(moved) if len(moved) else np.zeros((0, 5)), crop_size_px
+    )
+
+
+def within_crop(rects: np.ndarray, crop_size_px: int) -> np.ndarray:
+    """The ``rects (N, 5)`` [crop pixels] whose centre lies inside a ``crop_size_px`` crop."""
+    inside = np.all((rects[:, :2] >= -0.5) & (rects[:, :2] < crop_size_px - 0.5), axis=1)
+    return rects[inside]
 
 
 def augment(

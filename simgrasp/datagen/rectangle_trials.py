@@ -82,20 +82,17 @@ class RectangleTrial:
         grasp = lift(rect)
         if isinstance(grasp, Failure):
             return {"image_id": image_id, "holds": False, "failure": grasp.value}
-        if view.arrangement is None:
-            result = scene.gripper.try_grasp(view.position_m, view.quat_wxyz, grasp)
-            target = {}
-        else:  # on the object it aims at, its neighbours in place (as a label was verified)
-            aimed = target_object(rect, view.frame, scene.world, view.objects, grasp.position_m)
-            result = scene.gripper_for(view.objects).try_grasp_in_scene(
-                view.poses,
-                view.objects.index(aimed),
-                grasp,
-                self.config.clutter.neighbour_lift_m,
-            )
-            target = {"target": scene.names[aimed]}
+        # On the object it aims at, any neighbours in place, as the labels were verified (a
+        # one-object image's object is the only one).
+        aimed = target_object(rect, view.frame, scene.world, view.objects, grasp.position_m)
+        result = scene.gripper_for(view.objects).try_grasp_in_scene(
+            view.poses, view.objects.index(aimed), grasp, self.config.clutter.neighbour_lift_m
+        )
         failure = None if result.failure is None else result.failure.value
-        return {"image_id": image_id, "holds": bool(result.success), "failure": failure, **target}
+        record = {"image_id": image_id, "holds": bool(result.success), "failure": failure}
+        if view.arrangement is not None:
+            record["target"] = scene.names[aimed]
+        return record
 
 
 def lifted_rectangles(

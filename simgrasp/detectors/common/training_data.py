@@ -12,6 +12,7 @@ from simgrasp.data.augment import (
     apply_transform,
     random_crop_transform,
     transform_rects,
+    within_crop,
 )
 from simgrasp.data.cornell import CornellDataset
 from simgrasp.data.object_mask import object_mask
@@ -60,9 +61,7 @@ def _concatenated(rect_sets: Sequence[np.ndarray]) -> tuple[np.ndarray, np.ndarr
 def _shifted(rects: np.ndarray, offset_xy: np.ndarray, crop_size_px: int) -> np.ndarray:
     """``rects (N, 5)`` of an image in the pixels of its crop at ``offset_xy``; those whose
     centre is outside the crop dropped."""
-    moved = rects.reshape(-1, 5) - np.array([*offset_xy, 0.0, 0.0, 0.0])
-    inside = np.all((moved[:, :2] >= -0.5) & (moved[:, :2] < crop_size_px - 0.5), axis=1)
-    return moved[inside]
+    return within_crop(rects.reshape(-1, 5) - np.array([*offset_xy, 0.0, 0.0, 0.0]), crop_size_px)
 
 
 class TrainingImages:
@@ -137,12 +136,12 @@ class TrainingImages:
         examples = [self.example(int(p), rng) for p in positions]
         gt_rects, gt_image = _concatenated([e.grasps for e in examples])
         negative_rects, negative_image = _concatenated([e.negatives for e in examples])
-        masks = [e.object_pixels for e in examples if e.object_pixels is not None] or None
+        masks = [e.object_pixels for e in examples if e.object_pixels is not None]
         return TrainingBatch(
             np.stack([e.image for e in examples]),
             gt_rects,
             gt_image,
             negative_rects,
             negative_image,
-            None if masks is None else np.stack(masks),
+            np.stack(masks) if self.object_regions else None,
         )

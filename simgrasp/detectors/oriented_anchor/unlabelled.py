@@ -5,7 +5,8 @@ the graspable rectangles cover an image's grasps, as Cornell's hand labels rough
 object. A simulated clutter image labels about 20 candidates over 2 to 6 objects, each verified
 in the scene, so most graspable places on its objects carry no label, and mining punishes the
 network exactly where it is right: a fine-tune on such images lowered every score (the
-shipped detector's median top-1 0.84 became 0.64 on held-out clutter images).
+shipped detector's median top-1 0.83 became 0.62 on held-out clutter images,
+``results/clutter_pilot/scores.md``).
 
 With ``ignored``, an anchor may be a negative only where the image says something about it:
 its cell shows no object (table, or the zero border of an augmented crop: no pixel of the cell
