@@ -48,6 +48,11 @@ COMMANDS: dict[str, tuple[str, str]] = {
         DATASET,
         "denser labels for some of a simulated dataset's images: more candidates verified",
     ),
+    "label-detections": (
+        DATASET,
+        "label a simulated dataset's images where a detector is confident: its top "
+        "rectangles executed in each image's scene",
+    ),
 }
 
 

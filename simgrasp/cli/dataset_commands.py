@@ -8,6 +8,7 @@ from pathlib import Path
 
 from simgrasp.cli.arguments import fraction_or_zero, listed_image_ids, positive_int
 from simgrasp.cli.commands import command_help
+from simgrasp.errors import UserError
 from simgrasp.output_paths import writable_folder
 
 #: ``simgrasp.datagen.dense_labels.EXECUTIONS``, named here so that parsing imports no
@@ -80,6 +81,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     )
     parser.set_defaults(func=dataset_command)
     _register_relabel(subparsers)
+    _register_label_detections(subparsers)
 
 
 def _register_relabel(subparsers: argparse._SubParsersAction) -> None:
@@ -121,6 +123,45 @@ def _register_relabel(subparsers: argparse._SubParsersAction) -> None:
         "--workers", type=positive_int, default=1, help="worker processes (default 1)"
     )
     parser.set_defaults(func=relabel_command)
+
+
+def _register_label_detections(subparsers: argparse._SubParsersAction) -> None:
+    parser = subparsers.add_parser(
+        "label-detections",
+        help=command_help("label-detections"),
+        description="Run a trained detector on the listed images of a dataset made by "
+        "`simgrasp dataset`, execute its first --top rectangles (those a benchmark policy "
+        "returns: above the score threshold, the top-1 always) in each image's scene as "
+        "`eval --simulate` executes a top-1, and add each to the image's cpos if it held, "
+        "cneg if not, after the stored labels; write OUT/images (Cornell layout, listed "
+        "images only) and OUT/label_detections.json. Train on them with `simgrasp train "
+        "--data OUT/images --images OUT/label_detections.json:images`. Re-running skips "
+        "finished images.",
+    )
+    parser.add_argument(
+        "--data", type=Path, required=True, help="the dataset folder (holding generation.json)"
+    )
+    parser.add_argument(
+        "--images",
+        required=True,
+        action="append",
+        help="the images to label: FILE:KEY naming a list of image ids "
+        "(e.g. DIR/generation.json:splits.train_images); repeat to add lists",
+    )
+    parser.add_argument(
+        "--checkpoint", type=Path, required=True, help="a trained detector checkpoint"
+    )
+    parser.add_argument(
+        "--top",
+        type=positive_int,
+        default=5,
+        help="most detections executed per image, best first (default 5)",
+    )
+    parser.add_argument("--out", type=Path, required=True, help="output folder OUT")
+    parser.add_argument(
+        "--workers", type=positive_int, default=1, help="worker processes (default 1)"
+    )
+    parser.set_defaults(func=label_detections_command)
 
 
 def dataset_command(args: argparse.Namespace) -> int:
@@ -170,6 +211,36 @@ def relabel_command(args: argparse.Namespace) -> int:
         f"(stored: {totals['mean_positives_per_image_stored']}); "
         f"{totals['outcome_changes']} of {totals['stored_labels_rechecked']} stored labels "
         f"changed outcome; settings in {args.out / 'relabel.json'}"
+    )
+    return 0
+
+
+def label_detections_command(args: argparse.Namespace) -> int:
+    from simgrasp.datagen.detection_labels import label_detections
+    from simgrasp.policies.learned import LearnedPolicy
+    from simgrasp.policies.registry import load_checkpoint_policy
+
+    writable_folder(args.out, "--out")
+    image_ids = [i for spec in args.images for i in listed_image_ids(spec)]
+    policy = load_checkpoint_policy(args.checkpoint)
+    if not isinstance(policy, LearnedPolicy):
+        raise UserError(f"{args.checkpoint} is not a learned detector's checkpoint")
+    record = label_detections(
+        args.data,
+        image_ids,
+        args.checkpoint,
+        policy.detector,
+        args.top,
+        args.out,
+        args.workers,
+        log=_print,
+    )
+    totals = record["totals"]
+    print(
+        f"label-detections: {totals['images']} images in {args.out / 'images'}; "
+        f"{totals['held']} of {totals['detections']} detections held (top-1: "
+        f"{totals['top1_held']} of {totals['images']}); settings in "
+        f"{args.out / 'label_detections.json'}"
     )
     return 0
 

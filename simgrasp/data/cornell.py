@@ -82,8 +82,13 @@ def read_rectangles(path: Path) -> np.ndarray:
 
 def write_rectangles(path: Path, rects: np.ndarray) -> None:
     """Write rectangles ``(N, 5)`` as Cornell corner lines (inverse of :func:`read_rectangles`)."""
+    Path(path).write_text(corner_lines(rects))
+
+
+def corner_lines(rects: np.ndarray) -> str:
+    """Rectangles ``(N, 5)`` as the text of a ``cpos``/``cneg`` file: 4 lines ``x y`` each."""
     corners = rectangle_corners(np.asarray(rects, dtype=np.float64).reshape(-1, 5))
-    Path(path).write_text("".join(f"{x:.6f} {y:.6f}\n" for x, y in corners.reshape(-1, 2)))
+    return "".join(f"{x:.6f} {y:.6f}\n" for x, y in corners.reshape(-1, 2))
 
 
 def read_pcd_depth(path: Path, image_hw: tuple[int, int], unit_m: float) -> np.ndarray:

@@ -79,20 +79,35 @@ class RectangleTrial:
             view, self.images_dir, image_id, self.grasp_point, self.max_tilt_deg
         )
         rect = np.asarray(self.rects[image_id], dtype=np.float64)
-        grasp = lift(rect)
-        if isinstance(grasp, Failure):
-            return {"image_id": image_id, "holds": False, "failure": grasp.value}
-        # On the object it aims at, any neighbours in place, as the labels were verified (a
-        # one-object image's object is the only one).
-        aimed = target_object(rect, view.frame, scene.world, view.objects, grasp.position_m)
-        result = scene.gripper_for(view.objects).try_grasp_in_scene(
-            view.poses, view.objects.index(aimed), grasp, self.config.clutter.neighbour_lift_m
-        )
-        failure = None if result.failure is None else result.failure.value
-        record = {"image_id": image_id, "holds": bool(result.success), "failure": failure}
-        if view.arrangement is not None:
-            record["target"] = scene.names[aimed]
-        return record
+        outcome = execute_rectangle(scene, view, lift, rect, self.config)
+        return {"image_id": image_id, **outcome}
+
+
+def execute_rectangle(
+    scene: ObjectScene,
+    view: RenderedView,
+    lift: Callable[[np.ndarray], GraspPose | Failure],
+    rect: np.ndarray,
+    config: DatasetConfig,
+) -> dict:
+    """Execute rectangle ``rect (5,)`` [px, deg] of ``view`` lifted by ``lift``
+    (:func:`lifted_rectangles`): ``holds``, ``failure`` (None when it held) and, in a clutter
+    image, the ``target`` object's name. Each execution starts from the view's objects at
+    rest, so the outcome depends on the rectangle alone."""
+    grasp = lift(rect)
+    if isinstance(grasp, Failure):
+        return {"holds": False, "failure": grasp.value}
+    # On the object it aims at, any neighbours in place, as the labels were verified (a
+    # one-object image's object is the only one).
+    aimed = target_object(rect, view.frame, scene.world, view.objects, grasp.position_m)
+    result = scene.gripper_for(view.objects).try_grasp_in_scene(
+        view.poses, view.objects.index(aimed), grasp, config.clutter.neighbour_lift_m
+    )
+    failure = None if result.failure is None else result.failure.value
+    record = {"holds": bool(result.success), "failure": failure}
+    if view.arrangement is not None:
+        record["target"] = scene.names[aimed]
+    return record
 
 
 def lifted_rectangles(

@@ -1,0 +1,218 @@
+"""Labels where a detector is confident: each detection is executed in its image's scene as
+`eval --simulate` executes a top-1, and added after the stored labels to cpos when it held,
+to cneg when not; a re-run resumes, other settings are refused, and the shipped detector's
+detections come in the order its top-1 is evaluated."""
+
+from __future__ import annotations
+
+import dataclasses
+import json
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from simgrasp.cli.main import build_parser, main
+from simgrasp.data.cornell import read_rectangles, sample_stem
+from simgrasp.datagen.detection_labels import RECORD_FILE, label_detections
+from simgrasp.datagen.label_verification import VerificationConfig
+from simgrasp.datagen.rectangle_trials import simulate_rectangles
+from simgrasp.datagen.sim_dataset import (
+    IMAGES_DIR,
+    ClutterImages,
+    DatasetConfig,
+    generate_dataset,
+)
+from simgrasp.errors import UserError
+from simgrasp.grasp.rectangle import Detections
+from simgrasp.resources import shipped_dir
+
+build_parser()  # torch before any EGL context (see test_sim_dataset)
+
+pytestmark = pytest.mark.sim
+
+SEED, IMAGES = 11, 3
+#: Three images of 3 training objects, about half of them clutter scenes.
+TINY = dataclasses.replace(
+    DatasetConfig(),
+    n_objects=3,
+    verification=VerificationConfig(max_candidates=6),
+    clutter=ClutterImages(0.5),
+)
+#: An image corner: bare table, so a grasp there closes on nothing [px, deg].
+ON_THE_TABLE = np.array([300.0, 300.0, 40.0, 16.0, 0.0])
+DEFAULT_CHECKPOINT = shipped_dir("policies") / "default.pt"
+
+
+def _quiet(line: str) -> None:
+    del line
+
+
+@pytest.fixture(scope="module")
+def dataset(tmp_path_factory) -> tuple[Path, dict]:
+    out = tmp_path_factory.mktemp("tiny")
+    return out, generate_dataset(out, IMAGES, SEED, 1, TINY, log=_quiet)
+
+
+class StoredThenTable:
+    """A stand-in detector (the detector is not what is tested): the image's first stored
+    positive label, scored 0.9, then a rectangle on the bare table, 0.6."""
+
+    def __init__(self, images_dir: Path) -> None:
+        self.images_dir = images_dir
+        self.calls = 0
+
+    def detect(self, rgb: np.ndarray, depth_m: np.ndarray | None) -> Detections:
+        del rgb, depth_m
+        stem = sample_stem(self.calls)  # images are detected in ascending order
+        self.calls += 1
+        positives = read_rectangles(self.images_dir / f"{stem}cpos.txt")
+        return Detections(np.stack([positives[0], ON_THE_TABLE]), np.array([0.9, 0.6]))
+
+
+def _rects(path: Path) -> np.ndarray:
+    return read_rectangles(path)
+
+
+def test_each_detection_is_executed_in_its_scene_and_added_after_the_stored_labels(
+    dataset, tmp_path
+):
+    folder, record = dataset
+    assert set(record["totals"]["clutter_images"].values()) != {0}  # a clutter image is there
+    source = folder / IMAGES_DIR
+    out = tmp_path / "labelled"
+    detector = StoredThenTable(source)
+    result = label_detections(
+        folder, list(range(IMAGES)), DEFAULT_CHECKPOINT, detector, 2, out, log=_quiet
+    )
+    assert detector.calls == IMAGES
+    infos = [json.loads(line) for line in (out / "images.jsonl").read_text().splitlines()]
+    assert [info["image_id"] for info in infos] == list(range(IMAGES))
+    for k, info in enumerate(infos):
+        stem = sample_stem(k)
+        positives = _rects(source / f"{stem}cpos.txt")
+        negatives = _rects(source / f"{stem}cneg.txt")
+        executed = info["detections"]
+        assert [d["score"] for d in executed] == [0.9, 0.6]
+        np.testing.assert_allclose(executed[0]["rect"], positives[0], atol=1e-4)
+        # each outcome is the one eval --simulate gives that rectangle in that image
+        for detection in executed:
+            alone = simulate_rectangles(folder, {k: tuple(detection["rect"])}, log=_quiet)[0]
+            assert detection["holds"] == alone["holds"]
+            assert detection["failure"] == alone["failure"]
+            assert detection.get("target") == alone.get("target")
+        assert executed[1]["holds"] is False
+        assert executed[1]["failure"] in {"empty_grasp", "collision", "no_depth"}
+        held = np.array([d["holds"] for d in executed])
+        rects = np.array([d["rect"] for d in executed])
+        # the stored labels first, verbatim, then the detections by outcome
+        for kind, stored, added in (
+            ("cpos", positives, rects[held]),
+            ("cneg", negatives, rects[~held]),
+        ):
+            text = (out / IMAGES_DIR / f"{stem}{kind}.txt").read_text()
+            assert text.startswith((source / f"{stem}{kind}.txt").read_text())
+            np.testing.assert_allclose(
+                _rects(out / IMAGES_DIR / f"{stem}{kind}.txt"),
+                np.concatenate([stored, added]),
+                atol=1e-3,
+            )
+        assert info["n_cpos_stored"] == len(positives) and info["n_cneg_stored"] == len(negatives)
+        for suffix in ("r.png", "d.tiff"):
+            copy = out / IMAGES_DIR / f"{stem}{suffix}"
+            assert copy.read_bytes() == (source / f"{stem}{suffix}").read_bytes()
+    totals = result["totals"]
+    assert totals["images"] == IMAGES and totals["detections"] == 2 * IMAGES
+    assert totals["held"] == sum(d["holds"] for i in infos for d in i["detections"])
+    assert totals["top1_held"] == sum(i["detections"][0]["holds"] for i in infos)
+    assert sum(totals["failures"].values()) == totals["detections"] - totals["held"]
+
+    # a re-run finds every image done and writes the same labels
+    lines: list[str] = []
+    again = label_detections(
+        folder,
+        list(range(IMAGES)),
+        DEFAULT_CHECKPOINT,
+        StoredThenTable(source),
+        2,
+        out,
+        log=lines.append,
+    )
+    assert f"label-detections: {IMAGES} images already done, 0 to go" in lines
+    assert again["totals"] == totals
+    with pytest.raises(UserError, match="other images, settings or weights"):
+        label_detections(
+            folder,
+            list(range(IMAGES)),
+            DEFAULT_CHECKPOINT,
+            StoredThenTable(source),
+            1,
+            out,
+            log=_quiet,
+        )
+
+
+def test_the_shipped_detector_s_detections_start_with_its_evaluated_top1(dataset, tmp_path):
+    folder, _ = dataset
+    listed = tmp_path / "images.json"
+    listed.write_text(json.dumps([0, 2]))
+    out, rows = tmp_path / "labelled", tmp_path / "rows.jsonl"
+    assert (
+        main(
+            [
+                "label-detections",
+                "--data",
+                str(folder),
+                "--images",
+                str(listed),
+                "--checkpoint",
+                str(DEFAULT_CHECKPOINT),
+                "--top",
+                "3",
+                "--out",
+                str(out),
+            ]
+        )
+        == 0
+    )
+    eval_args = ["eval", "--data", str(folder / IMAGES_DIR), "--images", str(listed)]
+    assert main([*eval_args, "--checkpoint", str(DEFAULT_CHECKPOINT), "--rows", str(rows)]) == 0
+    top1 = {r["image_id"]: r for r in map(json.loads, rows.read_text().splitlines())}
+    record = json.loads((out / RECORD_FILE).read_text())
+    assert record["images"] == [0, 2] and record["top"] == 3
+    for image_id in (0, 2):
+        info = json.loads((out / IMAGES_DIR / f"{sample_stem(image_id)}info.json").read_text())
+        scores = [d["score"] for d in info["detections"]]
+        assert 1 <= len(scores) <= 3 and scores == sorted(scores, reverse=True)
+        assert all(s > 0.5 for s in scores[1:])  # after the top-1, only those a policy returns
+        np.testing.assert_allclose(
+            info["detections"][0]["rect"], top1[image_id]["prediction"], atol=1e-3
+        )
+    # the labelled folder is a training set as it stands
+    assert (
+        main(["eval", "--data", str(out / IMAGES_DIR), "--checkpoint", str(DEFAULT_CHECKPOINT)])
+        == 0
+    )
+
+
+def test_a_file_that_is_no_checkpoint_is_exit_2(dataset, tmp_path, capsys):
+    folder, _ = dataset
+    not_a_checkpoint = tmp_path / "model.pt"
+    not_a_checkpoint.write_text("not weights")
+    listed = tmp_path / "images.json"
+    listed.write_text("[0]")
+    code = main(
+        [
+            "label-detections",
+            "--data",
+            str(folder),
+            "--images",
+            str(listed),
+            "--checkpoint",
+            str(not_a_checkpoint),
+            "--out",
+            str(tmp_path / "out"),
+        ]
+    )
+    assert code == 2
+    assert "model.pt" in capsys.readouterr().err
