@@ -29,6 +29,7 @@ from simgrasp.detectors.common.evaluation import (
     unscored,
 )
 from simgrasp.detectors.common.input import INPUT_MODES
+from simgrasp.detectors.common.training_data import UNLABELLED_MODES
 from simgrasp.detectors.oriented_anchor.backbones import BACKBONES, FEATURE_STRIDES
 from simgrasp.detectors.oriented_anchor.checkpoint import (
     load_checkpoint,
@@ -40,7 +41,6 @@ from simgrasp.detectors.oriented_anchor.inference import Detector
 from simgrasp.detectors.oriented_anchor.matching import MATCHERS
 from simgrasp.detectors.oriented_anchor.model import GraspNet
 from simgrasp.detectors.oriented_anchor.training import TrainConfig, train
-from simgrasp.detectors.oriented_anchor.unlabelled import UNLABELLED_MODES
 from simgrasp.errors import UserError
 from simgrasp.experiments.ablation import (
     VARIANT_SETS,

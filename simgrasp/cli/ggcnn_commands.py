@@ -29,6 +29,7 @@ from simgrasp.cli.detector_commands import selected_indices
 from simgrasp.data.cornell import CornellDataset
 from simgrasp.data.splits import SPLITS
 from simgrasp.detectors.common.evaluation import evaluate, format_tables, paper_tables
+from simgrasp.detectors.common.training_data import UNLABELLED_MODES
 from simgrasp.detectors.ggcnn.checkpoint import ggcnn_from_checkpoint, load_ggcnn_file
 from simgrasp.detectors.ggcnn.inference import GGCNNDetector
 from simgrasp.detectors.ggcnn.model import GGCNN_INPUT_MODES, GGCNNConfig
@@ -75,6 +76,7 @@ def _train(args: argparse.Namespace) -> int:
         learning_rate=args.lr,
         augment=not args.no_augment,
         seed=args.seed,
+        unlabelled=args.unlabelled,
     )
     dataset = CornellDataset(args.data)
     indices = selected_indices(dataset, args.images)
@@ -142,6 +144,13 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     p.add_argument("--batch-size", type=positive_int, default=defaults.batch_size)
     p.add_argument("--lr", type=float, default=defaults.learning_rate, help="Adam learning rate")
     p.add_argument("--no-augment", action="store_true", help="centre crop only")
+    p.add_argument(
+        "--unlabelled",
+        choices=UNLABELLED_MODES,
+        default=defaults.unlabelled,
+        help="an object pixel in no label's centre third: Q = 0 (GG-CNN's, default) or "
+        "ignored, no loss there (for sparsely labelled clutter)",
+    )
     p.add_argument("--seed", type=int, default=defaults.seed)
     p.add_argument("--threads", type=positive_int, default=1, help="torch CPU threads")
     p.set_defaults(func=_train)

@@ -18,6 +18,12 @@ from simgrasp.data.cornell import CornellDataset
 from simgrasp.data.object_mask import object_mask
 from simgrasp.detectors.common.input import centre_crop, make_detector_input
 
+#: What training makes of an image's object pixels that no label speaks for: the paper's
+#: ``negative`` (not graspable), or ``ignored`` (no loss there; for sparsely labelled
+#: clutter). Each family says how: :mod:`simgrasp.detectors.oriented_anchor.unlabelled`,
+#: :func:`simgrasp.detectors.ggcnn.targets.supervised_pixels`.
+UNLABELLED_MODES = ("negative", "ignored")
+
 
 @dataclass(frozen=True)
 class TrainingExample:

@@ -4,7 +4,8 @@ per-pixel grasp network, on this project's data and metric; its policy adapter i
 
 - :mod:`.model` — the network and its settings (:class:`GGCNNConfig`: input mode, size,
   width scale).
-- :mod:`.targets` — grasp rectangles -> the Q, cos 2θ, sin 2θ and width maps.
+- :mod:`.targets` — grasp rectangles -> the Q, cos 2θ, sin 2θ and width maps, and the
+  pixels trained on when unlabelled object pixels are ignored.
 - :mod:`.inference` — maps -> rectangles (blur, peaks, ``h = w / 2``);
   :class:`GGCNNDetector` with the oriented-anchor detector's ``detect_batch``.
 - :mod:`.checkpoint` — the ``simgrasp-ggcnn`` checkpoint file.
@@ -28,7 +29,12 @@ from simgrasp.detectors.ggcnn.inference import (
     quality_peaks,
 )
 from simgrasp.detectors.ggcnn.model import GGCNN, GGCNN_INPUT_MODES, MAP_NAMES, GGCNNConfig
-from simgrasp.detectors.ggcnn.targets import centre_third, grasp_maps, rectangle_pixels
+from simgrasp.detectors.ggcnn.targets import (
+    centre_third,
+    grasp_maps,
+    rectangle_pixels,
+    supervised_pixels,
+)
 from simgrasp.detectors.ggcnn.training import GGCNNTrainConfig, map_losses, train_ggcnn
 
 __all__ = [
@@ -51,5 +57,6 @@ __all__ = [
     "quality_peaks",
     "rectangle_pixels",
     "save_ggcnn_checkpoint",
+    "supervised_pixels",
     "train_ggcnn",
 ]

@@ -16,6 +16,13 @@ a centre third when that centre lies inside it or on its boundary. Overlapping r
 **the later one in the list wins** (it overwrites the angle and width; Q is 1 either way),
 as GG-CNN's drawing loop does.
 
+With ``--unlabelled ignored`` (:func:`supervised_pixels`) the loss counts only the pixels an
+image says something about: those off every object (table, or an augmented crop's zero
+border: Q = 0 is right there) and those in a label's centre third, graspable (Q = 1) or
+verified ungraspable (``cneg``: Q = 0 unless a graspable one covers it too). A clutter image
+labels about 20 candidates over 2 to 6 objects, so its other object pixels carry no label,
+and Q = 0 there would teach that good grasps are bad.
+
 Invariant (tested as a round trip with :func:`simgrasp.detectors.ggcnn.inference.grasps_from_maps`):
 the maps of rectangles more than the peak distance apart, with ``h = w / 2`` and centre
 thirds under 16 px across (twice the Q blur's 8 px radius: a wider flat top has no single
@@ -70,3 +77,19 @@ def grasp_maps(rects: np.ndarray, shape_hw: tuple[int, int], width_scale_px: flo
             [1.0, np.cos(two_theta), np.sin(two_theta), width], dtype=np.float32
         )[:, None]
     return maps
+
+
+def supervised_pixels(
+    grasps: np.ndarray, negatives: np.ndarray, object_pixels: np.ndarray
+) -> np.ndarray:
+    """``(H, W) bool``: the pixels ``--unlabelled ignored`` trains on (module docstring):
+    off the objects of ``object_pixels (H, W) bool``, or in the centre third of one of the
+    rectangles ``grasps (N, 5)`` or ``negatives (M, 5)``."""
+    supervised = ~np.asarray(object_pixels, dtype=bool)
+    shape_hw = supervised.shape
+    for third in centre_third(
+        np.concatenate([np.reshape(grasps, (-1, 5)), np.reshape(negatives, (-1, 5))])
+    ):
+        rows, cols = rectangle_pixels(third, shape_hw)
+        supervised[rows, cols] = True
+    return supervised

@@ -1,7 +1,10 @@
 """Training a GG-CNN: Adam on the summed MSE of its four maps, online augmentation.
 
 Loss (GG-CNN's): ``MSE(Q) + MSE(cos 2θ) + MSE(sin 2θ) + MSE(W)``, each the mean over every
-pixel of the batch, against the target maps of :mod:`simgrasp.detectors.ggcnn.targets`. The training
+pixel of the batch, against the target maps of :mod:`simgrasp.detectors.ggcnn.targets`. With
+``unlabelled = "ignored"`` each is the mean over the supervised pixels only
+(:func:`~simgrasp.detectors.ggcnn.targets.supervised_pixels`: off the objects, or in a
+label's centre third). The training
 images are the detector's (:class:`simgrasp.detectors.common.training_data.TrainingImages`: the
 paper's augmentation of :mod:`simgrasp.data.augment`, ±50 px, ±30°, flips, or the plain
 centre crop), read in the input mode of :class:`~simgrasp.detectors.ggcnn.model.GGCNNConfig`.
@@ -32,28 +35,35 @@ import torch.nn.functional as F
 from simgrasp.data.augment import AugmentConfig
 from simgrasp.data.cornell import CornellDataset
 from simgrasp.detectors.common.checkpoint_file import resumable
-from simgrasp.detectors.common.training_data import TrainingImages
+from simgrasp.detectors.common.training_data import UNLABELLED_MODES, TrainingImages
 from simgrasp.detectors.ggcnn.checkpoint import (
     GGCNNCheckpoint,
     load_ggcnn_file,
     save_ggcnn_checkpoint,
 )
 from simgrasp.detectors.ggcnn.model import GGCNN, MAP_NAMES, GGCNNConfig, images_to_tensor
-from simgrasp.detectors.ggcnn.targets import grasp_maps
+from simgrasp.detectors.ggcnn.targets import grasp_maps, supervised_pixels
 from simgrasp.errors import UserError
 
 
 @dataclass(frozen=True)
 class GGCNNTrainConfig:
-    """Training settings (defaults: GG-CNN's Adam, learning rate 1e-3, batch 8)."""
+    """Training settings (defaults: GG-CNN's Adam, learning rate 1e-3, batch 8, and its
+    targets: Q = 0 on every unlabelled pixel; ``unlabelled`` one of
+    :data:`~simgrasp.detectors.common.training_data.UNLABELLED_MODES`)."""
 
     epochs: int = 10
     batch_size: int = 8
     learning_rate: float = 1e-3
     augment: bool = True
     seed: int = 0
+    unlabelled: str = "negative"
 
     def __post_init__(self) -> None:
+        if self.unlabelled not in UNLABELLED_MODES:
+            raise UserError(
+                f"unlabelled pixels are {' or '.join(UNLABELLED_MODES)}, not {self.unlabelled!r}"
+            )
         if self.epochs < 1 or self.batch_size < 1 or not self.learning_rate > 0:
             raise UserError(
                 "epochs and batch size must be at least 1 and the learning rate above 0, got "
@@ -65,9 +75,22 @@ class GGCNNTrainConfig:
 Progress = Callable[[dict], None]
 
 
-def map_losses(predicted: torch.Tensor, targets: torch.Tensor) -> dict[str, torch.Tensor]:
-    """Per-map MSE of ``predicted`` and ``targets`` ``(B, 4, H, W)``, keyed by :data:`MAP_NAMES`."""
-    return {name: F.mse_loss(predicted[:, i], targets[:, i]) for i, name in enumerate(MAP_NAMES)}
+def map_losses(
+    predicted: torch.Tensor, targets: torch.Tensor, supervised: torch.Tensor | None = None
+) -> dict[str, torch.Tensor]:
+    """Per-map MSE of ``predicted`` and ``targets`` ``(B, 4, H, W)``, keyed by
+    :data:`MAP_NAMES`: the mean over every pixel, or over those where ``supervised (B, H, W)
+    bool`` holds (zero where none does)."""
+    if supervised is None:
+        return {
+            name: F.mse_loss(predicted[:, i], targets[:, i]) for i, name in enumerate(MAP_NAMES)
+        }
+    weight = supervised.to(predicted.dtype)
+    count = weight.sum().clamp(min=1.0)
+    return {
+        name: ((predicted[:, i] - targets[:, i]) ** 2 * weight).sum() / count
+        for i, name in enumerate(MAP_NAMES)
+    }
 
 
 def training_batch(
@@ -75,8 +98,10 @@ def training_batch(
     positions: np.ndarray,
     config: GGCNNConfig,
     rng: np.random.Generator,
-) -> tuple[np.ndarray, np.ndarray]:
-    """``(inputs (B, S, S, C) uint8, targets (B, 4, S, S) float32)`` of training samples."""
+) -> tuple[np.ndarray, np.ndarray, np.ndarray | None]:
+    """``(inputs (B, S, S, C) uint8, targets (B, 4, S, S) float32, supervised (B, S, S) bool
+    or None)`` of training samples; ``supervised`` when the images serve their object pixels
+    (``unlabelled = "ignored"``)."""
     batch = images.batch(positions, rng)
     size = batch.images.shape[1:3]
     targets = np.stack(
@@ -85,7 +110,19 @@ def training_batch(
             for i in range(len(batch.images))
         ]
     )
-    return config.select_channels(batch.images), targets
+    supervised = None
+    if batch.object_pixels is not None:
+        supervised = np.stack(
+            [
+                supervised_pixels(
+                    batch.gt_rects[batch.gt_image == i],
+                    batch.negative_rects[batch.negative_image == i],
+                    batch.object_pixels[i],
+                )
+                for i in range(len(batch.images))
+            ]
+        )
+    return config.select_channels(batch.images), targets, supervised
 
 
 def _resume_state(path: Path, config: GGCNNConfig) -> GGCNNCheckpoint:
@@ -120,7 +157,14 @@ def train_ggcnn(
 
     size = config.input_size_px
     augmentation = AugmentConfig(crop_size_px=size) if train_config.augment else None
-    images = TrainingImages(dataset, indices, config.detector_input_mode, size, augmentation)
+    images = TrainingImages(
+        dataset,
+        indices,
+        config.detector_input_mode,
+        size,
+        augmentation,
+        object_regions=train_config.unlabelled == "ignored",
+    )
     steps_per_epoch = math.ceil(len(images) / train_config.batch_size)
     metadata = {
         "train_config": asdict(train_config),
@@ -150,9 +194,11 @@ def train_ggcnn(
         sums = dict.fromkeys(("loss", *MAP_NAMES), 0.0)
         for b in range(steps_per_epoch):
             positions = order[b * train_config.batch_size : (b + 1) * train_config.batch_size]
-            inputs, targets = training_batch(images, positions, config, rng)
+            inputs, targets, supervised = training_batch(images, positions, config, rng)
             terms = map_losses(
-                model(images_to_tensor(inputs, device)), torch.from_numpy(targets).to(device)
+                model(images_to_tensor(inputs, device)),
+                torch.from_numpy(targets).to(device),
+                None if supervised is None else torch.from_numpy(supervised).to(device),
             )
             loss = sum(terms.values(), torch.zeros((), device=device))
             optimizer.zero_grad(set_to_none=True)

@@ -40,7 +40,7 @@ from torch import nn
 from simgrasp.data.augment import AugmentConfig
 from simgrasp.data.cornell import CornellDataset
 from simgrasp.detectors.common.checkpoint_file import resumable
-from simgrasp.detectors.common.training_data import TrainingBatch, TrainingImages
+from simgrasp.detectors.common.training_data import UNLABELLED_MODES, TrainingBatch, TrainingImages
 from simgrasp.detectors.oriented_anchor.anchors import AnchorGrid
 from simgrasp.detectors.oriented_anchor.checkpoint import (
     Checkpoint,
@@ -52,7 +52,7 @@ from simgrasp.detectors.oriented_anchor.config import DetectorConfig
 from simgrasp.detectors.oriented_anchor.loss import detection_loss
 from simgrasp.detectors.oriented_anchor.matching import MATCHERS, Matcher
 from simgrasp.detectors.oriented_anchor.model import GraspNet, images_to_tensor
-from simgrasp.detectors.oriented_anchor.unlabelled import UNLABELLED_MODES, negative_candidates
+from simgrasp.detectors.oriented_anchor.unlabelled import negative_candidates
 from simgrasp.errors import UserError
 
 #: The paper's ``(learning rate, learning rate decay)`` per input mode.

@@ -22,10 +22,6 @@ import numpy as np
 
 from simgrasp.detectors.oriented_anchor.anchors import AnchorGrid
 
-#: What an unmatched anchor on an object with no label counts as: the paper's ``negative``, or
-#: ``ignored`` (this module).
-UNLABELLED_MODES = ("negative", "ignored")
-
 
 def object_cells(grid: AnchorGrid, object_pixels: np.ndarray) -> np.ndarray:
     """``(B, cells) bool``: the cells holding at least one object pixel of
