@@ -17,8 +17,9 @@ Layout of ``OUT``: ``images/`` in the Cornell layout for the listed images only 
 depth linked or copied from the dataset, ``cpos``/``cneg`` with the stored labels first,
 ``info.json`` per image with each executed detection, written last: a re-run skips finished
 images), ``images.jsonl`` (every listed image's info, one line each) and
-``label_detections.json`` (the source dataset, the checkpoint and its SHA-256, ``top``, the
-image list under ``images``, totals, throughput and software), so
+``label_detections.json`` (the source dataset and the SHA-256 of its settings, the checkpoint
+and its SHA-256, ``top``, the image list under ``images``, totals, throughput and software;
+a re-run must match all but the two paths), so
 ``--images OUT/label_detections.json:images`` lists them.
 
 Frames: rectangles in the image's pixels ``(x, y, w, h, theta_deg)``.
@@ -47,7 +48,6 @@ from simgrasp.data.cornell import (
 )
 from simgrasp.datagen.rectangle_trials import execute_rectangle, lifted_rectangles
 from simgrasp.datagen.sim_dataset import (
-    GENERATION_FILE,
     IMAGE_LOG,
     IMAGES_DIR,
     DatasetConfig,
@@ -185,11 +185,13 @@ def label_detections(
     config, seed = dataset_config(generation), int(generation["settings"]["seed"])
     image_objects = listed_image_objects(generation, image_ids, dataset_dir)
     images = list(image_objects)
+    # What the labels depend on: the dataset's settings (an image is re-rendered from them and
+    # its number; a dataset still growing keeps them), the weights, top and the images.
     settings = {
-        "source": str(dataset_dir),
-        "source_generation_sha256": _sha256(dataset_dir / GENERATION_FILE),
-        "checkpoint": str(checkpoint),
-        "checkpoint_sha256": _sha256(Path(checkpoint)),
+        "source_settings_sha256": hashlib.sha256(
+            json.dumps(generation["settings"], sort_keys=True).encode()
+        ).hexdigest(),
+        "checkpoint_sha256": hashlib.sha256(Path(checkpoint).read_bytes()).hexdigest(),
         "top": top,
         "images": images,
     }
@@ -203,6 +205,7 @@ def label_detections(
             )
     source_images, out_images = dataset_dir / IMAGES_DIR, out_dir / IMAGES_DIR
     out_images.mkdir(parents=True, exist_ok=True)
+    settings = {"source": str(dataset_dir), "checkpoint": str(checkpoint), **settings}
     write_text_atomically(record_path, json.dumps(settings, indent=2) + "\n")
     shutil.copyfile(source_images / MAPPING_FILE, out_images / MAPPING_FILE)
 
@@ -245,7 +248,3 @@ def detection_totals(infos: list[dict]) -> dict:
         ),
         "failures": dict(Counter(d["failure"] for d in executed if not d["holds"]).most_common()),
     }
-
-
-def _sha256(path: Path) -> str:
-    return hashlib.sha256(Path(path).read_bytes()).hexdigest()

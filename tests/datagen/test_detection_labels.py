@@ -127,10 +127,18 @@ def test_each_detection_is_executed_in_its_scene_and_added_after_the_stored_labe
     assert totals["top1_held"] == sum(i["detections"][0]["holds"] for i in infos)
     assert sum(totals["failures"].values()) == totals["detections"] - totals["held"]
 
-    # a re-run finds every image done and writes the same labels
+    # a re-run finds every image done and writes the same labels, also through a view of
+    # the dataset whose generation.json grew (as an unfinished dataset's does) but whose
+    # settings did not
+    view = tmp_path / "view"
+    view.mkdir()
+    for part in ("images", "objects"):
+        (view / part).symlink_to(folder / part)
+    generation = json.loads((folder / "generation.json").read_text())
+    (view / "generation.json").write_text(json.dumps({**generation, "note": "grown"}))
     lines: list[str] = []
     again = label_detections(
-        folder,
+        view,
         list(range(IMAGES)),
         DEFAULT_CHECKPOINT,
         StoredThenTable(source),
