@@ -19,7 +19,7 @@ depth linked or copied from the dataset, ``cpos``/``cneg`` with the stored label
 images), ``images.jsonl`` (every listed image's info, one line each) and
 ``label_detections.json`` (the source dataset and the SHA-256 of its settings, the checkpoint
 and its SHA-256, ``top``, the image list under ``images``, totals, throughput and software;
-a re-run must match all but the two paths), so
+a re-run must match the two digests and ``top``; it may list other images), so
 ``--images OUT/label_detections.json:images`` lists them.
 
 Frames: rectangles in the image's pixels ``(x, y, w, h, theta_deg)``.
@@ -185,27 +185,32 @@ def label_detections(
     config, seed = dataset_config(generation), int(generation["settings"]["seed"])
     image_objects = listed_image_objects(generation, image_ids, dataset_dir)
     images = list(image_objects)
-    # What the labels depend on: the dataset's settings (an image is re-rendered from them and
-    # its number; a dataset still growing keeps them), the weights, top and the images.
+    # What an image's labels depend on: the dataset's settings (it is re-rendered from them
+    # and its number; a dataset still growing keeps them), the weights and top. A re-run may
+    # list other images: those done are kept, and the record lists this run's.
     settings = {
         "source_settings_sha256": hashlib.sha256(
             json.dumps(generation["settings"], sort_keys=True).encode()
         ).hexdigest(),
         "checkpoint_sha256": hashlib.sha256(Path(checkpoint).read_bytes()).hexdigest(),
         "top": top,
-        "images": images,
     }
     record_path = out_dir / RECORD_FILE
     if record_path.is_file():
         previous = json.loads(record_path.read_text())
         if {k: previous.get(k) for k in settings} != settings:
             raise UserError(
-                f"{out_dir} holds detections labelled for other images, settings or weights "
+                f"{out_dir} holds detections labelled with other settings or weights "
                 f"(see {RECORD_FILE}); choose a new --out"
             )
     source_images, out_images = dataset_dir / IMAGES_DIR, out_dir / IMAGES_DIR
     out_images.mkdir(parents=True, exist_ok=True)
-    settings = {"source": str(dataset_dir), "checkpoint": str(checkpoint), **settings}
+    settings = {
+        "source": str(dataset_dir),
+        "checkpoint": str(checkpoint),
+        **settings,
+        "images": images,
+    }
     write_text_atomically(record_path, json.dumps(settings, indent=2) + "\n")
     shutil.copyfile(source_images / MAPPING_FILE, out_images / MAPPING_FILE)
 

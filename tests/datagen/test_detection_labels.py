@@ -148,7 +148,13 @@ def test_each_detection_is_executed_in_its_scene_and_added_after_the_stored_labe
     )
     assert f"label-detections: {IMAGES} images already done, 0 to go" in lines
     assert again["totals"] == totals
-    with pytest.raises(UserError, match="other images, settings or weights"):
+    # other images into the same folder: the done ones are kept, the record lists the new list
+    more = label_detections(
+        folder, [0, 2], DEFAULT_CHECKPOINT, StoredThenTable(source), 2, out, log=lines.append
+    )
+    assert "label-detections: 2 images already done, 0 to go" in lines
+    assert more["images"] == [0, 2] and more["totals"]["images"] == 2
+    with pytest.raises(UserError, match="other settings or weights"):
         label_detections(
             folder,
             list(range(IMAGES)),
