@@ -188,7 +188,7 @@ def label_detections(
     # What an image's labels depend on: the dataset's settings (it is re-rendered from them
     # and its number; a dataset still growing keeps them), the weights and top. A re-run may
     # list other images: those done are kept, and the record lists this run's.
-    settings = {
+    identity = {
         "source_settings_sha256": hashlib.sha256(
             json.dumps(generation["settings"], sort_keys=True).encode()
         ).hexdigest(),
@@ -198,7 +198,7 @@ def label_detections(
     record_path = out_dir / RECORD_FILE
     if record_path.is_file():
         previous = json.loads(record_path.read_text())
-        if {k: previous.get(k) for k in settings} != settings:
+        if {k: previous.get(k) for k in identity} != identity:
             raise UserError(
                 f"{out_dir} holds detections labelled with other settings or weights "
                 f"(see {RECORD_FILE}); choose a new --out"
@@ -208,7 +208,7 @@ def label_detections(
     settings = {
         "source": str(dataset_dir),
         "checkpoint": str(checkpoint),
-        **settings,
+        **identity,
         "images": images,
     }
     write_text_atomically(record_path, json.dumps(settings, indent=2) + "\n")
