@@ -22,6 +22,7 @@ from simgrasp.data.cornell import CornellDataset
 from simgrasp.data.splits import SPLITS
 from simgrasp.data.synthetic import write_bar_dataset
 from simgrasp.detectors.common.evaluation import (
+    EvaluationRow,
     evaluate,
     format_tables,
     paper_tables,
@@ -276,31 +277,56 @@ def _eval(args: argparse.Namespace) -> int:
         "checkpoint": str(args.checkpoint),
     }
     if args.simulate is not None:
-        from simgrasp.datagen.rectangle_trials import simulate_rectangles
-
-        trials = simulate_rectangles(
-            args.simulate,
-            {r.image_id: r.prediction for r in rows},
-            args.workers,
-            lambda line: print(line, flush=True),
-        )
-        by_image = {t["image_id"]: t for t in trials}
-        for record in records:
-            trial = by_image[record["image_id"]]
-            record.update(holds=trial["holds"], failure=trial["failure"])
-        summary = simulated_summary(rows, {i: t["holds"] for i, t in by_image.items()})
-        result["simulated"] = {"dataset": str(args.simulate), **summary}
-        print(
-            f"simulated top-1: {summary['held']} of {summary['images']} held "
-            f"({100 * summary['top1_holds']:.1f} %); of the {summary['scored_held']} held with "
-            f"a label, {100 * summary['label_coverage']:.1f} % match one (label coverage); of "
-            f"the {summary['correct']} the metric counts correct, "
-            f"{100 * summary['label_precision']:.1f} % held"
-        )
+        result["simulated"] = simulated_top1(args.simulate, rows, records, args.workers)
     if args.rows is not None:
         write_text_atomically(args.rows, "".join(json.dumps(r) + "\n" for r in records))
     _write_json(args.json, result)
     return 0
+
+
+def add_simulate_options(parser: argparse.ArgumentParser) -> None:
+    """``--simulate DATASET`` and its ``--workers`` (:func:`simulated_top1`), for an eval."""
+    parser.add_argument(
+        "--simulate",
+        type=Path,
+        metavar="DATASET",
+        help="also execute each top-1 in its image's scene: the simulated dataset folder "
+        "(holding generation.json) that the images come from; adds holds / failure to "
+        "the rows and a 'simulated' summary",
+    )
+    parser.add_argument(
+        "--workers", type=positive_int, default=1, help="processes for --simulate (default 1)"
+    )
+
+
+def simulated_top1(
+    dataset_dir: Path, rows: list[EvaluationRow], records: list[dict], workers: int
+) -> dict:
+    """Execute each of ``rows``' top-1 in its image's scene of the simulated dataset under
+    ``dataset_dir`` (:func:`~simgrasp.datagen.rectangle_trials.simulate_rectangles`), add
+    ``holds`` and ``failure`` to ``records`` (the rows' dicts, in their order), print the
+    summary line and return the ``simulated`` summary."""
+    from simgrasp.datagen.rectangle_trials import simulate_rectangles
+
+    trials = simulate_rectangles(
+        dataset_dir,
+        {r.image_id: r.prediction for r in rows},
+        workers,
+        lambda line: print(line, flush=True),
+    )
+    by_image = {t["image_id"]: t for t in trials}
+    for record in records:
+        trial = by_image[record["image_id"]]
+        record.update(holds=trial["holds"], failure=trial["failure"])
+    summary = simulated_summary(rows, {i: t["holds"] for i, t in by_image.items()})
+    print(
+        f"simulated top-1: {summary['held']} of {summary['images']} held "
+        f"({100 * summary['top1_holds']:.1f} %); of the {summary['scored_held']} held with "
+        f"a label, {100 * summary['label_coverage']:.1f} % match one (label coverage); of "
+        f"the {summary['correct']} the metric counts correct, "
+        f"{100 * summary['label_precision']:.1f} % held"
+    )
+    return {"dataset": str(dataset_dir), **summary}
 
 
 def _cv(args: argparse.Namespace) -> int:
@@ -484,17 +510,7 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     p.add_argument("--images", help=_IMAGES_HELP)
     p.add_argument("--json", type=Path, help="write the tables here")
     p.add_argument("--rows", type=Path, help="write one JSON line per image here")
-    p.add_argument(
-        "--simulate",
-        type=Path,
-        metavar="DATASET",
-        help="also execute each top-1 in its image's scene: the simulated dataset folder "
-        "(holding generation.json) that the images come from; adds holds / failure to "
-        "the rows and a 'simulated' summary",
-    )
-    p.add_argument(
-        "--workers", type=positive_int, default=1, help="processes for --simulate (default 1)"
-    )
+    add_simulate_options(p)
     _add_runtime(p)
     p.set_defaults(func=_eval)
 

@@ -25,7 +25,7 @@ import torch
 
 from simgrasp.cli.arguments import positive_int
 from simgrasp.cli.commands import command_help
-from simgrasp.cli.detector_commands import selected_indices
+from simgrasp.cli.detector_commands import add_simulate_options, selected_indices, simulated_top1
 from simgrasp.data.cornell import CornellDataset
 from simgrasp.data.splits import SPLITS
 from simgrasp.detectors.common.evaluation import evaluate, format_tables, paper_tables
@@ -110,17 +110,20 @@ def _eval(args: argparse.Namespace) -> int:
     if seen:
         print(f"warning: {seen} of these images were trained on", file=sys.stderr)
     print(format_tables({args.split or "all": tables}))
+    records = [r.to_dict() for r in rows]
+    payload = {
+        "tables": tables,
+        "images": len(rows),
+        "images_trained_on": seen,
+        "split": args.split,
+        "images_spec": spec,
+        "checkpoint": str(args.checkpoint),
+    }
+    if args.simulate is not None:
+        payload["simulated"] = simulated_top1(args.simulate, rows, records, args.workers)
     if args.rows is not None:
-        write_text_atomically(args.rows, "".join(json.dumps(r.to_dict()) + "\n" for r in rows))
+        write_text_atomically(args.rows, "".join(json.dumps(r) + "\n" for r in records))
     if args.json is not None:
-        payload = {
-            "tables": tables,
-            "images": len(rows),
-            "images_trained_on": seen,
-            "split": args.split,
-            "images_spec": spec,
-            "checkpoint": str(args.checkpoint),
-        }
         write_text_atomically(args.json, json.dumps(payload, indent=2))
         print(f"wrote {args.json}")
     return 0
@@ -162,5 +165,6 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     p.add_argument("--images", help=_IMAGES_HELP)
     p.add_argument("--json", type=Path, help="write the tables here")
     p.add_argument("--rows", type=Path, help="write one JSON line per image here")
+    add_simulate_options(p)
     p.add_argument("--threads", type=positive_int, default=1, help="torch CPU threads")
     p.set_defaults(func=_eval)

@@ -55,8 +55,9 @@ for model in default:policies/default.pt clutter:"$RUNS/clutter.pt"; do
 done
 for model in ggcnn:policies/ggcnn.pt ggcnn_clutter:"$RUNS/ggcnn_clutter.pt"; do
   label="${model%%:*}" checkpoint="${model#*:}"
-  [ -f "$RUNS/heldout_$label.json" ] || simgrasp ggcnn eval --data "$DATA/images" \
-    --images "$TEST" --checkpoint "$checkpoint" --json "$RUNS/heldout_$label.json"
+  [ -f "$RUNS/heldout_$label.json" ] || simgrasp ggcnn eval --data "$DATA/images" --simulate "$DATA" \
+    --images "$TEST" --checkpoint "$checkpoint" --workers "$WORKERS" \
+    --rows "$RUNS/heldout_$label.rows.jsonl" --json "$RUNS/heldout_$label.json"
 done
 
 for arrangement in pile packed; do
