@@ -236,9 +236,13 @@ def label_detections_command(args: argparse.Namespace) -> int:
         log=_print,
     )
     totals = record["totals"]
+    parts = "; ".join(
+        f"{kind.replace('_', '-')} images {t['held']} of {t['detections']}"
+        for kind, t in (("one_object", totals["one_object"]), ("clutter", totals["clutter"]))
+    )
     print(
         f"label-detections: {totals['images']} images in {args.out / 'images'}; "
-        f"{totals['held']} of {totals['detections']} detections held (top-1: "
+        f"{totals['held']} of {totals['detections']} detections held ({parts}; top-1: "
         f"{totals['top1_held']} of {totals['images']}); settings in "
         f"{args.out / 'label_detections.json'}"
     )

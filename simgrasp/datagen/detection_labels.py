@@ -59,6 +59,7 @@ from simgrasp.datagen.sim_dataset import (
     read_generation,
     render_view,
     run_image_jobs,
+    scene_objects,
     software_versions,
     write_image_info,
 )
@@ -240,16 +241,23 @@ def label_detections(
 
 def detection_totals(infos: list[dict]) -> dict:
     """What the executed detections of images ``infos`` (their ``info.json`` records) came
-    to: counts, how many held, the top-1's share, and the failures by reason."""
-    executed = [d for info in infos for d in info["detections"]]
-    top1 = [info["detections"][0] for info in infos if info["detections"]]
-    return {
-        "images": len(infos),
-        "detections": len(executed),
-        "held": sum(d["holds"] for d in executed),
-        "top1_held": sum(d["holds"] for d in top1),
-        "images_with_a_held_detection": sum(
-            any(d["holds"] for d in info["detections"]) for info in infos
-        ),
-        "failures": dict(Counter(d["failure"] for d in executed if not d["holds"]).most_common()),
-    }
+    to: counts, how many held, the top-1's share and the failures by reason, over all images
+    and apart for the one-object and the clutter images."""
+
+    def totals(part: list[dict]) -> dict:
+        executed = [d for info in part for d in info["detections"]]
+        failures = Counter(d["failure"] for d in executed if not d["holds"])
+        return {
+            "images": len(part),
+            "detections": len(executed),
+            "held": sum(d["holds"] for d in executed),
+            "top1_held": sum(info["detections"][0]["holds"] for info in part),
+            "images_with_a_held_detection": sum(
+                any(d["holds"] for d in info["detections"]) for info in part
+            ),
+            "failures": dict(failures.most_common()),
+        }
+
+    clutter = [info for info in infos if len(scene_objects(info["object"])) > 1]
+    one_object = [info for info in infos if len(scene_objects(info["object"])) == 1]
+    return {**totals(infos), "one_object": totals(one_object), "clutter": totals(clutter)}

@@ -126,6 +126,10 @@ def test_each_detection_is_executed_in_its_scene_and_added_after_the_stored_labe
     assert totals["held"] == sum(d["holds"] for i in infos for d in i["detections"])
     assert totals["top1_held"] == sum(i["detections"][0]["holds"] for i in infos)
     assert sum(totals["failures"].values()) == totals["detections"] - totals["held"]
+    n_clutter = sum("+" in info["object"] for info in infos)
+    assert totals["clutter"]["images"] == n_clutter and 0 < n_clutter < IMAGES
+    for key in ("images", "detections", "held", "top1_held"):
+        assert totals["clutter"][key] + totals["one_object"][key] == totals[key]
 
     # a re-run finds every image done and writes the same labels, also through a view of
     # the dataset whose generation.json grew (as an unfinished dataset's does) but whose
