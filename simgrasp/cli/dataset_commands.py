@@ -130,8 +130,9 @@ def _register_label_detections(subparsers: argparse._SubParsersAction) -> None:
         "label-detections",
         help=command_help("label-detections"),
         description="Run a trained detector on the listed images of a dataset made by "
-        "`simgrasp dataset`, execute its first --top rectangles (those a benchmark policy "
-        "returns: above the score threshold, the top-1 always) in each image's scene as "
+        "`simgrasp dataset`, execute its first --top rectangles (of those a benchmark policy "
+        "returns, above the score threshold or the top-1, the one the benchmark's selection "
+        "picks first, then the best-scored) in each image's scene as "
         "`eval --simulate` executes a top-1, and add each to the image's cpos if it held, "
         "cneg if not, after the stored labels; write OUT/images (Cornell layout, listed "
         "images only) and OUT/label_detections.json. Train on them with `simgrasp train "
@@ -155,7 +156,7 @@ def _register_label_detections(subparsers: argparse._SubParsersAction) -> None:
         "--top",
         type=positive_int,
         default=5,
-        help="most detections executed per image, best first (default 5)",
+        help="most detections executed per image, the selection's pick first (default 5)",
     )
     parser.add_argument("--out", type=Path, required=True, help="output folder OUT")
     parser.add_argument(
@@ -242,8 +243,8 @@ def label_detections_command(args: argparse.Namespace) -> int:
     )
     print(
         f"label-detections: {totals['images']} images in {args.out / 'images'}; "
-        f"{totals['held']} of {totals['detections']} detections held ({parts}; top-1: "
-        f"{totals['top1_held']} of {totals['images']}); settings in "
+        f"{totals['held']} of {totals['detections']} detections held ({parts}; the "
+        f"selection's pick: {totals['selected_held']} of {totals['selected']}); settings in "
         f"{args.out / 'label_detections.json'}"
     )
     return 0

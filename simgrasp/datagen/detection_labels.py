@@ -7,8 +7,11 @@ of mining (``--unlabelled ignored``) leaves the detector's confident mistakes un
 (``results/clutter_pilot``). This module asks the scene instead: it runs a trained detector
 on each listed image (its colour and sensed depth, as in training), takes its rectangles as a
 benchmark policy returns them (every one above the family's score threshold, the top-1
-always; at most ``top``, best first), and executes each one as ``eval --simulate`` executes a
-top-1 (:func:`~simgrasp.datagen.rectangle_trials.execute_rectangle`: lifted from the sensed
+always), puts first the one the benchmark's selection executes (the paper's rule,
+:func:`~simgrasp.grasp.selection.select_grasp`: of those above 0.5, the closest to their
+estimated centre, which in a clutter image may lie between objects), then the others best
+first, keeps the first ``top``, and executes each one as ``eval --simulate`` executes a top-1
+(:func:`~simgrasp.datagen.rectangle_trials.execute_rectangle`: lifted from the sensed
 depth, on the object it aims at, the neighbours in place). A rectangle that held is added to
 the image's ``cpos``, any other to its ``cneg``, after the stored labels, which are kept as
 they are. A retrained detector then learns from its own confident grasps, graspable or not.
@@ -64,6 +67,8 @@ from simgrasp.datagen.sim_dataset import (
     write_image_info,
 )
 from simgrasp.errors import UserError
+from simgrasp.grasp.rectangle import Detections
+from simgrasp.grasp.selection import select_grasp
 from simgrasp.output_paths import write_text_atomically
 from simgrasp.policies.learned import RectangleDetector
 
@@ -80,14 +85,14 @@ class LabelDetections:
     Attributes:
         seed: the dataset's seed.
         config: the dataset's settings.
-        detections: image number -> ``(rects (K, 5), scores (K,))``, best first.
+        detections: image number -> :class:`SelectionFirst`.
         source_images: the dataset's ``images/`` folder.
         out_images: the labelled ``images/`` folder.
     """
 
     seed: int
     config: DatasetConfig
-    detections: dict[int, tuple[np.ndarray, np.ndarray]]
+    detections: dict[int, SelectionFirst]
     source_images: Path
     out_images: Path
 
@@ -100,15 +105,16 @@ class LabelDetections:
         clock = time.perf_counter()
         view = render_view(scene, self.seed, image_id, self.config)
         lift = lifted_rectangles(view, self.source_images, image_id)
-        rects, scores = self.detections[image_id]
-        rects = np.asarray(rects, dtype=np.float64).reshape(-1, 5)
+        found = self.detections[image_id]
+        rects = np.asarray(found.rects, dtype=np.float64).reshape(-1, 5)
         executed = [
             {
                 "rect": [round(float(v), 4) for v in rect],
                 "score": round(float(score), 6),
+                "selected": k == 0 and found.selected,
                 **execute_rectangle(scene, view, lift, rect, self.config),
             }
-            for rect, score in zip(rects, scores, strict=True)
+            for k, (rect, score) in enumerate(zip(rects, found.scores, strict=True))
         ]
         held = np.array([d["holds"] for d in executed], dtype=bool)
         stem = sample_stem(image_id)
@@ -143,23 +149,53 @@ def _link_or_copy(source: Path, target: Path) -> None:
         shutil.copyfile(source, target)
 
 
+@dataclass(frozen=True)
+class SelectionFirst:
+    """An image's detections in the order they are executed: the benchmark selection's pick
+    first (when it makes one), then the others best first.
+
+    Attributes:
+        rects: ``(K, 5)`` rectangles [px, deg].
+        scores: ``(K,)`` their scores.
+        selected: the first is the selection's pick (False: no score passed 0.5, so a
+            benchmark trial would execute nothing, and the order is by score alone).
+    """
+
+    rects: np.ndarray
+    scores: np.ndarray
+    selected: bool
+
+
+def selection_first(detections: Detections, top: int) -> SelectionFirst:
+    """The first ``top`` of ``detections`` with the rectangle the benchmark's selection
+    executes (:func:`~simgrasp.grasp.selection.select_grasp`, the paper's rule without a
+    fallback, as in the ``paper`` and ``clutter`` protocols) moved to the front."""
+    chosen = select_grasp(detections.rects, detections.scores) if len(detections) else None
+    order = np.arange(len(detections))
+    if chosen is not None:
+        order = np.concatenate([[chosen], np.delete(order, chosen)])
+    order = order[:top]
+    return SelectionFirst(
+        detections.rects[order].copy(), detections.scores[order].copy(), chosen is not None
+    )
+
+
 def detect_images(
     detector: RectangleDetector,
     images_dir: Path,
     image_ids: list[int],
     top: int,
     log: Callable[[str], None] = print,
-) -> dict[int, tuple[np.ndarray, np.ndarray]]:
-    """Image number -> the first ``top`` of ``detector``'s detections ``(rects (K, 5),
-    scores (K,))`` in each of ``image_ids`` of the Cornell folder ``images_dir``, best first
-    (``detector.detect`` on its colour and sensed depth, as a benchmark policy calls it)."""
+) -> dict[int, SelectionFirst]:
+    """Image number -> :func:`selection_first` of ``detector``'s detections in each of
+    ``image_ids`` of the Cornell folder ``images_dir`` (``detector.detect`` on its colour and
+    sensed depth, as a benchmark policy calls it)."""
     dataset = CornellDataset(images_dir)
     index_of = {image_id: i for i, image_id in enumerate(dataset.image_ids)}
     found = {}
     for n, image_id in enumerate(image_ids, start=1):
         sample = dataset[index_of[image_id]]
-        detections = detector.detect(sample.rgb, sample.depth_m)
-        found[image_id] = (detections.rects[:top].copy(), detections.scores[:top].copy())
+        found[image_id] = selection_first(detector.detect(sample.rgb, sample.depth_m), top)
         if n % DETECT_LOG_EVERY == 0 or n == len(image_ids):
             log(f"label-detections: detected in {n}/{len(image_ids)} images")
     return found
@@ -175,10 +211,11 @@ def label_detections(
     workers: int = 1,
     log: Callable[[str], None] = print,
 ) -> dict:
-    """Execute the first ``top`` detections of ``detector`` (loaded from ``checkpoint``) in
-    each of images ``image_ids`` of the dataset under ``dataset_dir`` and write the images
-    with the outcomes added to their labels into ``out_dir``; returns the
-    ``label_detections.json`` record (resumable: finished images are kept)."""
+    """Execute the first ``top`` detections of ``detector`` (loaded from ``checkpoint``),
+    the benchmark selection's pick first (:func:`selection_first`), in each of images
+    ``image_ids`` of the dataset under ``dataset_dir`` and write the images with the outcomes
+    added to their labels into ``out_dir``; returns the ``label_detections.json`` record
+    (resumable: finished images are kept)."""
     if top < 1:
         raise UserError(f"--top must be at least 1, got {top}")
     dataset_dir, out_dir = Path(dataset_dir).resolve(), Path(out_dir).resolve()
@@ -241,17 +278,20 @@ def label_detections(
 
 def detection_totals(infos: list[dict]) -> dict:
     """What the executed detections of images ``infos`` (their ``info.json`` records) came
-    to: counts, how many held, the top-1's share and the failures by reason, over all images
-    and apart for the one-object and the clutter images."""
+    to: counts, how many held, how many images had a selection's pick and how many of those
+    held, and the failures by reason, over all images and apart for the one-object and the
+    clutter images."""
 
     def totals(part: list[dict]) -> dict:
         executed = [d for info in part for d in info["detections"]]
         failures = Counter(d["failure"] for d in executed if not d["holds"])
+        selected = [d for d in executed if d["selected"]]
         return {
             "images": len(part),
             "detections": len(executed),
             "held": sum(d["holds"] for d in executed),
-            "top1_held": sum(info["detections"][0]["holds"] for info in part),
+            "selected": len(selected),
+            "selected_held": sum(d["holds"] for d in selected),
             "images_with_a_held_detection": sum(
                 any(d["holds"] for d in info["detections"]) for info in part
             ),

@@ -1,9 +1,10 @@
 #!/usr/bin/env bash
 # The detectors trained for clutter (issue 31, item 5), on the complete mixed dataset
 # data/sim_clutter (10,000 images, half of them clutter; its generation.json's splits):
-#  1. the shipped detector's own first 5 rectangles executed in every training image's scene
-#     and added to its labels (`simgrasp label-detections`), so its confident mistakes are
-#     labelled where the ~20 random candidates of a clutter image say nothing;
+#  1. the shipped detector's own rectangles, the one a trial would execute and then the
+#     best-scored, 5 in all, executed in every training image's scene and added to its labels
+#     (`simgrasp label-detections`), so its confident mistakes are labelled where the ~20
+#     random candidates of a clutter image say nothing;
 #  2. the oriented-anchor detector fine-tuned from policies/default.pt on them (10 epochs, lr
 #     0.001, as the shipped one and the pilot were), unlabelled object cells ignored;
 #  3. GG-CNN trained on them from scratch as policies/ggcnn.pt was (10 epochs), unlabelled
