@@ -84,6 +84,29 @@ def register(subparsers: argparse._SubParsersAction) -> None:
     _register_label_detections(subparsers)
 
 
+def _add_listed_images(parser: argparse.ArgumentParser, verb: str, example_key: str) -> None:
+    """``--data`` (a dataset folder) and ``--images`` (lists of its image ids) for a command
+    that works on some images of a dataset: to ``verb`` them, e.g. ``example_key``."""
+    parser.add_argument(
+        "--data", type=Path, required=True, help="the dataset folder (holding generation.json)"
+    )
+    parser.add_argument(
+        "--images",
+        required=True,
+        action="append",
+        help=f"the images to {verb}: FILE:KEY naming a list of image ids "
+        f"(e.g. DIR/generation.json:{example_key}); repeat to add lists",
+    )
+
+
+def _add_out_and_workers(parser: argparse.ArgumentParser) -> None:
+    """``--out`` (the output folder) and ``--workers``."""
+    parser.add_argument("--out", type=Path, required=True, help="output folder OUT")
+    parser.add_argument(
+        "--workers", type=positive_int, default=1, help="worker processes (default 1)"
+    )
+
+
 def _register_relabel(subparsers: argparse._SubParsersAction) -> None:
     parser = subparsers.add_parser(
         "relabel",
@@ -94,16 +117,7 @@ def _register_relabel(subparsers: argparse._SubParsersAction) -> None:
         "images only) and OUT/relabel.json. Evaluate on them with `simgrasp eval --data "
         "OUT/images --images OUT/relabel.json:images`. Re-running skips finished images.",
     )
-    parser.add_argument(
-        "--data", type=Path, required=True, help="the dataset folder (holding generation.json)"
-    )
-    parser.add_argument(
-        "--images",
-        required=True,
-        action="append",
-        help="the images to relabel: FILE:KEY naming a list of image ids "
-        "(e.g. DIR/generation.json:splits.image_test_images); repeat to add lists",
-    )
+    _add_listed_images(parser, "relabel", "splits.image_test_images")
     parser.add_argument(
         "--candidates",
         type=positive_int,
@@ -118,10 +132,7 @@ def _register_relabel(subparsers: argparse._SubParsersAction) -> None:
         "dataset's own, default) or lifted: its rectangle lifted from the image's sensed "
         "depth and executed as a benchmark trial executes a detected rectangle",
     )
-    parser.add_argument("--out", type=Path, required=True, help="output folder OUT")
-    parser.add_argument(
-        "--workers", type=positive_int, default=1, help="worker processes (default 1)"
-    )
+    _add_out_and_workers(parser)
     parser.set_defaults(func=relabel_command)
 
 
@@ -139,16 +150,7 @@ def _register_label_detections(subparsers: argparse._SubParsersAction) -> None:
         "--data OUT/images --images OUT/label_detections.json:images`. Re-running skips "
         "finished images.",
     )
-    parser.add_argument(
-        "--data", type=Path, required=True, help="the dataset folder (holding generation.json)"
-    )
-    parser.add_argument(
-        "--images",
-        required=True,
-        action="append",
-        help="the images to label: FILE:KEY naming a list of image ids "
-        "(e.g. DIR/generation.json:splits.train_images); repeat to add lists",
-    )
+    _add_listed_images(parser, "label", "splits.train_images")
     parser.add_argument(
         "--checkpoint", type=Path, required=True, help="a trained detector checkpoint"
     )
@@ -158,10 +160,7 @@ def _register_label_detections(subparsers: argparse._SubParsersAction) -> None:
         default=5,
         help="most detections executed per image, the selection's pick first (default 5)",
     )
-    parser.add_argument("--out", type=Path, required=True, help="output folder OUT")
-    parser.add_argument(
-        "--workers", type=positive_int, default=1, help="worker processes (default 1)"
-    )
+    _add_out_and_workers(parser)
     parser.set_defaults(func=label_detections_command)
 
 

@@ -183,29 +183,27 @@ def test_each_detection_is_executed_in_its_scene_and_added_after_the_stored_labe
         )
 
 
+def _command(folder: Path, listed: Path, checkpoint: Path, out: Path) -> list[str]:
+    """``simgrasp label-detections`` of the images listed in ``listed``."""
+    return [
+        "label-detections",
+        "--data",
+        str(folder),
+        "--images",
+        str(listed),
+        "--checkpoint",
+        str(checkpoint),
+        "--out",
+        str(out),
+    ]
+
+
 def test_the_shipped_detector_s_first_detection_is_the_one_a_trial_executes(dataset, tmp_path):
     folder, _ = dataset
     listed = tmp_path / "images.json"
     listed.write_text(json.dumps([0, 2]))
     out, rows = tmp_path / "labelled", tmp_path / "rows.jsonl"
-    assert (
-        main(
-            [
-                "label-detections",
-                "--data",
-                str(folder),
-                "--images",
-                str(listed),
-                "--checkpoint",
-                str(DEFAULT_CHECKPOINT),
-                "--top",
-                "3",
-                "--out",
-                str(out),
-            ]
-        )
-        == 0
-    )
+    assert main([*_command(folder, listed, DEFAULT_CHECKPOINT, out), "--top", "3"]) == 0
     eval_args = ["eval", "--data", str(folder / IMAGES_DIR), "--images", str(listed)]
     assert main([*eval_args, "--checkpoint", str(DEFAULT_CHECKPOINT), "--rows", str(rows)]) == 0
     top1 = {r["image_id"]: r for r in map(json.loads, rows.read_text().splitlines())}
@@ -244,19 +242,7 @@ def test_a_file_that_is_no_checkpoint_is_exit_2(dataset, tmp_path, capsys):
     not_a_checkpoint.write_text("not weights")
     listed = tmp_path / "images.json"
     listed.write_text("[0]")
-    code = main(
-        [
-            "label-detections",
-            "--data",
-            str(folder),
-            "--images",
-            str(listed),
-            "--checkpoint",
-            str(not_a_checkpoint),
-            "--out",
-            str(tmp_path / "out"),
-        ]
-    )
+    code = main(_command(folder, listed, not_a_checkpoint, tmp_path / "out"))
     assert code == 2
     assert "model.pt" in capsys.readouterr().err
 

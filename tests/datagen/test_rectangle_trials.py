@@ -92,39 +92,19 @@ def test_the_summary_counts_coverage_and_precision():
     assert summary["correct"] == 2 and summary["label_precision"] == pytest.approx(0.5)
 
 
-def test_eval_simulate_adds_the_trials_to_the_rows_and_the_json(dataset, tmp_path, capsys):
+@pytest.mark.parametrize(
+    "family, checkpoint",
+    [([], DEFAULT_CHECKPOINT), (["ggcnn"], shipped_dir("policies") / "ggcnn.pt")],
+    ids=["oriented-anchor", "ggcnn"],
+)
+def test_eval_simulate_adds_the_trials_to_the_rows_and_the_json(
+    dataset, tmp_path, capsys, family, checkpoint
+):
+    """Either family's ``eval --simulate``: each top-1 executed in its image's scene."""
     rows_path, json_path = tmp_path / "rows.jsonl", tmp_path / "eval.json"
     code = main(
         [
-            "eval",
-            "--data",
-            str(dataset / IMAGES_DIR),
-            "--checkpoint",
-            str(DEFAULT_CHECKPOINT),
-            "--simulate",
-            str(dataset),
-            "--rows",
-            str(rows_path),
-            "--json",
-            str(json_path),
-        ]
-    )
-    assert code == 0
-    assert "simulated top-1:" in capsys.readouterr().out
-    rows = [json.loads(line) for line in rows_path.read_text().splitlines()]
-    again = simulate_rectangles(dataset, {r["image_id"]: r["prediction"] for r in rows}, log=_quiet)
-    assert [r["holds"] for r in rows] == [t["holds"] for t in again]
-    simulated = json.loads(json_path.read_text())["simulated"]
-    assert simulated["images"] == IMAGES
-    assert simulated["held"] == sum(r["holds"] for r in rows)
-
-
-def test_ggcnn_eval_simulate_executes_its_top1_in_the_scenes_too(dataset, tmp_path, capsys):
-    rows_path, json_path = tmp_path / "rows.jsonl", tmp_path / "eval.json"
-    checkpoint = shipped_dir("policies") / "ggcnn.pt"
-    code = main(
-        [
-            "ggcnn",
+            *family,
             "eval",
             "--data",
             str(dataset / IMAGES_DIR),
