@@ -11,6 +11,10 @@ WORKERS="${WORKERS:-2}"
 OUT="${OUT:-runs/clutter_scale}"
 for seed in 0 1 2; do
   for arrangement in pile packed; do
+    # a compare committed under results/ whose rows are not here (pile, seed 0) is not redone;
+    # summary.py reads its compare.json
+    [ -f "results/clutter_scale/$arrangement-s$seed/compare.json" ] \
+      && [ ! -d "$OUT/$arrangement-s$seed" ] && continue
     simgrasp compare pca default=policies/default.pt ggcnn=policies/ggcnn.pt oracle \
       --protocol clutter --arrangement "$arrangement" --trials "$SCENES" --seed "$seed" \
       --out "$OUT/$arrangement-s$seed" --workers "$WORKERS" --quiet --resume

@@ -7,7 +7,9 @@ of those over seeds, as VGN and GIGA report theirs. Per pair and seed: the mean 
 difference of percent cleared per scene with its paired-bootstrap interval, and the
 Wilcoxon signed-rank p (:func:`simgrasp.analysis.clutter_compare.compare_clutter_runs`);
 and over all the seeds' scenes pooled, the same. Only compares whose every policy finished
-every scene are counted (``--partial`` counts the scenes all the ``--policies`` finished).
+every scene are counted (``--partial`` counts the scenes all the ``--policies`` finished). A
+compare whose rows are not in RUNS is read from its ``compare.json`` committed under OUT (its
+pairs turned to this script's order: a − b is minus b − a, its interval mirrored).
 
     python scripts/results/clutter_scale/summary.py runs/clutter_scale results/clutter_scale
 """
@@ -35,6 +37,29 @@ def common_scenes(folder: Path, policies: tuple[str, ...]) -> dict[str, list]:
     return {p: [r for r in rows[p] if r.scene["id"] in shared] for p in policies}
 
 
+def oriented(comparison: dict, policies: tuple[str, ...]) -> dict:
+    """``comparison`` (a ``compare.json``) with its pairs in the order of ``policies``: a pair
+    listed as (b, a) is turned into (a, b), its difference and interval negated and its
+    scene counts swapped (the Wilcoxon p and the detectable difference do not change)."""
+    rank = {policy: k for k, policy in enumerate(policies)}
+    pairs = []
+    for pair in comparison["pairs"]:
+        if rank[pair["a"]] > rank[pair["b"]]:
+            low, high = pair["bootstrap95"]
+            pair = {
+                **pair,
+                "a": pair["b"],
+                "b": pair["a"],
+                "mean_difference_percent_cleared": -pair["mean_difference_percent_cleared"],
+                "bootstrap95": [-high, -low],
+                "scenes_a_cleared_more": pair["scenes_b_cleared_more"],
+                "scenes_b_cleared_more": pair["scenes_a_cleared_more"],
+            }
+        pairs.append(pair)
+    pairs.sort(key=lambda pair: (rank[pair["a"]], rank[pair["b"]]))
+    return {**comparison, "pairs": pairs}
+
+
 def _mean_sd(values: list[float]) -> str:
     """``mean ± sd %`` over seeds (the sample sd); the one seed's value alone."""
     if len(values) == 1:
@@ -52,17 +77,20 @@ def main() -> None:
     args = parser.parse_args()
     policies = tuple(args.policies)
     comparisons: dict[str, dict[int, dict]] = {}
-    for folder in sorted(args.runs.glob("*-s*")):
-        arrangement, seed = folder.name.rsplit("-s", 1)
-        finished = (folder / "compare.json").is_file()
-        if not finished and not args.partial:
+    names = sorted({f.name for root in (args.runs, args.out) for f in root.glob("*-s*")})
+    for name in names:
+        arrangement, seed = name.rsplit("-s", 1)
+        folder, committed = args.runs / name, args.out / name / "compare.json"
+        with_rows = all((folder / p / "trials.jsonl").is_file() for p in policies)
+        if with_rows and ((folder / "compare.json").is_file() or args.partial):
+            comparison = compare_clutter_runs(
+                common_scenes(folder, policies), f"{arrangement}, seed {seed}"
+            )
+        elif committed.is_file():
+            comparison = oriented(json.loads(committed.read_text()), policies)
+        else:
             continue
-        if not all((folder / p / "trials.jsonl").is_file() for p in policies):
-            continue
-        runs = common_scenes(folder, policies)
-        comparisons.setdefault(arrangement, {})[int(seed)] = compare_clutter_runs(
-            runs, f"{arrangement}, seed {seed}"
-        )
+        comparisons.setdefault(arrangement, {})[int(seed)] = comparison
     args.out.mkdir(parents=True, exist_ok=True)
     lines = [
         "# Clutter at scale",
