@@ -172,6 +172,36 @@ def compare_clutter_runs(runs: Mapping[str, Sequence[TrialRecord]], scope: str) 
     }
 
 
+def reversed_pair(pair: dict) -> dict:
+    """The pair ``b − a`` of a comparison's pair ``a − b`` (an entry of its ``pairs``): the
+    mean difference and the interval negated and mirrored, the scene counts swapped; the
+    Wilcoxon p and the detectable difference are those of either order."""
+    low, high = pair["bootstrap95"]
+    return {
+        **pair,
+        "a": pair["b"],
+        "b": pair["a"],
+        "mean_difference_percent_cleared": -pair["mean_difference_percent_cleared"],
+        "bootstrap95": [-high, -low],
+        "scenes_a_cleared_more": pair["scenes_b_cleared_more"],
+        "scenes_b_cleared_more": pair["scenes_a_cleared_more"],
+    }
+
+
+def find_pair(comparison: dict, a: str, b: str) -> dict:
+    """The pair ``a − b`` of ``comparison``, whichever order it lists the two in.
+
+    Raises:
+        KeyError: the comparison does not hold both.
+    """
+    for pair in comparison["pairs"]:
+        if (pair["a"], pair["b"]) == (a, b):
+            return pair
+        if (pair["a"], pair["b"]) == (b, a):
+            return reversed_pair(pair)
+    raise KeyError(f"{comparison.get('scope', 'the comparison')} does not compare {a} and {b}")
+
+
 def format_clutter_comparison(comparison: dict) -> str:
     """Markdown: each policy's attempts and clearance, each scene, and each pair's test."""
     names = list(comparison["policies"])

@@ -10,6 +10,7 @@ from scipy.stats import wilcoxon
 from simgrasp.analysis.clutter_compare import (
     compare_clutter_runs,
     detectable_mean_difference,
+    find_pair,
     format_clutter_comparison,
     paired_bootstrap_interval,
     scene_outcomes,
@@ -67,6 +68,22 @@ def test_the_pair_is_tested_scene_by_scene():
     assert (a["attempts"], a["successes"], a["cleared"], a["objects"]) == (16, 13, 13, 16)
     text = format_clutter_comparison(comparison)
     assert f"A - B: {np.mean(differences):+.1f} points cleared per scene" in text
+
+
+def test_a_pair_found_in_the_other_order_is_the_comparison_made_in_that_order():
+    forward = compare_clutter_runs({"A": _run(A), "B": _run(B)}, "pile")
+    backward = compare_clutter_runs({"B": _run(B), "A": _run(A)}, "pile")
+    found = find_pair(forward, "B", "A")
+    made = backward["pairs"][0]
+    assert (found["a"], found["b"]) == ("B", "A") == (made["a"], made["b"])
+    for key in ("mean_difference_percent_cleared", "wilcoxon_p", "detectable_mean_difference"):
+        assert found[key] == pytest.approx(made[key])
+    np.testing.assert_allclose(found["bootstrap95"], made["bootstrap95"], atol=1e-4)
+    for key in ("scenes_a_cleared_more", "scenes_b_cleared_more"):
+        assert found[key] == made[key]
+    assert find_pair(forward, "A", "B") == forward["pairs"][0]
+    with pytest.raises(KeyError, match="does not compare A and C"):
+        find_pair(forward, "A", "C")
 
 
 def test_the_bootstrap_of_a_constant_difference_is_that_difference():

@@ -19,11 +19,12 @@ from __future__ import annotations
 import argparse
 import json
 import sys
+from itertools import combinations
 from pathlib import Path
 
 import numpy as np
 
-from simgrasp.analysis.clutter_compare import compare_clutter_runs, scene_outcomes
+from simgrasp.analysis.clutter_compare import compare_clutter_runs, find_pair, scene_outcomes
 from simgrasp.analysis.draws import read_run
 
 POLICIES = ("oracle", "pca", "default", "ggcnn")
@@ -38,25 +39,9 @@ def common_scenes(folder: Path, policies: tuple[str, ...]) -> dict[str, list]:
 
 
 def oriented(comparison: dict, policies: tuple[str, ...]) -> dict:
-    """``comparison`` (a ``compare.json``) with its pairs in the order of ``policies``: a pair
-    listed as (b, a) is turned into (a, b), its difference and interval negated and its
-    scene counts swapped (the Wilcoxon p and the detectable difference do not change)."""
-    rank = {policy: k for k, policy in enumerate(policies)}
-    pairs = []
-    for pair in comparison["pairs"]:
-        if rank[pair["a"]] > rank[pair["b"]]:
-            low, high = pair["bootstrap95"]
-            pair = {
-                **pair,
-                "a": pair["b"],
-                "b": pair["a"],
-                "mean_difference_percent_cleared": -pair["mean_difference_percent_cleared"],
-                "bootstrap95": [-high, -low],
-                "scenes_a_cleared_more": pair["scenes_b_cleared_more"],
-                "scenes_b_cleared_more": pair["scenes_a_cleared_more"],
-            }
-        pairs.append(pair)
-    pairs.sort(key=lambda pair: (rank[pair["a"]], rank[pair["b"]]))
+    """``comparison`` (a ``compare.json``) with its pairs as (a, b) in the order of
+    ``policies``, a before b (:func:`~simgrasp.analysis.clutter_compare.find_pair`)."""
+    pairs = [find_pair(comparison, a, b) for a, b in combinations(policies, 2)]
     return {**comparison, "pairs": pairs}
 
 
