@@ -11,7 +11,8 @@
 #     object pixels ignored;
 #  4. both, and the shipped ones, on the held-out image-wise test images: the rectangle metric
 #     and each top-1 executed in its scene (`eval --simulate`);
-#  5. the loop at seed 3, which no choice here was tuned on: 100 pile and 100 packed scenes
+#  5. the loop at seed 3, which no choice here was tuned on: 110 pile and 110 packed scenes
+#     listed (about 102 each remain once those with fewer than 3 objects at rest are skipped)
 #     (pca, the shipped detectors and the new ones on identical scenes), and the paper protocol
 #     on single objects (24 objects x 10 trials), shipped against new, paired.
 # Every step resumes: finished images, epochs, scenes and trials are kept. Hours on 2 cores.
@@ -64,8 +65,9 @@ done
 for arrangement in pile packed; do
   simgrasp compare pca default=policies/default.pt clutter="$RUNS/clutter.pt" \
     ggcnn=policies/ggcnn.pt ggcnn_clutter="$RUNS/ggcnn_clutter.pt" --protocol clutter \
-    --arrangement "$arrangement" --trials 100 --seed "$SEED" --out "$RUNS/$arrangement-s$SEED" \
+    --arrangement "$arrangement" --trials 110 --seed "$SEED" --out "$RUNS/$arrangement-s$SEED" \
     --workers "$WORKERS" --quiet --resume
 done
 simgrasp compare default=policies/default.pt clutter="$RUNS/clutter.pt" --protocol paper \
   --trials 10 --seed "$SEED" --out "$RUNS/single-s$SEED" --workers "$WORKERS" --quiet --resume
+python scripts/results/clutter_detector/summary.py "$RUNS" results/clutter_detector
