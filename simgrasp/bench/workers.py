@@ -13,13 +13,17 @@ their thread counts are set to 1 in the environment the workers start with, unle
 user set them): N workers then share N cores without oversubscribing them. Measured on 240
 trials of the shipped detector with 2 workers: the same rows, 6 % less wall time.
 
-A worker that dies (``kill -9``, out of memory) breaks the pool: the run stops with a
-one-line error after writing every row already received, and ``--resume`` runs the rest.
+A worker that dies (``kill -9``, out of memory, a crash in native code) breaks the pool: the
+run stops with a one-line error after writing every row already received, and ``--resume``
+runs the rest. A worker killed by a fatal signal (a segfault, glibc's abort on a corrupted
+heap) first prints the Python stack of each of its threads to standard error
+(:mod:`faulthandler`), so the crash names the call it happened in.
 A worker that cannot build its policy fails the run with that error, in one line.
 """
 
 from __future__ import annotations
 
+import faulthandler
 import multiprocessing
 import os
 import pickle
@@ -43,6 +47,7 @@ _WORKER_ERROR: str | None = None
 
 def _start_worker(policy_spec: str | None, policy_bytes: bytes | None) -> None:
     global _WORKER_POLICY, _WORKER_ERROR
+    faulthandler.enable()
     try:
         if policy_spec is not None:
             from simgrasp.policies import make_policy

@@ -1,5 +1,6 @@
 """Trials on spawned worker processes: the same rows as one process, a worker that cannot
-build its policy, and a worker killed mid-run then resumed. Real simulation throughout."""
+build its policy, a worker killed mid-run then resumed, and one crashing in native code (its
+stack printed). Real simulation throughout."""
 
 from __future__ import annotations
 
@@ -103,3 +104,16 @@ def test_workers_keep_to_one_native_thread_and_the_parent_is_unchanged(monkeypat
     assert seen[0]["OPENBLAS_NUM_THREADS"] == "1" and seen[0]["LP_NUM_THREADS"] == "1"
     assert seen[0]["OMP_NUM_THREADS"] == "3"
     assert "OPENBLAS_NUM_THREADS" not in os.environ and os.environ["OMP_NUM_THREADS"] == "3"
+
+
+def _segfault_here(policy):
+    del policy
+    os.kill(os.getpid(), signal.SIGSEGV)
+
+
+def test_a_worker_crashing_in_native_code_prints_where_before_the_run_stops(capfd):
+    with pytest.raises(UserError, match="a worker process died"):
+        list(run_in_workers([_segfault_here], 1, make_policy("pca"), "pca"))
+    stderr = capfd.readouterr().err
+    assert "Fatal Python error: Segmentation fault" in stderr
+    assert "in _segfault_here" in stderr
