@@ -15,7 +15,9 @@
 #     listed (about 102 each remain once those with fewer than 3 objects at rest are skipped)
 #     (pca, the shipped detectors and the new ones on identical scenes), and the paper protocol
 #     on single objects (24 objects x 10 trials), shipped against new, paired.
-# Every step resumes: finished images, epochs, scenes and trials are kept. Hours on 2 cores.
+# Step 5's runs that the issue's targets need (pca, the shipped and the new detector) come right
+# after step 2. Every step resumes: finished images, epochs, scenes and trials are kept. Hours
+# on 2 cores.
 # Run from the repository root: bash scripts/results/clutter_detector/run.sh
 set -euo pipefail
 export MUJOCO_GL="${MUJOCO_GL:-egl}"
@@ -41,6 +43,18 @@ if [ "$(epochs_done "$RUNS/clutter.pt")" -lt 10 ]; then
     --lr 0.001 --unlabelled ignored --checkpoint-every 1 --threads "$WORKERS" --seed 0 \
     --out "$RUNS/clutter.pt"
 fi
+# The issue's targets first (pca, shipped and new detector), so that they are measured before
+# GG-CNN is trained; the five-policy comparison below resumes these three runs.
+loop_s3() {  # LABEL=CHECKPOINT ...: the seed-3 scenes of both arrangements
+  for arrangement in pile packed; do
+    simgrasp compare pca "$@" --protocol clutter --arrangement "$arrangement" --trials 110 \
+      --seed "$SEED" --out "$RUNS/$arrangement-s$SEED" --workers "$WORKERS" --quiet --resume
+  done
+}
+loop_s3 default=policies/default.pt clutter="$RUNS/clutter.pt"
+simgrasp compare default=policies/default.pt clutter="$RUNS/clutter.pt" --protocol paper \
+  --trials 10 --seed "$SEED" --out "$RUNS/single-s$SEED" --workers "$WORKERS" --quiet --resume
+
 if [ "$(epochs_done "$RUNS/ggcnn_clutter.pt")" -lt 10 ]; then
   start=()
   [ -f "$RUNS/ggcnn_clutter.pt" ] && start=(--resume "$RUNS/ggcnn_clutter.pt")
@@ -62,12 +76,6 @@ for model in ggcnn:policies/ggcnn.pt ggcnn_clutter:"$RUNS/ggcnn_clutter.pt"; do
     --rows "$RUNS/heldout_$label.rows.jsonl" --json "$RUNS/heldout_$label.json"
 done
 
-for arrangement in pile packed; do
-  simgrasp compare pca default=policies/default.pt clutter="$RUNS/clutter.pt" \
-    ggcnn=policies/ggcnn.pt ggcnn_clutter="$RUNS/ggcnn_clutter.pt" --protocol clutter \
-    --arrangement "$arrangement" --trials 110 --seed "$SEED" --out "$RUNS/$arrangement-s$SEED" \
-    --workers "$WORKERS" --quiet --resume
-done
-simgrasp compare default=policies/default.pt clutter="$RUNS/clutter.pt" --protocol paper \
-  --trials 10 --seed "$SEED" --out "$RUNS/single-s$SEED" --workers "$WORKERS" --quiet --resume
+loop_s3 default=policies/default.pt clutter="$RUNS/clutter.pt" ggcnn=policies/ggcnn.pt \
+  ggcnn_clutter="$RUNS/ggcnn_clutter.pt"
 python scripts/results/clutter_detector/summary.py "$RUNS" results/clutter_detector
