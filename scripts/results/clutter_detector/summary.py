@@ -46,6 +46,8 @@ PAIRS = (
 )
 TARGET_POINTS, TARGET_P, TARGET_SCENES, SINGLE_ALPHA = 15.0, 0.01, 100, 0.05
 CHECKPOINTS = {"clutter": "clutter.log.jsonl", "ggcnn_clutter": "ggcnn_clutter.log.jsonl"}
+#: The models scored on the held-out images.
+HELDOUT = ("default", "clutter", "ggcnn", "ggcnn_clutter")
 
 
 def _read(path: Path) -> dict:
@@ -146,6 +148,18 @@ def _pair_line(pair: dict) -> str:
     )
 
 
+def not_yet_run(logs: dict, heldout: dict, clutter: dict) -> list[str]:
+    """What ``run.sh`` has still to make (its steps resume): the training logs,
+    held-out scores and policies of a clutter comparison that are absent. The targets need
+    only the comparisons with pca and the shipped detector; a summary made before the rest
+    exists says what is missing."""
+    missing = [f"training of {NAMES[n]}" for n in CHECKPOINTS if n not in logs]
+    missing += [f"held-out scores of {NAMES[n]}" for n in HELDOUT if n not in heldout]
+    for arrangement, rows in clutter.items():
+        missing += [f"{NAMES[n]} in {arrangement}" for n in NAMES if n not in rows["policies"]]
+    return missing
+
+
 def summary_lines(record: dict, command: str) -> list[str]:
     """``summary.md`` of ``record`` (``summary.json``)."""
     lines = ["# The detectors trained for clutter", "", f"Made by `{command}`.", ""]
@@ -228,6 +242,8 @@ def summary_lines(record: dict, command: str) -> list[str]:
         f"Both targets: {'met' if record['ships_as_default'] else 'not met'}.",
         "",
     ]
+    if record["not_yet_run"]:
+        lines += [f"Not yet run (`run.sh` resumes): {', '.join(record['not_yet_run'])}.", ""]
     return lines
 
 
@@ -238,10 +254,11 @@ def main() -> None:
     args = parser.parse_args()
     runs, out = args.runs, args.out
     _copy(runs / "labelled" / "label_detections.json", out / "label_detections.json")
-    for log in CHECKPOINTS.values():
+    logs = {name: log for name, log in CHECKPOINTS.items() if (runs / log).is_file()}
+    for log in logs.values():
         _copy(runs / log, out / log)
     heldout = {}
-    for name in ("default", "clutter", "ggcnn", "ggcnn_clutter"):
+    for name in (n for n in HELDOUT if (runs / f"heldout_{n}.json").is_file()):
         _copy(runs / f"heldout_{name}.json", out / f"heldout_{name}.json")
         heldout[name] = heldout_row(_read(runs / f"heldout_{name}.json"))
     folders = [f"{a}-s{SEED}" for a in ARRANGEMENTS] + [f"single-s{SEED}"]
@@ -255,11 +272,12 @@ def main() -> None:
     single = single_rows(_read(runs / f"single-s{SEED}" / "compare.json"))
     record = {
         "labels": _read(runs / "labelled" / "label_detections.json")["totals"],
-        "training": {name: training_row(runs / log) for name, log in CHECKPOINTS.items()},
+        "training": {name: training_row(runs / log) for name, log in logs.items()},
         "heldout": heldout,
         "clutter": clutter,
         "single": single,
         "ships_as_default": all(r["target_met"] for r in clutter.values()) and single["target_met"],
+        "not_yet_run": not_yet_run(logs, heldout, clutter),
     }
     command = "python scripts/results/clutter_detector/summary.py " + " ".join(sys.argv[1:])
     (out / "summary.json").write_text(json.dumps(record, indent=1) + "\n")
