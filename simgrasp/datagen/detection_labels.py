@@ -106,7 +106,7 @@ class LabelDetections:
         view = render_view(scene, self.seed, image_id, self.config)
         lift = lifted_rectangles(view, self.source_images, image_id)
         found = self.detections[image_id]
-        rects = np.asarray(found.rects, dtype=np.float64).reshape(-1, 5)
+        rects = found.rects
         executed = [
             {
                 "rect": [round(float(v), 4) for v in rect],
