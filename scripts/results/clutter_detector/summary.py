@@ -46,6 +46,8 @@ PAIRS = (
 )
 TARGET_POINTS, TARGET_P, TARGET_SCENES, SINGLE_ALPHA = 15.0, 0.01, 100, 0.05
 CHECKPOINTS = {"clutter": "clutter.log.jsonl", "ggcnn_clutter": "ggcnn_clutter.log.jsonl"}
+#: Epochs each training of run.sh runs.
+EPOCHS = 10
 #: The models scored on the held-out images.
 HELDOUT = ("default", "clutter", "ggcnn", "ggcnn_clutter")
 
@@ -148,12 +150,17 @@ def _pair_line(pair: dict) -> str:
     )
 
 
-def not_yet_run(logs: dict, heldout: dict, clutter: dict) -> list[str]:
+def not_yet_run(logs: dict, training: dict, heldout: dict, clutter: dict) -> list[str]:
     """What ``run.sh`` has still to make (its steps resume): the training logs,
     held-out scores and policies of a clutter comparison that are absent. The targets need
     only the comparisons with pca and the shipped detector; a summary made before the rest
     exists says what is missing."""
     missing = [f"training of {NAMES[n]}" for n in CHECKPOINTS if n not in logs]
+    missing += [
+        f"training of {NAMES[n]} ({row['epochs']} of {EPOCHS} epochs done)"
+        for n, row in training.items()
+        if row["epochs"] < EPOCHS
+    ]
     missing += [f"held-out scores of {NAMES[n]}" for n in HELDOUT if n not in heldout]
     for arrangement, rows in clutter.items():
         missing += [f"{NAMES[n]} in {arrangement}" for n in NAMES if n not in rows["policies"]]
@@ -189,13 +196,14 @@ def summary_lines(record: dict, command: str) -> list[str]:
             f"| {NAMES[name]} ([log]({CHECKPOINTS[name]})) | {row['steps']} | {row['epochs']} | "
             f"{row['first_epoch_loss']} → {row['last_epoch_loss']} | {row['logged_minutes']} |"
         )
-    lines += [
-        "",
-        "## Held-out images (image-wise test split)",
-        "",
-        "| model | rectangle metric | top-1 held in its scene |",
-        "|---|---|---|",
-    ]
+    if record["heldout"]:
+        lines += [
+            "",
+            "## Held-out images (image-wise test split)",
+            "",
+            "| model | rectangle metric | top-1 held in its scene |",
+            "|---|---|---|",
+        ]
     for name, row in record["heldout"].items():
         lines.append(
             f"| {NAMES[name]} ([scores](heldout_{name}.json)) | "
@@ -268,16 +276,17 @@ def main() -> None:
         for policy in (p for p in (runs / folder).iterdir() if (p / "summary.json").is_file()):
             for name in ("summary.json", "table.md"):
                 _copy(policy / name, out / folder / policy.name / name)
+    training = {name: training_row(runs / log) for name, log in logs.items()}
     clutter = {a: clutter_rows(_read(runs / f"{a}-s{SEED}" / "compare.json")) for a in ARRANGEMENTS}
     single = single_rows(_read(runs / f"single-s{SEED}" / "compare.json"))
     record = {
         "labels": _read(runs / "labelled" / "label_detections.json")["totals"],
-        "training": {name: training_row(runs / log) for name, log in logs.items()},
+        "training": training,
         "heldout": heldout,
         "clutter": clutter,
         "single": single,
         "ships_as_default": all(r["target_met"] for r in clutter.values()) and single["target_met"],
-        "not_yet_run": not_yet_run(logs, heldout, clutter),
+        "not_yet_run": not_yet_run(logs, training, heldout, clutter),
     }
     command = "python scripts/results/clutter_detector/summary.py " + " ".join(sys.argv[1:])
     (out / "summary.json").write_text(json.dumps(record, indent=1) + "\n")
