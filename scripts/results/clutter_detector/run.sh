@@ -13,8 +13,8 @@
 #     and each top-1 executed in its scene (`eval --simulate`);
 #  5. the loop at seed 3, which no choice here was tuned on: 110 pile and 110 packed scenes
 #     listed (about 102 each remain once those with fewer than 3 objects at rest are skipped)
-#     (pca, the shipped detectors and the new ones on identical scenes), and the paper protocol
-#     on single objects (24 objects x 10 trials), shipped against new, paired.
+#     (pca, the shipped detectors, the new ones and the oracle on identical scenes), and the
+#     paper protocol on single objects (24 objects x 10 trials), shipped against new, paired.
 # Step 5's runs that the issue's targets need (pca, the shipped and the new detector) come right
 # after step 2. Every step resumes: finished images, epochs, scenes and trials are kept. Hours
 # on 2 cores.
@@ -76,6 +76,7 @@ for model in ggcnn:policies/ggcnn.pt ggcnn_clutter:"$RUNS/ggcnn_clutter.pt"; do
     --rows "$RUNS/heldout_$label.rows.jsonl" --json "$RUNS/heldout_$label.json"
 done
 
+# The oracle last: the ceiling of these scenes (what a target over pca asks for).
 loop_s3 default=policies/default.pt clutter="$RUNS/clutter.pt" ggcnn=policies/ggcnn.pt \
-  ggcnn_clutter="$RUNS/ggcnn_clutter.pt"
+  ggcnn_clutter="$RUNS/ggcnn_clutter.pt" oracle
 python scripts/results/clutter_detector/summary.py "$RUNS" results/clutter_detector

@@ -35,6 +35,7 @@ NAMES = {
     "clutter": "clutter-trained detector",
     "ggcnn": "GG-CNN",
     "ggcnn_clutter": "clutter-trained GG-CNN",
+    "oracle": "oracle",
 }
 #: (a, b) pairs reported for each arrangement, the target's first.
 PAIRS = (
@@ -43,6 +44,7 @@ PAIRS = (
     ("default", "pca"),
     ("ggcnn_clutter", "pca"),
     ("ggcnn_clutter", "ggcnn"),
+    ("oracle", "pca"),
 )
 TARGET_POINTS, TARGET_P, TARGET_SCENES, SINGLE_ALPHA = 15.0, 0.01, 100, 0.05
 CHECKPOINTS = {"clutter": "clutter.log.jsonl", "ggcnn_clutter": "ggcnn_clutter.log.jsonl"}
