@@ -28,11 +28,14 @@ from pathlib import Path
 from simgrasp.analysis.clutter_compare import find_pair
 
 SEED = 3
+#: The development seed the hard-negative experiment was ranked on (run.sh, step 4).
+DEV_SEED = 7
 ARRANGEMENTS = ("pile", "packed")
 NAMES = {
     "pca": "pca",
     "default": "shipped detector",
     "clutter": "clutter-trained detector",
+    "negative": "clutter-trained, hard negatives",
     "ggcnn": "GG-CNN",
     "ggcnn_clutter": "clutter-trained GG-CNN",
     "oracle": "oracle",
@@ -42,16 +45,22 @@ PAIRS = (
     ("clutter", "pca"),
     ("clutter", "default"),
     ("default", "pca"),
+    ("negative", "pca"),
+    ("negative", "clutter"),
     ("ggcnn_clutter", "pca"),
     ("ggcnn_clutter", "ggcnn"),
     ("oracle", "pca"),
 )
 TARGET_POINTS, TARGET_P, TARGET_SCENES, SINGLE_ALPHA = 15.0, 0.01, 100, 0.05
-CHECKPOINTS = {"clutter": "clutter.log.jsonl", "ggcnn_clutter": "ggcnn_clutter.log.jsonl"}
+CHECKPOINTS = {
+    "clutter": "clutter.log.jsonl",
+    "negative": "clutter_negative.log.jsonl",
+    "ggcnn_clutter": "ggcnn_clutter.log.jsonl",
+}
 #: Epochs each training of run.sh runs.
 EPOCHS = 10
 #: The models scored on the held-out images.
-HELDOUT = ("default", "clutter", "ggcnn", "ggcnn_clutter")
+HELDOUT = ("default", "clutter", "negative", "ggcnn", "ggcnn_clutter")
 
 
 def _read(path: Path) -> dict:
@@ -169,6 +178,24 @@ def not_yet_run(logs: dict, training: dict, heldout: dict, clutter: dict) -> lis
     return missing
 
 
+def _arrangement_lines(arrangement: str, seed: int, rows: dict) -> list[str]:
+    """One arrangement's comparison at one seed: each policy's rates, then the pairs."""
+    folder = f"{arrangement}-s{seed}"
+    return [
+        "",
+        f"## {arrangement}, seed {seed}: {rows['scenes']} scenes ([compare]({folder}/compare.md))",
+        "",
+        "| policy | success per attempt | objects cleared |",
+        "|---|---|---|",
+        *(_policy_line(name, rates) for name, rates in rows["policies"].items()),
+        "",
+        "| pair (a − b) | points cleared per scene [95 % bootstrap] "
+        "| scenes a : b cleared more | Wilcoxon p |",
+        "|---|---|---|---|",
+        *(_pair_line(pair) for pair in rows["pairs"]),
+    ]
+
+
 def summary_lines(record: dict, command: str) -> list[str]:
     """``summary.md`` of ``record`` (``summary.json``)."""
     lines = ["# The detectors trained for clutter", "", f"Made by `{command}`.", ""]
@@ -213,24 +240,14 @@ def summary_lines(record: dict, command: str) -> list[str]:
             f"{row['top1_held']} / {row['simulated_images']} |"
         )
     for arrangement, rows in record["clutter"].items():
-        folder = f"{arrangement}-s{SEED}"
+        lines += _arrangement_lines(arrangement, SEED, rows)
         lines += [
-            "",
-            f"## {arrangement}, seed {SEED}: {rows['scenes']} scenes "
-            f"([compare]({folder}/compare.md))",
-            "",
-            "| policy | success per attempt | objects cleared |",
-            "|---|---|---|",
-            *(_policy_line(name, rates) for name, rates in rows["policies"].items()),
-            "",
-            "| pair (a − b) | points cleared per scene [95 % bootstrap] "
-            "| scenes a : b cleared more | Wilcoxon p |",
-            "|---|---|---|---|",
-            *(_pair_line(pair) for pair in rows["pairs"]),
             "",
             f"Target (≥ {TARGET_POINTS:+.0f} points over pca, p < {TARGET_P}, ≥ {TARGET_SCENES} "
             f"scenes): {'met' if rows['target_met'] else 'not met'}.",
         ]
+    for arrangement, rows in record["development"].items():
+        lines += _arrangement_lines(arrangement, DEV_SEED, rows)
     single = record["single"]
     lines += [
         "",
@@ -271,7 +288,9 @@ def main() -> None:
     for name in (n for n in HELDOUT if (runs / f"heldout_{n}.json").is_file()):
         _copy(runs / f"heldout_{name}.json", out / f"heldout_{name}.json")
         heldout[name] = heldout_row(_read(runs / f"heldout_{name}.json"))
+    development = [a for a in ARRANGEMENTS if (runs / f"{a}-s{DEV_SEED}").is_dir()]
     folders = [f"{a}-s{SEED}" for a in ARRANGEMENTS] + [f"single-s{SEED}"]
+    folders += [f"{a}-s{DEV_SEED}" for a in development]
     for folder in folders:
         for name in ("compare.json", "compare.md"):
             _copy(runs / folder / name, out / folder / name)
@@ -287,6 +306,9 @@ def main() -> None:
         "heldout": heldout,
         "clutter": clutter,
         "single": single,
+        "development": {
+            a: clutter_rows(_read(runs / f"{a}-s{DEV_SEED}" / "compare.json")) for a in development
+        },
         "ships_as_default": all(r["target_met"] for r in clutter.values()) and single["target_met"],
         "not_yet_run": not_yet_run(logs, training, heldout, clutter),
     }
