@@ -6,7 +6,8 @@ and the percent of the objects on the tables that were cleared; the mean and the
 of those over seeds, as VGN and GIGA report theirs. Per pair and seed: the mean paired
 difference of percent cleared per scene with its paired-bootstrap interval, and the
 Wilcoxon signed-rank p (:func:`simgrasp.analysis.clutter_compare.compare_clutter_runs`);
-and over all the seeds' scenes pooled, the same. Only compares whose every policy finished
+and over seeds, the mean ± sd of those per-seed differences (the scenes of one seed share its
+calibration draw, so the seed, not the scene, is the unit there). Only compares whose every policy finished
 every scene are counted (``--partial`` counts the scenes all the ``--policies`` finished). A
 compare whose rows are not in RUNS is read from its ``compare.json`` committed under OUT (its
 pairs turned to this script's order: a − b is minus b − a, its interval mirrored).
@@ -27,7 +28,7 @@ import numpy as np
 from simgrasp.analysis.clutter_compare import compare_clutter_runs, find_pair, scene_outcomes
 from simgrasp.analysis.draws import read_run
 
-POLICIES = ("oracle", "pca", "default", "ggcnn")
+POLICIES = ("oracle", "default", "pca", "ggcnn")
 NAMES = {"default": "shipped detector", "ggcnn": "GG-CNN", "pca": "pca", "oracle": "oracle"}
 
 
@@ -52,11 +53,30 @@ def _mean_sd(values: list[float]) -> str:
     return f"{np.mean(values):.1f} ± {np.std(values, ddof=1):.1f} %"
 
 
+def _over_seeds(by_seed: dict[int, dict], seeds: list[int]) -> list[str]:
+    """Markdown: each pair's per-seed mean difference as mean ± sd over ``seeds``, and in how
+    many seeds it is positive."""
+    lines = [
+        "",
+        "| pair (a − b), over seeds | points cleared per scene, mean ± sd of the seeds' means "
+        "| seeds where a cleared more on the mean |",
+        "|---|---|---|",
+    ]
+    for index, pair in enumerate(by_seed[seeds[0]]["pairs"]):
+        means = [by_seed[s]["pairs"][index]["mean_difference_percent_cleared"] for s in seeds]
+        spread = f" ± {np.std(means, ddof=1):.1f}" if len(means) > 1 else " (one seed)"
+        lines.append(
+            f"| {NAMES[pair['a']]} − {NAMES[pair['b']]} | {np.mean(means):+.1f}{spread} | "
+            f"{sum(m > 0 for m in means)} of {len(means)} |"
+        )
+    return lines
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("runs", type=Path)
     parser.add_argument("out", type=Path)
-    parser.add_argument("--scenes", type=int, default=110, help="scenes listed per compare")
+    parser.add_argument("--scenes", type=int, default=100, help="scenes listed per compare")
     parser.add_argument("--partial", action="store_true", help="count unfinished compares")
     parser.add_argument("--policies", nargs="+", choices=POLICIES, default=list(POLICIES))
     args = parser.parse_args()
@@ -126,6 +146,7 @@ def main() -> None:
                     f"{p['scenes_a_cleared_more']} : {p['scenes_b_cleared_more']} | "
                     f"p = {p['wilcoxon_p']:.2g} |"
                 )
+        lines += _over_seeds(by_seed, seeds)
         lines.append("")
     (args.out / "scale.json").write_text(json.dumps(record, indent=1) + "\n")
     (args.out / "scale.md").write_text("\n".join(lines))
