@@ -6,7 +6,11 @@ From RUNS (``runs/clutter_detector``): the labels the shipped detector's rectang
 (``heldout_<label>.json``), the loop at seed 3 in piles and packed scenes
 (``<arrangement>-s3``: ``compare.json`` paired by scene) and on single objects
 (``single-s3``: the paper protocol, paired by trial). Into OUT (``results/clutter_detector``):
-``summary.md`` and ``summary.json``, and every file a figure comes from. The issue's targets
+``summary.md`` and ``summary.json``, and every file a figure comes from. The figures are read
+from OUT after RUNS's files are copied there, so a summary made after the run folders are gone
+reads the committed copies. A ``compare_<name>.json`` beside a ``compare.json`` is an earlier
+compare of the same scenes with other policies (``compare`` writes its ``compare.json`` for the
+policies it was given): its policies and pairs join the summary. The issue's targets
 are checked as stated: in each arrangement the clutter-trained detector clears at least
 15 points more than pca per scene with a paired Wilcoxon p below 0.01 over at least 100
 scenes, and on single objects it is not significantly below the shipped detector (the
@@ -46,6 +50,7 @@ PAIRS = (
     ("clutter", "default"),
     ("default", "pca"),
     ("negative", "pca"),
+    ("negative", "default"),
     ("negative", "clutter"),
     ("ggcnn_clutter", "pca"),
     ("ggcnn_clutter", "ggcnn"),
@@ -107,6 +112,32 @@ def heldout_row(record: dict) -> dict:
         "top1_held": simulated["held"],
         "simulated_images": simulated["images"],
     }
+
+
+def merged_comparison(folder: Path) -> dict:
+    """``folder/compare.json`` with the policies and pairs of the ``compare_<name>.json``
+    beside it (compares of the same scenes with other policies).
+
+    Raises:
+        ValueError: they did not pair the same scenes.
+    """
+    parts = [_read(folder / "compare.json")]
+    parts += [_read(path) for path in sorted(folder.glob("compare_*.json"))]
+    for part in parts[1:]:
+        shared = set(part["policies"]) & set(parts[0]["policies"])
+        same = part["scenes"] == parts[0]["scenes"] and all(
+            {s: o[p]["on_table"] for s, o in part["per_scene"].items()}
+            == {s: o[p]["on_table"] for s, o in parts[0]["per_scene"].items()}
+            for p in shared
+        )
+        if not same:
+            raise ValueError(f"the compares in {folder} did not pair the same scenes")
+    policies: dict = {}
+    pairs = []
+    for part in parts:
+        policies.update({k: v for k, v in part["policies"].items() if k not in policies})
+        pairs += part["pairs"]
+    return {**parts[0], "policies": policies, "pairs": pairs}
 
 
 def clutter_rows(comparison: dict) -> dict:
@@ -274,40 +305,47 @@ def summary_lines(record: dict, command: str) -> list[str]:
     return lines
 
 
+def copy_runs(runs: Path, out: Path) -> None:
+    """Copy into ``out`` every file of ``runs`` a figure comes from (those that exist)."""
+    sources = {runs / "labelled" / "label_detections.json": out / "label_detections.json"}
+    sources.update({runs / log: out / log for log in CHECKPOINTS.values()})
+    sources.update({runs / f"heldout_{n}.json": out / f"heldout_{n}.json" for n in HELDOUT})
+    for folder in (f for f in runs.glob("*-s*") if f.is_dir()):
+        sources.update({folder / n: out / folder.name / n for n in ("compare.json", "compare.md")})
+        for policy in (p for p in folder.iterdir() if (p / "summary.json").is_file()):
+            for name in ("summary.json", "table.md"):
+                sources[policy / name] = out / folder.name / policy.name / name
+    for source, target in sources.items():
+        if source.is_file():
+            _copy(source, target)
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("runs", type=Path)
     parser.add_argument("out", type=Path)
     args = parser.parse_args()
-    runs, out = args.runs, args.out
-    _copy(runs / "labelled" / "label_detections.json", out / "label_detections.json")
-    logs = {name: log for name, log in CHECKPOINTS.items() if (runs / log).is_file()}
-    for log in logs.values():
-        _copy(runs / log, out / log)
-    heldout = {}
-    for name in (n for n in HELDOUT if (runs / f"heldout_{n}.json").is_file()):
-        _copy(runs / f"heldout_{name}.json", out / f"heldout_{name}.json")
-        heldout[name] = heldout_row(_read(runs / f"heldout_{name}.json"))
-    development = [a for a in ARRANGEMENTS if (runs / f"{a}-s{DEV_SEED}").is_dir()]
-    folders = [f"{a}-s{SEED}" for a in ARRANGEMENTS] + [f"single-s{SEED}"]
-    folders += [f"{a}-s{DEV_SEED}" for a in development]
-    for folder in folders:
-        for name in ("compare.json", "compare.md"):
-            _copy(runs / folder / name, out / folder / name)
-        for policy in (p for p in (runs / folder).iterdir() if (p / "summary.json").is_file()):
-            for name in ("summary.json", "table.md"):
-                _copy(policy / name, out / folder / policy.name / name)
-    training = {name: training_row(runs / log) for name, log in logs.items()}
-    clutter = {a: clutter_rows(_read(runs / f"{a}-s{SEED}" / "compare.json")) for a in ARRANGEMENTS}
-    single = single_rows(_read(runs / f"single-s{SEED}" / "compare.json"))
+    out = args.out
+    if args.runs.is_dir():
+        copy_runs(args.runs, out)
+    logs = {name: log for name, log in CHECKPOINTS.items() if (out / log).is_file()}
+    heldout = {
+        name: heldout_row(_read(out / f"heldout_{name}.json"))
+        for name in HELDOUT
+        if (out / f"heldout_{name}.json").is_file()
+    }
+    development = [a for a in ARRANGEMENTS if (out / f"{a}-s{DEV_SEED}").is_dir()]
+    training = {name: training_row(out / log) for name, log in logs.items()}
+    clutter = {a: clutter_rows(merged_comparison(out / f"{a}-s{SEED}")) for a in ARRANGEMENTS}
+    single = single_rows(_read(out / f"single-s{SEED}" / "compare.json"))
     record = {
-        "labels": _read(runs / "labelled" / "label_detections.json")["totals"],
+        "labels": _read(out / "label_detections.json")["totals"],
         "training": training,
         "heldout": heldout,
         "clutter": clutter,
         "single": single,
         "development": {
-            a: clutter_rows(_read(runs / f"{a}-s{DEV_SEED}" / "compare.json")) for a in development
+            a: clutter_rows(merged_comparison(out / f"{a}-s{DEV_SEED}")) for a in development
         },
         "ships_as_default": all(r["target_met"] for r in clutter.values()) and single["target_met"],
         "not_yet_run": not_yet_run(logs, training, heldout, clutter),
