@@ -7,10 +7,11 @@ of those over seeds, as VGN and GIGA report theirs. Per pair and seed: the mean 
 difference of percent cleared per scene with its paired-bootstrap interval, and the
 Wilcoxon signed-rank p (:func:`simgrasp.analysis.clutter_compare.compare_clutter_runs`);
 and over seeds, the mean ± sd of those per-seed differences (the scenes of one seed share its
-calibration draw, so the seed, not the scene, is the unit there). Only compares whose every policy finished
-every scene are counted (``--partial`` counts the scenes all the ``--policies`` finished). A
-compare whose rows are not in RUNS is read from its ``compare.json`` committed under OUT (its
-pairs turned to this script's order: a − b is minus b − a, its interval mirrored).
+calibration draw, so the seed, not the scene, is the unit there). Only compares whose every
+policy finished every scene are counted (``--partial`` counts the scenes all the
+``--policies`` finished). A compare whose rows are not in RUNS is read from its
+``compare.json`` committed under OUT (its pairs turned to this script's order: a − b is
+minus b − a, its interval mirrored).
 
     python scripts/results/clutter_scale/summary.py runs/clutter_scale results/clutter_scale
 """
