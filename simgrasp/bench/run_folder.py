@@ -376,12 +376,13 @@ def _check_recorded_inputs(run_path: Path, inputs: dict) -> dict:
 
 def _extends(recorded: dict, requested: dict) -> bool:
     """Whether ``requested`` is ``recorded`` with more trials: the same inputs but for a
-    trial list holding every recorded ``[object, trial, seed]``."""
+    trial list holding every recorded key (``[object, trial, seed]``, or a clutter scene's
+    ``[id, seed, [objects]]``; compared as their JSON text, nested lists included)."""
     others_equal = {k: v for k, v in recorded.items() if k != "trials"} == {
         k: v for k, v in requested.items() if k != "trials"
     }
     old, new = recorded.get("trials") or [], requested.get("trials") or []
-    return others_equal and {tuple(t) for t in old} <= {tuple(t) for t in new}
+    return others_equal and {json.dumps(t) for t in old} <= {json.dumps(t) for t in new}
 
 
 def _read_rows_for_resume(path: Path) -> list[TrialRecord]:

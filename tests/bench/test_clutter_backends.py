@@ -1,8 +1,9 @@
 """Clutter scenes on every backend: one process, two worker processes and Ray actors write
-the same rows."""
+the same rows, and so does a run resumed with more scenes."""
 
 from __future__ import annotations
 
+import json
 from dataclasses import replace
 
 import pytest
@@ -11,6 +12,7 @@ from simgrasp.analysis.report import read_trials
 from simgrasp.bench.clutter import SceneSpec, run_clutter_benchmark
 from simgrasp.bench.protocol import get_protocol
 from simgrasp.bench.ray_backend import RayBackend
+from simgrasp.bench.run_folder import RUN_FILE, FolderMode
 from simgrasp.bench.trial import TrialConfig
 from simgrasp.errors import UserError
 from simgrasp.policies import make_policy
@@ -50,6 +52,17 @@ def one(scenes, tmp_path_factory):
 
 def test_two_workers_write_the_rows_of_one_process(scenes, one, tmp_path):
     assert _rows(scenes, tmp_path / "two", workers=2) == one
+
+
+def test_resuming_with_more_scenes_extends_the_run_to_the_rows_of_the_longer_list(
+    scenes, one, tmp_path
+):
+    run_dir = tmp_path / "run"
+    first = _rows(scenes[:1], run_dir)
+    assert first == [r for r in one if r.scene["id"] == "packed-000"]
+    assert _rows(scenes, run_dir, mode=FolderMode.RESUME) == one
+    recorded = json.loads((run_dir / RUN_FILE).read_text())["inputs"]["trials"]
+    assert [key[0] for key in recorded] == ["packed-000", "packed-001"]
 
 
 def test_ray_actors_write_the_rows_of_one_process(scenes, one, tmp_path):
