@@ -5,7 +5,8 @@ Per seed (its own scene list and calibration draw) and policy: the success rate 
 and the percent of the objects on the tables that were cleared; the mean and the sample sd
 of those over seeds, as VGN and GIGA report theirs. Per pair and seed: the mean paired
 difference of percent cleared per scene with its paired-bootstrap interval, and the
-Wilcoxon signed-rank p (:func:`simgrasp.analysis.clutter_compare.compare_clutter_runs`);
+Wilcoxon signed-rank p and the smallest mean difference the seed's scenes detect at 80 %
+power (:func:`simgrasp.analysis.clutter_compare.compare_clutter_runs`);
 and over seeds, the mean ± sd of those per-seed differences (the scenes of one seed share its
 calibration draw, so the seed, not the scene, is the unit there). Only compares whose every
 policy finished every scene are counted (``--partial`` counts the scenes all the
@@ -134,8 +135,8 @@ def main() -> None:
         lines += [
             "",
             "| pair (a − b) | seed | mean difference, points cleared per scene [95 % bootstrap] "
-            "| scenes a : b cleared more | Wilcoxon p |",
-            "|---|---|---|---|---|",
+            "| scenes a : b cleared more | Wilcoxon p | detectable at 80 % power |",
+            "|---|---|---|---|---|---|",
         ]
         for index in range(len(by_seed[seeds[0]]["pairs"])):
             for seed in seeds:
@@ -145,7 +146,7 @@ def main() -> None:
                     f"| {NAMES[p['a']]} − {NAMES[p['b']]} | {seed} | "
                     f"{p['mean_difference_percent_cleared']:+.1f} [{low:+.1f}, {high:+.1f}] | "
                     f"{p['scenes_a_cleared_more']} : {p['scenes_b_cleared_more']} | "
-                    f"p = {p['wilcoxon_p']:.2g} |"
+                    f"p = {p['wilcoxon_p']:.2g} | {p['detectable_mean_difference']:.1f} points |"
                 )
         lines += _over_seeds(by_seed, seeds)
         lines.append("")
