@@ -12,7 +12,9 @@ calibration draw, so the seed, not the scene, is the unit there). Only compares 
 policy finished every scene are counted (``--partial`` counts the scenes all the
 ``--policies`` finished). A compare whose rows are not in RUNS is read from its
 ``compare.json`` committed under OUT (its pairs turned to this script's order: a − b is
-minus b − a, its interval mirrored).
+minus b − a, its interval mirrored). Each finished compare of RUNS is copied into OUT (its
+``compare.json`` and ``compare.md``, each policy's ``summary.json`` and ``table.md``; the
+rows stay in RUNS).
 
     python scripts/results/clutter_scale/summary.py runs/clutter_scale results/clutter_scale
 """
@@ -21,6 +23,7 @@ from __future__ import annotations
 
 import argparse
 import json
+import shutil
 import sys
 from itertools import combinations
 from pathlib import Path
@@ -74,6 +77,17 @@ def _over_seeds(by_seed: dict[int, dict], seeds: list[int]) -> list[str]:
     return lines
 
 
+def copy_finished(runs: Path, out: Path) -> None:
+    """Copy each finished compare of ``runs`` into ``out`` (the module docstring says what)."""
+    for folder in (f for f in runs.glob("*-s*") if (f / "compare.json").is_file()):
+        files = [folder / "compare.json", folder / "compare.md"]
+        files += [p / n for p in folder.iterdir() for n in ("summary.json", "table.md")]
+        for source in (f for f in files if f.is_file()):
+            target = out / source.relative_to(runs)
+            target.parent.mkdir(parents=True, exist_ok=True)
+            shutil.copyfile(source, target)
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("runs", type=Path)
@@ -99,6 +113,7 @@ def main() -> None:
             continue
         comparisons.setdefault(arrangement, {})[int(seed)] = comparison
     args.out.mkdir(parents=True, exist_ok=True)
+    copy_finished(args.runs, args.out)
     lines = [
         "# Clutter at scale",
         "",
