@@ -92,7 +92,7 @@ def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__.split("\n\n")[0])
     parser.add_argument("runs", type=Path)
     parser.add_argument("out", type=Path)
-    parser.add_argument("--scenes", type=int, default=100, help="scenes listed per compare")
+    parser.add_argument("--scenes", type=int, default=110, help="scenes listed per compare")
     parser.add_argument("--partial", action="store_true", help="count unfinished compares")
     parser.add_argument("--policies", nargs="+", choices=POLICIES, default=list(POLICIES))
     args = parser.parse_args()
